@@ -1,0 +1,7 @@
+//! Derived quantities of a scene: stress tensors, coordination, summaries.
+
+pub mod stress;
+pub mod summary;
+
+pub use stress::{contact_stress, wall_stress};
+pub use summary::Summary;

@@ -1,0 +1,64 @@
+//! Average stress of the sample, two ways.
+//!
+//! *From walls:* σ_xx = (F_left + F_right) / (2H), σ_yy = (F_bottom + F_top) / (2W),
+//! σ_xy from the wall shear forces.
+//!
+//! *From contacts (Love–Weber):* σ_ij = (1/A) Σ_c f_i^c l_j^c, with f^c the
+//! contact force on the second body and l^c the branch vector from the first
+//! body's centre to the second's (for a wall, from the disk centre to the wall
+//! line). Compression is positive. At static equilibrium both agree: the
+//! contact sum equals the boundary tractions.
+
+use crate::model::{walls, Axis, Scene};
+use nalgebra::{Matrix2, Vector2};
+
+/// Stress tensor from the normal and shear forces on the walls, Pa.
+pub fn wall_stress(scene: &Scene) -> Matrix2<f64> {
+    let mut fnorm = [0.0; 4];
+    let mut fshear = [0.0; 4];
+    for c in &scene.contacts.walls {
+        fnorm[c.w as usize] += c.fn_;
+        fshear[c.w as usize] += c.fs;
+    }
+    let (w, h) = (scene.walls.width(), scene.walls.height());
+    let sxx = (fnorm[walls::LEFT] + fnorm[walls::RIGHT]) / (2.0 * h);
+    let syy = (fnorm[walls::BOTTOM] + fnorm[walls::TOP]) / (2.0 * w);
+    // Shear tractions (compression-positive sign convention); `fs` is the
+    // tangential force on the disk along t = perp(n), n pointing disk → wall.
+    let sxy = (fshear[walls::BOTTOM] + fshear[walls::TOP]) / (2.0 * w);
+    let syx = -(fshear[walls::LEFT] + fshear[walls::RIGHT]) / (2.0 * h);
+    let sxy = 0.5 * (sxy + syx);
+    Matrix2::new(sxx, sxy, sxy, syy)
+}
+
+/// Love–Weber average stress from all contact forces, Pa.
+pub fn contact_stress(scene: &Scene) -> Matrix2<f64> {
+    let p = &scene.particles;
+    let mut s = Matrix2::zeros();
+    for c in &scene.contacts.pairs {
+        let (i, j) = (c.i as usize, c.j as usize);
+        let l = p.pos[j] - p.pos[i];
+        let n = l / l.norm();
+        let t = Vector2::new(-n.y, n.x);
+        // Force on j is minus the force on i (−F_n n + F_s t).
+        let f_on_j = c.fn_ * n - c.fs * t;
+        s += f_on_j * l.transpose();
+    }
+    for c in &scene.contacts.walls {
+        let i = c.i as usize;
+        let wall = &scene.walls.walls[c.w as usize];
+        let (coord, e) = match wall.axis {
+            Axis::X => (p.pos[i].x, Vector2::new(1.0, 0.0)),
+            Axis::Y => (p.pos[i].y, Vector2::new(0.0, 1.0)),
+        };
+        let gap = (coord - wall.position) * wall.inward();
+        let n = -wall.inward() * e; // disk → wall
+        let t = Vector2::new(-n.y, n.x);
+        let l = gap * n;
+        let f_on_wall = c.fn_ * n - c.fs * t;
+        s += f_on_wall * l.transpose();
+    }
+    let s = s / scene.box_area();
+    // Symmetrise: the antisymmetric part is the (zero at equilibrium) couple.
+    (s + s.transpose()) * 0.5
+}

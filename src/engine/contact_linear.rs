@@ -1,0 +1,95 @@
+//! Law: disk–disk and disk–wall linear springs with Coulomb friction
+//! (Cundall & Strack 1979; PFC "linear model" with slip).
+//!
+//! Normal force F_n = k_n δ (δ = overlap, repulsive only, no tension).
+//! Shear force is incremental: F_s ← F_s + k_s v_t Δt, with v_t the relative
+//! tangential velocity of the contact points, then capped at |F_s| ≤ μ F_n.
+//! Stiffnesses of the two bodies act in series, k = k₁k₂/(k₁+k₂); friction is
+//! the smaller of the two coefficients.
+//!
+//! Sign convention (2D): n points from body i to body j, t = (−n_y, n_x);
+//! `fs` is the tangential force on i along t, so the force on i is
+//! F_i = −F_n n + F_s t and on j it is −F_i; the torque is r_i F_s on i and
+//! r_j F_s on j (both same sign).
+
+use crate::model::{Material, Wall};
+
+/// Effective springs of one contact.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LinearSpring {
+    pub kn: f64,
+    pub ks: f64,
+    pub friction: f64,
+}
+
+#[inline]
+fn series(a: f64, b: f64) -> f64 {
+    a * b / (a + b)
+}
+
+impl LinearSpring {
+    pub fn between(a: &Material, b: &Material) -> Self {
+        LinearSpring {
+            kn: series(a.kn, b.kn),
+            ks: series(a.ks, b.ks),
+            friction: a.friction.min(b.friction),
+        }
+    }
+
+    pub fn with_wall(a: &Material, w: &Wall) -> Self {
+        LinearSpring {
+            kn: series(a.kn, w.kn),
+            ks: series(a.ks, w.ks),
+            friction: a.friction.min(w.friction),
+        }
+    }
+
+    /// New (normal, shear) force of a contact with overlap `overlap` > 0,
+    /// relative tangential velocity `vt`, previous shear force `fs_old`.
+    #[inline]
+    pub fn forces(&self, overlap: f64, vt: f64, dt: f64, fs_old: f64) -> (f64, f64) {
+        let fn_ = self.kn * overlap;
+        let fs = fs_old + self.ks * vt * dt;
+        let cap = self.friction * fn_;
+        let fs = if fs.abs() > cap { cap.copysign(fs) } else { fs };
+        (fn_, fs)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn mat(kn: f64, mu: f64) -> Material {
+        Material {
+            kn,
+            ks: kn / 2.0,
+            friction: mu,
+            density: 1.0,
+        }
+    }
+
+    #[test]
+    fn springs_in_series_and_smaller_friction() {
+        let s = LinearSpring::between(&mat(2.0, 0.5), &mat(2.0, 0.3));
+        assert_eq!(s.kn, 1.0);
+        assert_eq!(s.ks, 0.5);
+        assert_eq!(s.friction, 0.3);
+    }
+
+    #[test]
+    fn shear_force_is_capped_by_coulomb() {
+        let s = LinearSpring {
+            kn: 10.0,
+            ks: 10.0,
+            friction: 0.5,
+        };
+        // Small slip: elastic.
+        let (fnn, fs) = s.forces(0.1, 0.01, 1.0, 0.0);
+        assert_eq!(fnn, 1.0);
+        assert!((fs - 0.1).abs() < 1e-15);
+        // Large slip: capped at μ F_n with the slip's sign.
+        let (_, fs) = s.forces(0.1, -1.0, 1.0, 0.0);
+        assert_eq!(fs, -0.5);
+    }
+}

@@ -1,0 +1,131 @@
+//! Law: Mie 7-6 surface-tension potential between hydrate disks
+//! (thesis article p2, eqs. 1, 12–14), with the 4× overlap spring of §2.5.
+//!
+//! For separated disks (r ≥ σ, σ = r₁ + r₂)
+//!   w(r) = −A r⁻⁶ + B r⁻⁷,  A = 7γσ⁷,  B = 6Aσ/7,
+//! which has its minimum at σ with w(σ) = −γσ (so two planar surfaces of a
+//! close-packed array part with energy 2γσ per disk, eq. 8–9).
+//! The force we use is the repulsive-positive F(r) = −dw/dr
+//!   F(r) = −6A r⁻⁷ + 7B r⁻⁸
+//! (the printed eq. 14 carries the opposite sign label: it gives dw/dr).
+//! The stiffness is D(r) = d²w/dr² = −42A r⁻⁸ + 56B r⁻⁹, D(σ) = 42γ/σ.
+//! For overlapping disks (r < σ) a linear spring of stiffness 4 D(σ) acts:
+//! w = −γσ + ½·4D(σ)(r − σ)², F = 4D(σ)(σ − r), continuous at σ (F(σ) = 0).
+//!
+//! This file holds the pair law itself; the Mie interaction pass of the
+//! engine (agitation, cutoff, neighbour lists) builds on it.
+
+/// Constants of one pair for a surface energy γ (J/m²) and contact distance σ (m).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Mie76 {
+    pub gamma: f64,
+    pub sigma: f64,
+    pub a: f64,
+    pub b: f64,
+}
+
+/// Stiffness multiplier of the overlap spring (thesis p2 §2.5).
+pub const OVERLAP_STIFFNESS_FACTOR: f64 = 4.0;
+
+impl Mie76 {
+    pub fn new(gamma: f64, sigma: f64) -> Self {
+        let a = 7.0 * gamma * sigma.powi(7);
+        Mie76 {
+            gamma,
+            sigma,
+            a,
+            b: 6.0 * a * sigma / 7.0,
+        }
+    }
+
+    /// Pure Mie potential w(r), J/m (per metre of depth).
+    pub fn mie_potential(&self, r: f64) -> f64 {
+        let i = 1.0 / r;
+        let i6 = (i * i * i) * (i * i * i);
+        -self.a * i6 + self.b * i6 * i
+    }
+
+    /// Pure Mie force F(r) = −dw/dr (positive = repulsive), N/m.
+    pub fn mie_force(&self, r: f64) -> f64 {
+        let i = 1.0 / r;
+        let i7 = (i * i * i) * (i * i * i) * i;
+        -6.0 * self.a * i7 + 7.0 * self.b * i7 * i
+    }
+
+    /// Pure Mie stiffness d²w/dr², N/m².
+    pub fn mie_stiffness(&self, r: f64) -> f64 {
+        let i = 1.0 / r;
+        let i8 = (i * i) * (i * i) * (i * i) * (i * i);
+        -42.0 * self.a * i8 + 56.0 * self.b * i8 * i
+    }
+
+    /// Stiffness at contact D(σ) = 42γ/σ.
+    pub fn contact_stiffness(&self) -> f64 {
+        42.0 * self.gamma / self.sigma
+    }
+
+    /// Stiffness of the overlap spring, 4 D(σ).
+    pub fn overlap_stiffness(&self) -> f64 {
+        OVERLAP_STIFFNESS_FACTOR * self.contact_stiffness()
+    }
+
+    /// The law used in the simulation: Mie for r ≥ σ, spring for r < σ.
+    pub fn potential(&self, r: f64) -> f64 {
+        if r >= self.sigma {
+            self.mie_potential(r)
+        } else {
+            -self.gamma * self.sigma + 0.5 * self.overlap_stiffness() * (r - self.sigma).powi(2)
+        }
+    }
+
+    pub fn force(&self, r: f64) -> f64 {
+        if r >= self.sigma {
+            self.mie_force(r)
+        } else {
+            self.overlap_stiffness() * (self.sigma - r)
+        }
+    }
+
+    pub fn stiffness(&self, r: f64) -> f64 {
+        if r >= self.sigma {
+            self.mie_stiffness(r)
+        } else {
+            self.overlap_stiffness()
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn minimum_at_sigma_with_depth_gamma_sigma() {
+        let m = Mie76::new(0.039, 1.0);
+        assert!((m.mie_potential(1.0) + 0.039).abs() < 1e-15);
+        assert!(m.mie_force(1.0).abs() < 1e-15);
+        assert!(m.mie_potential(0.999) > m.mie_potential(1.0));
+        assert!(m.mie_potential(1.001) > m.mie_potential(1.0));
+    }
+
+    #[test]
+    fn force_is_minus_derivative_and_stiffness_its_derivative() {
+        let m = Mie76::new(0.039, 0.7);
+        for &r in &[0.75, 0.9, 1.3] {
+            let h = 1e-6;
+            let dw = (m.mie_potential(r + h) - m.mie_potential(r - h)) / (2.0 * h);
+            assert!((m.mie_force(r) + dw).abs() < 1e-8 * m.gamma);
+            let df = (m.mie_force(r + h) - m.mie_force(r - h)) / (2.0 * h);
+            assert!((m.mie_stiffness(r) + df).abs() < 1e-6 * m.contact_stiffness());
+        }
+        assert!((m.mie_stiffness(0.7) - m.contact_stiffness()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn force_and_potential_continuous_at_sigma() {
+        let m = Mie76::new(0.039, 1.0);
+        let e = 1e-12;
+        assert!((m.force(1.0 - e) - m.force(1.0 + e)).abs() < 1e-9);
+        assert!((m.potential(1.0 - e) - m.potential(1.0 + e)).abs() < 1e-12);
+    }
+}

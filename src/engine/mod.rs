@@ -1,0 +1,13 @@
+//! How a scene moves: neighbour search, interaction laws (one file each), the
+//! integrator, wall servos and the fixed sequence of phases of one step.
+
+pub mod contact_linear;
+pub mod integrate;
+pub mod mie_7_6;
+pub mod neighbours;
+pub mod servo;
+pub mod step;
+pub mod timestep;
+
+pub use step::{step, Instability, StepStats, Workspace};
+pub use timestep::{critical_dt, time_step};

@@ -1,0 +1,36 @@
+//! Critical time step of the explicit central-difference scheme.
+//!
+//! A single mass m on a spring k is stable for Δt < 2 √(m/k). A disk in a
+//! packing sees several contacts at once and rotates as well (I = m r²/2), so
+//! we take the conservative estimate Δt_crit = min_i √(m_i / k_i), with k_i the
+//! stiffest spring (normal or shear, particle or wall) the particle can meet,
+//! and multiply it by a safety factor (default 0.2, see `Settings`). The
+//! series combination of two particle springs is softer than either, so using
+//! the single-particle stiffness keeps the estimate on the safe side.
+
+use crate::model::Scene;
+
+/// √(m/k) minimised over all free particles, s. `None` for a scene with no
+/// free particle (nothing to integrate).
+pub fn critical_dt(scene: &Scene) -> Option<f64> {
+    let p = &scene.particles;
+    let wall_k = scene
+        .walls
+        .walls
+        .iter()
+        .map(|w| w.kn.max(w.ks))
+        .fold(0.0_f64, f64::max);
+    (0..p.len())
+        .filter(|&i| !p.fixed[i])
+        .map(|i| {
+            let m = &scene.materials[p.material[i] as usize];
+            let k = m.kn.max(m.ks).max(wall_k);
+            (p.mass(i) / k).sqrt()
+        })
+        .reduce(f64::min)
+}
+
+/// The time step a stage uses: safety × critical estimate.
+pub fn time_step(scene: &Scene) -> Option<f64> {
+    critical_dt(scene).map(|dt| dt * scene.settings.dt_safety)
+}

@@ -1,0 +1,149 @@
+//! Figures of the compress stage (pipeline `oedometer.toml`): the
+//! compression curve from telemetry and the compressed sample.
+
+use super::plot::{line_figure, render, write_csv, Panel, Series, FAMILY};
+use super::FigureContext;
+use crate::analysis::Summary;
+use crate::pipeline::Checkpoint;
+use crate::telemetry::read_scalars;
+use anyhow::{anyhow, Result};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+const PIPELINE: &str = "oedometer.toml";
+
+pub fn void_ratio_vs_stress(ctx: &FigureContext, id: &str) -> Result<()> {
+    let results = ctx.pipeline(PIPELINE)?;
+    let cid = FigureContext::stage_id(&results, "compress")?;
+    let scalars = read_scalars(&ctx.cache().telemetry(&cid)?)?;
+    let ckpt = ctx.cache().load(&cid)?;
+    let target = serde_json::from_str::<serde_json::Value>(&ckpt.provenance.params_json)?
+        .pointer("/Compress/stress")
+        .and_then(|v| v.as_f64())
+        .unwrap_or(f64::NAN);
+    let pts: Vec<(f64, f64)> = scalars
+        .iter()
+        .map(|s| (s.stress_top / 1e3, s.void_ratio))
+        .collect();
+    let x_hi = pts
+        .iter()
+        .map(|p| p.0)
+        .fold(0.0, f64::max)
+        .max(target / 1e3)
+        * 1.05;
+    let mut p = Panel {
+        title: format!(
+            "Oedometric servo compression to {:.0} kPa ({} disks)",
+            target / 1e3,
+            ckpt.scene.particles.len()
+        ),
+        x_label: "vertical stress on the top wall σv (kPa)".into(),
+        y_label: "void ratio e".into(),
+        x_range: (0.0, x_hi),
+        y_range: (0.0, 0.0),
+        series: vec![Series {
+            name: "compress stage".into(),
+            points: pts,
+            color: RGBColor(0, 0, 0),
+        }],
+        marks: vec![(target / 1e3, "target stress".into())],
+    };
+    p.fit_y(0.05);
+    line_figure(&ctx.out, id, &[p])?;
+    let rows: Vec<Vec<f64>> = scalars
+        .iter()
+        .map(|s| {
+            vec![
+                s.step as f64,
+                s.stress_top,
+                s.stress_right,
+                s.void_ratio,
+                s.unbalanced_ratio,
+            ]
+        })
+        .collect();
+    write_csv(
+        &ctx.out,
+        id,
+        &[
+            "step",
+            "stress_top_Pa",
+            "stress_right_Pa",
+            "void_ratio",
+            "unbalanced_ratio",
+        ],
+        &rows,
+    )
+}
+
+fn draw_sample<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, c: &Checkpoint) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("drawing: {e:?}");
+    let s = &c.scene;
+    let (w, h) = (s.walls.width(), s.walls.height());
+    let (x0, y0) = (s.walls.walls[0].position, s.walls.walls[2].position);
+    root.fill(&WHITE).map_err(err)?;
+    let sum = Summary::of(s);
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            format!(
+                "Compressed sample: {} disks, n = {:.3}, σyy = {:.1} kPa",
+                sum.particles,
+                sum.porosity,
+                sum.wall_stress[2] / 1e3
+            ),
+            (FAMILY, 18),
+        )
+        .margin(10)
+        .build_cartesian_2d(x0..x0 + w, y0..y0 + h)
+        .map_err(err)?;
+    let px_per_m = root.dim_in_pixel().0 as f64 / w;
+    let p = &s.particles;
+    chart
+        .draw_series((0..p.len()).map(|i| {
+            Circle::new(
+                (p.pos[i].x, p.pos[i].y),
+                (p.radius[i] * px_per_m * 0.97).max(1.0) as i32,
+                RGBColor(205, 200, 190).filled(),
+            )
+        }))
+        .map_err(err)?;
+    let fmax = s
+        .contacts
+        .pairs
+        .iter()
+        .map(|k| k.fn_)
+        .fold(0.0, f64::max)
+        .max(1e-300);
+    chart
+        .draw_series(s.contacts.pairs.iter().filter(|k| k.fn_ > 0.0).map(|k| {
+            let (a, b) = (p.pos[k.i as usize], p.pos[k.j as usize]);
+            let width = (1.0 + 5.0 * k.fn_ / fmax) as u32;
+            PathElement::new(vec![(a.x, a.y), (b.x, b.y)], BLACK.stroke_width(width))
+        }))
+        .map_err(err)?;
+    root.present().map_err(err)?;
+    Ok(())
+}
+
+pub fn sample(ctx: &FigureContext, id: &str) -> Result<()> {
+    let results = ctx.pipeline(PIPELINE)?;
+    let cid = FigureContext::stage_id(&results, "compress")?;
+    let c = ctx.cache().load(&cid)?;
+    let aspect = c.scene.walls.height() / c.scene.walls.width();
+    let size = (800, ((800.0 * aspect) as u32 + 40).clamp(200, 1600));
+    render(
+        &ctx.out,
+        id,
+        size,
+        |r| draw_sample(r, &c),
+        |r| draw_sample(r, &c),
+    )?;
+    let p = &c.scene.particles;
+    let rows: Vec<Vec<f64>> = (0..p.len())
+        .map(|i| vec![p.id[i] as f64, p.pos[i].x, p.pos[i].y, p.radius[i]])
+        .collect();
+    write_csv(&ctx.out, id, &["id", "x_m", "y_m", "r_m"], &rows)
+}

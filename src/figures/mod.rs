@@ -1,0 +1,91 @@
+//! Figures: one function per figure id, registered in `FIGURES`. Each writes
+//! `<out>/<id>.png`, `<id>.svg` and `<id>.csv` (the plotted series). Figures
+//! read cached checkpoints and telemetry; a missing input is produced by
+//! running its pipeline through the cache (never by simulating here).
+
+mod compression;
+mod mie_potential;
+pub mod plot;
+
+use crate::pipeline::{run_pipeline, Cache, RunOptions, Scale, StageResult};
+use anyhow::{bail, Context, Result};
+use std::path::PathBuf;
+
+pub struct FigureContext {
+    pub scale: Scale,
+    pub out: PathBuf,
+    pub cache: PathBuf,
+    /// Folder with the pipeline files.
+    pub pipelines: PathBuf,
+    pub threads: Option<usize>,
+}
+
+impl FigureContext {
+    /// Run (or reuse from the cache) a pipeline; returns its stage results.
+    pub fn pipeline(&self, file: &str) -> Result<Vec<StageResult>> {
+        let mut o = RunOptions::new(&self.cache, self.scale);
+        o.threads = self.threads;
+        run_pipeline(&self.pipelines.join(file), &o, |_| {})
+    }
+
+    pub fn cache(&self) -> Cache {
+        Cache::new(&self.cache)
+    }
+
+    /// Id of a named stage's checkpoint in a pipeline's results.
+    pub fn stage_id(results: &[StageResult], label: &str) -> Result<String> {
+        results
+            .iter()
+            .find(|r| r.label == label)
+            .map(|r| r.id.clone())
+            .with_context(|| format!("pipeline has no stage `{label}`"))
+    }
+}
+
+pub struct Figure {
+    pub id: &'static str,
+    pub caption: &'static str,
+    pub make: fn(&FigureContext, &str) -> Result<()>,
+}
+
+/// Every figure this build can make, in catalogue order.
+pub const FIGURES: &[Figure] = &[
+    Figure {
+        id: "p2-f3",
+        caption: "Mie 7-6 potential and force with the 4x overlap spring; two disks of 1 m diameter, gamma = 0.039 J/m2",
+        make: mie_potential::potential_and_force,
+    },
+    Figure {
+        id: "p2-f4",
+        caption: "Stiffness vs distance of the chosen law and of the pure Mie 7-6 potential",
+        make: mie_potential::stiffness,
+    },
+    Figure {
+        id: "c-compress",
+        caption: "Void ratio vs vertical stress during oedometric servo compression (pipeline oedometer)",
+        make: compression::void_ratio_vs_stress,
+    },
+    Figure {
+        id: "c-sample",
+        caption: "Compressed sample with contact force chains (line width ~ normal force)",
+        make: compression::sample,
+    },
+];
+
+/// Make the figures named in `only` (all when empty).
+pub fn generate(ctx: &FigureContext, only: &[String], mut report: impl FnMut(&str)) -> Result<()> {
+    for id in only {
+        if !FIGURES.iter().any(|f| f.id == id) {
+            let known: Vec<&str> = FIGURES.iter().map(|f| f.id).collect();
+            bail!("unknown figure id `{id}` (known: {})", known.join(", "));
+        }
+    }
+    std::fs::create_dir_all(&ctx.out).with_context(|| format!("creating {}", ctx.out.display()))?;
+    for f in FIGURES {
+        if only.is_empty() || only.iter().any(|o| o == f.id) {
+            (f.make)(ctx, f.id).with_context(|| format!("figure {}", f.id))?;
+            report(f.id);
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,176 @@
+//! Shared plotting: the embedded font, line charts drawn identically to PNG
+//! and SVG, and the CSV of the plotted series.
+
+use crate::pipeline::cache::atomic_write;
+use anyhow::{anyhow, Result};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::Path;
+use std::sync::Once;
+
+/// DejaVu Sans, committed with its licence; never a system font.
+static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+pub const FAMILY: &str = "sans-serif";
+
+pub fn register_font() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        for style in [
+            FontStyle::Normal,
+            FontStyle::Bold,
+            FontStyle::Italic,
+            FontStyle::Oblique,
+        ] {
+            plotters::style::register_font(FAMILY, style, FONT)
+                .map_err(|_| ())
+                .expect("embedded font loads");
+        }
+    });
+}
+
+pub const SIZE: (u32, u32) = (900, 600);
+
+#[derive(Clone)]
+pub struct Series {
+    pub name: String,
+    pub points: Vec<(f64, f64)>,
+    pub color: RGBColor,
+}
+
+/// One panel: axes, labels and line series.
+pub struct Panel {
+    pub title: String,
+    pub x_label: String,
+    pub y_label: String,
+    pub x_range: (f64, f64),
+    pub y_range: (f64, f64),
+    pub series: Vec<Series>,
+    /// Vertical reference lines (x, label).
+    pub marks: Vec<(f64, String)>,
+}
+
+impl Panel {
+    /// Ranges padded around the data of all series.
+    pub fn fit_y(&mut self, pad: f64) {
+        let ys = self
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter().map(|p| p.1));
+        let (lo, hi) = ys.fold((f64::MAX, f64::MIN), |(a, b), y| (a.min(y), b.max(y)));
+        let span = (hi - lo).max(1e-300);
+        self.y_range = (lo - pad * span, hi + pad * span);
+    }
+}
+
+fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("drawing: {e:?}");
+    let mut chart = ChartBuilder::on(area)
+        .caption(&p.title, (FAMILY, 20))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(80)
+        .build_cartesian_2d(p.x_range.0..p.x_range.1, p.y_range.0..p.y_range.1)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc(&p.x_label)
+        .y_desc(&p.y_label)
+        .label_style((FAMILY, 14))
+        .axis_desc_style((FAMILY, 16))
+        .draw()
+        .map_err(err)?;
+    for (x, label) in &p.marks {
+        chart
+            .draw_series(LineSeries::new(
+                vec![(*x, p.y_range.0), (*x, p.y_range.1)],
+                BLACK.mix(0.3),
+            ))
+            .map_err(err)?
+            .label(label.as_str())
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.mix(0.3)));
+    }
+    for s in &p.series {
+        let color = s.color;
+        chart
+            .draw_series(LineSeries::new(
+                s.points.iter().cloned(),
+                color.stroke_width(2),
+            ))
+            .map_err(err)?
+            .label(s.name.as_str())
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+            });
+    }
+    chart
+        .configure_series_labels()
+        .label_font((FAMILY, 14))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(err)?;
+    Ok(())
+}
+
+fn draw_all<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, panels: &[Panel]) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(|e| anyhow!("drawing: {e:?}"))?;
+    let areas = root.split_evenly((panels.len(), 1));
+    for (a, p) in areas.iter().zip(panels) {
+        draw_panel(a, p)?;
+    }
+    root.present()
+        .map_err(|e| anyhow!("writing figure: {e:?}"))?;
+    Ok(())
+}
+
+/// Write `<stem>.png` and `<stem>.svg` with the panels stacked vertically.
+pub fn line_figure(out: &Path, id: &str, panels: &[Panel]) -> Result<()> {
+    register_font();
+    let size = (SIZE.0, SIZE.1 * panels.len() as u32 * 3 / 4 + SIZE.1 / 4);
+    render(
+        out,
+        id,
+        size,
+        |root| draw_all(root, panels),
+        |root| draw_all(root, panels),
+    )
+}
+
+/// Render one drawing to PNG and SVG (written atomically).
+pub fn render(
+    out: &Path,
+    id: &str,
+    size: (u32, u32),
+    png: impl FnOnce(DrawingArea<BitMapBackend, Shift>) -> Result<()>,
+    svg: impl FnOnce(DrawingArea<SVGBackend, Shift>) -> Result<()>,
+) -> Result<()> {
+    register_font();
+    std::fs::create_dir_all(out)?;
+    // BitMapBackend writes the file itself: draw to a temporary name, rename.
+    let png_path = out.join(format!("{id}.png"));
+    let tmp = out.join(format!(".{id}.png.tmp.{}.png", std::process::id()));
+    png(BitMapBackend::new(&tmp, size).into_drawing_area())?;
+    std::fs::rename(&tmp, &png_path)?;
+    let mut text = String::new();
+    svg(SVGBackend::with_string(&mut text, size).into_drawing_area())?;
+    atomic_write(&out.join(format!("{id}.svg")), text.as_bytes())?;
+    Ok(())
+}
+
+/// The plotted series as CSV (full float precision, shortest round-trip).
+pub fn write_csv(out: &Path, id: &str, header: &[&str], rows: &[Vec<f64>]) -> Result<()> {
+    let mut s = header.join(",");
+    s.push('\n');
+    for r in rows {
+        let cells: Vec<String> = r.iter().map(|v| format!("{v:e}")).collect();
+        s.push_str(&cells.join(","));
+        s.push('\n');
+    }
+    atomic_write(&out.join(format!("{id}.csv")), s.as_bytes())
+}

@@ -1,0 +1,254 @@
+//! Command-line interface: parse, call the library, print.
+
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand};
+use clathrate::analysis::Summary;
+use clathrate::pipeline::{diff::diff, run_pipeline, Cache, Checkpoint, RunOptions, Scale};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "clathrate",
+    version,
+    about = "Deterministic DEM of gas hydrate in marine sediment"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a pipeline; prints `<stage> <hit|miss> <checkpoint-id>` per stage.
+    Run {
+        pipeline: PathBuf,
+        #[arg(long, value_enum, default_value = "smoke")]
+        scale: Scale,
+        /// Override a parameter: STAGE.KEY=VALUE (re-runs that stage and later ones).
+        #[arg(long = "set", value_name = "STAGE.KEY=VALUE")]
+        sets: Vec<String>,
+        /// Stop after this stage.
+        #[arg(long)]
+        until: Option<String>,
+        #[arg(long, default_value = "data/cache")]
+        cache: PathBuf,
+        /// Worker threads (results are identical for any count).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+    /// Show a checkpoint (path or id prefix in the cache).
+    Inspect {
+        checkpoint: String,
+        /// Print provenance, summary and the particle table as JSON.
+        #[arg(long)]
+        json: bool,
+        #[arg(long, default_value = "data/cache")]
+        cache: PathBuf,
+    },
+    /// Compare two checkpoints; exit 0 identical, 1 different, 2 error.
+    Diff {
+        a: String,
+        b: String,
+        #[arg(long, default_value = "data/cache")]
+        cache: PathBuf,
+    },
+    /// Regenerate figures (PNG + SVG + CSV), running pipelines as needed.
+    Figures {
+        #[arg(long = "only", value_name = "ID")]
+        only: Vec<String>,
+        #[arg(long, value_enum, default_value = "smoke")]
+        scale: Scale,
+        #[arg(long, default_value = "figures")]
+        out: PathBuf,
+        #[arg(long, default_value = "data/cache")]
+        cache: PathBuf,
+        /// Folder holding the pipeline files.
+        #[arg(long, default_value = "pipeline")]
+        pipelines: PathBuf,
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+    /// Measure particle-steps per second (granular kernel).
+    Bench {
+        /// Particle counts.
+        #[arg(long, value_delimiter = ',', default_value = "10000,40000")]
+        sizes: Vec<usize>,
+        #[arg(long, value_delimiter = ',', default_value = "1,2")]
+        threads: Vec<usize>,
+        #[arg(long, default_value_t = 200)]
+        steps: u64,
+    },
+}
+
+fn inspect(what: &str, json: bool, cache: &Cache) -> Result<()> {
+    let (bytes, id) = cache.resolve(what)?;
+    let c = Checkpoint::decode(&bytes).with_context(|| format!("checkpoint {id}"))?;
+    let summary = Summary::of(&c.scene);
+    if json {
+        let p = &c.scene.particles;
+        let table: Vec<serde_json::Value> = (0..p.len())
+            .map(|i| {
+                serde_json::json!({
+                    "id": p.id[i], "kind": p.kind[i].name(), "x": p.pos[i].x, "y": p.pos[i].y,
+                    "r": p.radius[i], "vx": p.vel[i].x, "vy": p.vel[i].y, "omega": p.omega[i],
+                    "material": p.material[i], "fixed": p.fixed[i],
+                })
+            })
+            .collect();
+        let params: serde_json::Value = serde_json::from_str(&c.provenance.params_json)?;
+        let out = serde_json::json!({
+            "id": id,
+            "format_version": c.format_version,
+            "encoding": c.encoding,
+            "provenance": {
+                "stage": c.provenance.stage, "params": params, "parent": c.provenance.parent,
+                "code_fingerprint": c.provenance.code_fingerprint, "code_version": c.provenance.code_version,
+            },
+            "summary": summary,
+            "particles": table,
+        });
+        println!("{}", serde_json::to_string_pretty(&out)?);
+    } else {
+        let s = &summary;
+        println!("checkpoint   {id}");
+        println!(
+            "stage        {} (parent {})",
+            c.provenance.stage,
+            c.provenance.parent.as_deref().unwrap_or("none")
+        );
+        println!(
+            "code         {} v{}",
+            c.provenance.code_fingerprint, c.provenance.code_version
+        );
+        println!("step/time    {} / {:.6e} s", s.step, s.time);
+        println!("particles    {} {:?}", s.particles, s.per_kind);
+        println!("box          {:.6e} × {:.6e} m", s.box_width, s.box_height);
+        println!(
+            "porosity     {:.6}  (void ratio {:.6})",
+            s.porosity, s.void_ratio
+        );
+        println!(
+            "wall σ       xx {:.6e}  xy {:.6e}  yy {:.6e} Pa",
+            s.wall_stress[0], s.wall_stress[1], s.wall_stress[2]
+        );
+        println!(
+            "contact σ    xx {:.6e}  xy {:.6e}  yy {:.6e} Pa",
+            s.contact_stress[0], s.contact_stress[1], s.contact_stress[2]
+        );
+        println!(
+            "contacts     {} pair, {} wall; coordination {:.3}",
+            s.pair_contacts, s.wall_contacts, s.coordination
+        );
+        println!("kinetic E    {:.6e} J/m", s.kinetic_energy);
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result: Result<ExitCode> = (|| match cli.command {
+        Command::Run {
+            pipeline,
+            scale,
+            sets,
+            until,
+            cache,
+            threads,
+        } => {
+            let opts = RunOptions {
+                scale,
+                sets,
+                until,
+                cache,
+                threads,
+            };
+            run_pipeline(&pipeline, &opts, |r| println!("{r}"))?;
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Inspect {
+            checkpoint,
+            json,
+            cache,
+        } => {
+            inspect(&checkpoint, json, &Cache::new(cache))?;
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Diff { a, b, cache } => {
+            let cache = Cache::new(cache);
+            let (ba, ia) = cache.resolve(&a)?;
+            let (bb, ib) = cache.resolve(&b)?;
+            if ia == ib {
+                println!("identical: {ia}");
+                return Ok(ExitCode::SUCCESS);
+            }
+            let ca = Checkpoint::decode(&ba).with_context(|| format!("checkpoint {ia}"))?;
+            let cb = Checkpoint::decode(&bb).with_context(|| format!("checkpoint {ib}"))?;
+            println!("a: {ia}\nb: {ib}");
+            for line in diff(&ca, &cb) {
+                println!("{line}");
+            }
+            Ok(ExitCode::from(1))
+        }
+        Command::Figures {
+            only,
+            scale,
+            out,
+            cache,
+            pipelines,
+            threads,
+        } => {
+            let ctx = clathrate::figures::FigureContext {
+                scale,
+                out,
+                cache,
+                pipelines,
+                threads,
+            };
+            clathrate::figures::generate(&ctx, &only, |id| println!("figure {id}"))?;
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Bench {
+            sizes,
+            threads,
+            steps,
+        } => {
+            println!(
+                "{:<14} {:>8} {:>7} {:>6} {:>10} {:>16} {:>12}",
+                "scene",
+                "disks",
+                "threads",
+                "steps",
+                "contacts/p",
+                "particle-steps/s",
+                "ns/contact"
+            );
+            for &n in &sizes {
+                let mut base = None;
+                for &t in &threads {
+                    let r = clathrate::bench::granular(n, steps, t);
+                    let ratio =
+                        r.particle_steps_per_s / *base.get_or_insert(r.particle_steps_per_s);
+                    println!(
+                        "{:<14} {:>8} {:>7} {:>6} {:>10.2} {:>16.3e} {:>12.1}  ({ratio:.2}× 1st)",
+                        r.scene,
+                        r.particles,
+                        r.threads,
+                        r.steps,
+                        r.contacts_per_particle,
+                        r.particle_steps_per_s,
+                        r.ns_per_contact
+                    );
+                }
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+    })();
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}

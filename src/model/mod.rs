@@ -1,0 +1,160 @@
+//! What a scene is: particles, materials, walls, contact history and the
+//! simulation clock. Plain serde data; no behaviour beyond derived quantities.
+//!
+//! Conventions: SI units, 2D with an out-of-plane thickness of 1 m (so masses
+//! are kg per metre of depth, stresses N/m² = force per wall length), stresses
+//! positive in compression, on-disk integers `u32`/`u64` (never `usize`).
+
+mod contacts;
+mod particles;
+pub mod walls;
+
+pub use contacts::{ContactStore, PairContact, WallContact};
+pub use particles::{ParticleKind, Particles};
+pub use walls::{Axis, Servo, Side, Wall, WallSet};
+
+use nalgebra::Vector2;
+use serde::{Deserialize, Serialize};
+
+/// Linear contact material (PFC "linear model" properties of one particle).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Material {
+    /// Normal stiffness of one particle, N/m (per metre of depth). Two
+    /// particles in contact act as springs in series.
+    pub kn: f64,
+    /// Shear stiffness, N/m.
+    pub ks: f64,
+    /// Coulomb friction coefficient μ (contact uses the smaller of the two).
+    pub friction: f64,
+    /// Density, kg/m³.
+    pub density: f64,
+}
+
+/// Integration settings that belong to the scene and persist across stages.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Settings {
+    /// PFC local damping coefficient α (0 = undamped, < 1).
+    pub damping: f64,
+    /// Gravity acceleration, m/s².
+    pub gravity: Vector2<f64>,
+    /// Time step = safety × critical estimate (see `engine::timestep`).
+    pub dt_safety: f64,
+    /// Largest overlap, as a fraction of the smaller radius, that counts as
+    /// stable; beyond it the stage stops with a diagnostic.
+    pub max_overlap_ratio: f64,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            damping: 0.7,
+            gravity: Vector2::zeros(),
+            dt_safety: 0.2,
+            max_overlap_ratio: 0.5,
+        }
+    }
+}
+
+/// Serializable ChaCha state: seed, stream and word position fully determine
+/// the generator, so a checkpoint continues the exact same sequence.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct RngState {
+    pub seed: [u8; 32],
+    pub stream: u64,
+    pub word_pos: u128,
+}
+
+impl RngState {
+    pub fn from_seed_u64(seed: u64) -> Self {
+        let mut s = [0u8; 32];
+        s[..8].copy_from_slice(&seed.to_le_bytes());
+        RngState {
+            seed: s,
+            stream: 0,
+            word_pos: 0,
+        }
+    }
+}
+
+/// The full simulation state a checkpoint carries.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Scene {
+    pub particles: Particles,
+    pub materials: Vec<Material>,
+    pub walls: WallSet,
+    pub contacts: ContactStore,
+    pub settings: Settings,
+    /// Simulated time, s.
+    pub time: f64,
+    /// Steps taken since the first stage.
+    pub step: u64,
+    pub rng: RngState,
+}
+
+impl Scene {
+    /// Area enclosed by the box walls, m² (per metre depth: m³).
+    pub fn box_area(&self) -> f64 {
+        self.walls.width() * self.walls.height()
+    }
+
+    /// Porosity n = 1 − (solid area)/(box area); overlaps are not subtracted
+    /// (they are below 1 % of a radius in a stable run).
+    pub fn porosity(&self) -> f64 {
+        1.0 - self.particles.solid_area() / self.box_area()
+    }
+
+    /// Void ratio e = n / (1 − n).
+    pub fn void_ratio(&self) -> f64 {
+        let n = self.porosity();
+        n / (1.0 - n)
+    }
+
+    /// Replace every `-0.0` by `+0.0` so equal states encode to equal bytes.
+    pub fn canonicalize(&mut self) {
+        fn c(x: &mut f64) {
+            if *x == 0.0 {
+                *x = 0.0;
+            }
+        }
+        let p = &mut self.particles;
+        for v in p.pos.iter_mut().chain(p.vel.iter_mut()) {
+            c(&mut v.x);
+            c(&mut v.y);
+        }
+        p.omega.iter_mut().chain(p.rot.iter_mut()).for_each(c);
+        for w in self.walls.walls.iter_mut() {
+            c(&mut w.position);
+            c(&mut w.velocity);
+        }
+        for k in self.contacts.pairs.iter_mut() {
+            c(&mut k.fs);
+            c(&mut k.fn_);
+        }
+        for k in self.contacts.walls.iter_mut() {
+            c(&mut k.fs);
+            c(&mut k.fn_);
+        }
+        c(&mut self.time);
+    }
+}
+
+impl RngState {
+    /// The generator this state describes.
+    pub fn generator(&self) -> rand_chacha::ChaCha8Rng {
+        use rand::SeedableRng;
+        let mut g = rand_chacha::ChaCha8Rng::from_seed(self.seed);
+        g.set_stream(self.stream);
+        g.set_word_pos(self.word_pos);
+        g
+    }
+
+    /// Record where a generator stands, to continue it after a checkpoint.
+    pub fn capture(g: &rand_chacha::ChaCha8Rng) -> Self {
+        RngState {
+            seed: g.get_seed(),
+            stream: g.get_stream(),
+            word_pos: g.get_word_pos(),
+        }
+    }
+}

@@ -1,0 +1,107 @@
+//! Rigid, axis-aligned walls of the sample box, optionally servo-controlled.
+
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Axis {
+    X,
+    Y,
+}
+
+/// Which side of the box a wall closes: `Low` faces +axis, `High` faces −axis.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Side {
+    Low,
+    High,
+}
+
+/// PFC-style servo: each step the wall moves inward at
+/// v = clamp(G (σ_target − σ_measured), ±v_max), G = α L / (Σk_contacts Δt).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Servo {
+    /// Target normal stress on the wall, Pa (compression positive).
+    pub target_stress: f64,
+    /// Relaxation factor α of the adaptive gain (0 < α ≤ 1).
+    pub gain: f64,
+    /// Speed cap, m/s.
+    pub max_speed: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Wall {
+    pub name: String,
+    pub axis: Axis,
+    pub side: Side,
+    /// Coordinate of the wall line along `axis`, m.
+    pub position: f64,
+    /// Velocity along `axis` (not along the normal), m/s.
+    pub velocity: f64,
+    /// Wall normal stiffness, N/m (in series with the particle's).
+    pub kn: f64,
+    pub ks: f64,
+    pub friction: f64,
+    pub servo: Option<Servo>,
+}
+
+impl Wall {
+    /// Unit inward normal component along the wall's axis (+1 or −1).
+    pub fn inward(&self) -> f64 {
+        match self.side {
+            Side::Low => 1.0,
+            Side::High => -1.0,
+        }
+    }
+}
+
+/// The four walls of a rectangular box, in the fixed order left, right,
+/// bottom, top.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct WallSet {
+    pub walls: Vec<Wall>,
+}
+
+pub const LEFT: usize = 0;
+pub const RIGHT: usize = 1;
+pub const BOTTOM: usize = 2;
+pub const TOP: usize = 3;
+
+impl WallSet {
+    /// A box [0, width] × [0, height] with all walls fixed.
+    pub fn rectangle(width: f64, height: f64, kn: f64, ks: f64, friction: f64) -> Self {
+        let w = |name: &str, axis, side, position| Wall {
+            name: name.to_string(),
+            axis,
+            side,
+            position,
+            velocity: 0.0,
+            kn,
+            ks,
+            friction,
+            servo: None,
+        };
+        WallSet {
+            walls: vec![
+                w("left", Axis::X, Side::Low, 0.0),
+                w("right", Axis::X, Side::High, width),
+                w("bottom", Axis::Y, Side::Low, 0.0),
+                w("top", Axis::Y, Side::High, height),
+            ],
+        }
+    }
+
+    pub fn width(&self) -> f64 {
+        self.walls[RIGHT].position - self.walls[LEFT].position
+    }
+
+    pub fn height(&self) -> f64 {
+        self.walls[TOP].position - self.walls[BOTTOM].position
+    }
+
+    /// Length of a wall (the box extent along the other axis), m.
+    pub fn length(&self, w: usize) -> f64 {
+        match self.walls[w].axis {
+            Axis::X => self.height(),
+            Axis::Y => self.width(),
+        }
+    }
+}

@@ -1,0 +1,150 @@
+//! Runs a pipeline: for each stage compute its cache key
+//! sha256(scheme, stage kind, canonical params, input id, code fingerprint),
+//! reuse the cached checkpoint on a hit, otherwise run the stage and store
+//! checkpoint + telemetry atomically. Changing stage k's params changes its
+//! key and, through the input id, the keys of every later stage only.
+
+use super::cache::Cache;
+use super::checkpoint::{Checkpoint, Provenance};
+use super::spec::{Override, PipelineSpec, Scale};
+use super::{sha256_hex, CODE_FINGERPRINT};
+use crate::stages::StageParams;
+use crate::telemetry::TelemetryWriter;
+use anyhow::{anyhow, bail, Context, Result};
+use std::path::{Path, PathBuf};
+
+/// Version of the cache-key scheme itself.
+const KEY_SCHEME: &[u8] = b"clathrate-cache-key-v1";
+
+#[derive(Clone, Debug)]
+pub struct RunOptions {
+    pub scale: Scale,
+    pub sets: Vec<String>,
+    pub until: Option<String>,
+    pub cache: PathBuf,
+    /// Worker threads; `None` = rayon's default.
+    pub threads: Option<usize>,
+}
+
+impl RunOptions {
+    pub fn new(cache: impl Into<PathBuf>, scale: Scale) -> Self {
+        RunOptions {
+            scale,
+            sets: Vec::new(),
+            until: None,
+            cache: cache.into(),
+            threads: None,
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct StageResult {
+    pub label: String,
+    pub kind: String,
+    pub hit: bool,
+    pub id: String,
+}
+
+impl std::fmt::Display for StageResult {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} {} {}",
+            self.label,
+            if self.hit { "hit" } else { "miss" },
+            self.id
+        )
+    }
+}
+
+pub fn cache_key(params: &StageParams, input: Option<&str>) -> String {
+    sha256_hex(&[
+        KEY_SCHEME,
+        params.kind().as_bytes(),
+        &params.canonical_bytes(),
+        input.unwrap_or("").as_bytes(),
+        CODE_FINGERPRINT.as_bytes(),
+    ])
+}
+
+/// Run `path`; `report` is called after each stage (for the CLI's lines).
+pub fn run_pipeline(
+    path: &Path,
+    opts: &RunOptions,
+    mut report: impl FnMut(&StageResult) + Send,
+) -> Result<Vec<StageResult>> {
+    let overrides = opts
+        .sets
+        .iter()
+        .map(|s| Override::parse(s))
+        .collect::<Result<Vec<_>>>()?;
+    let spec = PipelineSpec::load(path, opts.scale, &overrides)?;
+    if let Some(u) = &opts.until {
+        if !spec.stages.iter().any(|s| &s.label == u) {
+            bail!("--until `{u}`: no stage of that name in {}", path.display());
+        }
+    }
+    let pool = {
+        let mut b = rayon::ThreadPoolBuilder::new();
+        if let Some(n) = opts.threads {
+            if n == 0 {
+                bail!("--threads must be ≥ 1");
+            }
+            b = b.num_threads(n);
+        }
+        b.build().context("starting the worker threads")?
+    };
+    let cache = Cache::new(&opts.cache);
+    pool.install(|| {
+        let mut results = Vec::new();
+        let mut input: Option<String> = None;
+        for stage in &spec.stages {
+            let key = cache_key(&stage.params, input.as_deref());
+            let (id, hit) = match cache.lookup(&key)? {
+                Some(id) => (id, true),
+                None => {
+                    let parent = match &input {
+                        Some(id) => Some(cache.load(id)?),
+                        None => None,
+                    };
+                    let mut tel = TelemetryWriter::new(stage.params.kind())?;
+                    let scene = stage
+                        .params
+                        .run(parent.as_ref().map(|c| &c.scene), &mut tel)
+                        .map_err(|e| {
+                            anyhow!(
+                                "{}: stage `{}` failed: {e:#}; no checkpoint written",
+                                path.display(),
+                                stage.label
+                            )
+                        })?;
+                    let ckpt = Checkpoint::new(
+                        Provenance {
+                            stage: stage.params.kind().to_string(),
+                            params_json: stage.params.to_json(),
+                            parent: input.clone(),
+                            code_fingerprint: CODE_FINGERPRINT.to_string(),
+                            code_version: env!("CARGO_PKG_VERSION").to_string(),
+                        },
+                        scene,
+                    );
+                    (cache.store(&key, &ckpt.encode(), &tel.finish()?)?, false)
+                }
+            };
+            let r = StageResult {
+                label: stage.label.clone(),
+                kind: stage.params.kind().to_string(),
+                hit,
+                id: id.clone(),
+            };
+            report(&r);
+            results.push(r);
+            input = Some(id);
+            if opts.until.as_deref() == Some(stage.label.as_str()) {
+                break;
+            }
+        }
+        Ok(results)
+    })
+}

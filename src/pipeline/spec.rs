@@ -1,0 +1,258 @@
+//! Pipeline files (`pipeline/*.toml`): stages in order, each with its
+//! parameters and optional `smoke` / `full` scale overrides.
+//!
+//! ```toml
+//! name = "oedometer"
+//! description = "prepare a sand sample, compress it oedometrically"
+//!
+//! [[stage]]
+//! name = "prepare"          # label, unique in the file; --set uses it
+//! kind = "prepare"          # stage kind, defaults to the label
+//! [stage.params]
+//! width = 0.004
+//! [stage.smoke]             # merged over params at --scale smoke
+//! width = 0.002
+//! ```
+
+use crate::stages::StageParams;
+use anyhow::{anyhow, bail, Context, Result};
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Scale {
+    Smoke,
+    Full,
+}
+
+impl Scale {
+    pub fn name(self) -> &'static str {
+        match self {
+            Scale::Smoke => "smoke",
+            Scale::Full => "full",
+        }
+    }
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawPipeline {
+    name: String,
+    #[serde(default)]
+    description: String,
+    #[serde(rename = "stage")]
+    stages: Vec<RawStage>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawStage {
+    name: String,
+    kind: Option<String>,
+    #[serde(default)]
+    params: toml::Table,
+    #[serde(default)]
+    smoke: toml::Table,
+    #[serde(default)]
+    full: toml::Table,
+}
+
+/// One stage with its resolved, validated parameters.
+#[derive(Clone, Debug)]
+pub struct StageSpec {
+    pub label: String,
+    pub params: StageParams,
+}
+
+#[derive(Clone, Debug)]
+pub struct PipelineSpec {
+    pub path: PathBuf,
+    pub name: String,
+    pub description: String,
+    pub stages: Vec<StageSpec>,
+}
+
+/// `--set STAGE.KEY=VALUE` (KEY may be dotted into sub-tables).
+#[derive(Clone, Debug)]
+pub struct Override {
+    pub stage: String,
+    pub key: Vec<String>,
+    pub value: toml::Value,
+    pub text: String,
+}
+
+impl Override {
+    pub fn parse(text: &str) -> Result<Self> {
+        let (lhs, rhs) = text
+            .split_once('=')
+            .ok_or_else(|| anyhow!("--set `{text}`: expected STAGE.KEY=VALUE"))?;
+        let mut parts = lhs.trim().split('.').map(str::to_string);
+        let stage = parts.next().filter(|s| !s.is_empty());
+        let key: Vec<String> = parts.collect();
+        let (Some(stage), false) = (stage, key.is_empty()) else {
+            bail!("--set `{text}`: expected STAGE.KEY=VALUE");
+        };
+        // A TOML value (number, bool, array, quoted string); else a bare string.
+        let value = toml::from_str::<toml::Table>(&format!("v = {}", rhs.trim()))
+            .ok()
+            .and_then(|mut t| t.remove("v"))
+            .unwrap_or_else(|| toml::Value::String(rhs.trim().to_string()));
+        Ok(Override {
+            stage,
+            key,
+            value,
+            text: text.to_string(),
+        })
+    }
+}
+
+fn merge(base: &mut toml::Table, over: &toml::Table) {
+    for (k, v) in over {
+        match (base.get_mut(k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge(b, o),
+            _ => {
+                base.insert(k.clone(), v.clone());
+            }
+        }
+    }
+}
+
+fn set_path(table: &mut toml::Table, key: &[String], value: toml::Value) {
+    if key.len() == 1 {
+        table.insert(key[0].clone(), value);
+        return;
+    }
+    let sub = table
+        .entry(key[0].clone())
+        .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+    if !sub.is_table() {
+        *sub = toml::Value::Table(toml::Table::new());
+    }
+    set_path(sub.as_table_mut().unwrap(), &key[1..], value);
+}
+
+/// 1-based line of `key = ...` inside the `index`-th `[[stage]]` block.
+fn locate_key(text: &str, index: usize, key: &str) -> Option<usize> {
+    let mut block = None;
+    let mut seen = 0;
+    for (n, line) in text.lines().enumerate() {
+        let t = line.trim();
+        if t.starts_with("[[stage]]") {
+            block = (seen == index).then_some(());
+            seen += 1;
+            continue;
+        }
+        if block.is_some() {
+            if let Some((k, _)) = t.split_once('=') {
+                let k = k.trim().trim_matches('"');
+                if k == key || k.ends_with(&format!(".{key}")) {
+                    return Some(n + 1);
+                }
+            }
+        }
+    }
+    None
+}
+
+fn unknown_field(msg: &str) -> Option<String> {
+    let rest = msg.split("unknown field `").nth(1)?;
+    Some(rest.split('`').next()?.to_string())
+}
+
+impl PipelineSpec {
+    /// Read, merge the scale and the overrides, type-check and validate every
+    /// stage. All bad input is reported here, before any stepping.
+    pub fn load(path: &Path, scale: Scale, overrides: &[Override]) -> Result<Self> {
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("reading pipeline {}", path.display()))?;
+        let shown = path.display();
+        let raw: RawPipeline = toml::from_str(&text).map_err(|e| anyhow!("{shown}: {e}"))?;
+        let mut labels: Vec<&str> = Vec::new();
+        for s in &raw.stages {
+            if labels.contains(&s.name.as_str()) {
+                bail!("{shown}: stage name `{}` appears twice", s.name);
+            }
+            labels.push(&s.name);
+        }
+        for o in overrides {
+            if !labels.contains(&o.stage.as_str()) {
+                bail!(
+                    "--set `{}`: no stage named `{}` in {shown} (stages: {})",
+                    o.text,
+                    o.stage,
+                    labels.join(", ")
+                );
+            }
+        }
+        let mut stages = Vec::new();
+        for (index, s) in raw.stages.iter().enumerate() {
+            let kind = s.kind.clone().unwrap_or_else(|| s.name.clone());
+            if !crate::stages::STAGE_KINDS.contains(&kind.as_str()) {
+                let line = locate_key(&text, index, if s.kind.is_some() { "kind" } else { "name" });
+                bail!(
+                    "{shown}{}: stage `{}` has unknown kind `{kind}` (known: {})",
+                    line.map(|l| format!(":{l}")).unwrap_or_default(),
+                    s.name,
+                    crate::stages::STAGE_KINDS.join(", ")
+                );
+            }
+            let mut table = s.params.clone();
+            merge(
+                &mut table,
+                match scale {
+                    Scale::Smoke => &s.smoke,
+                    Scale::Full => &s.full,
+                },
+            );
+            let from_file = StageParams::parse(&kind, table.clone()).map_err(|e| {
+                let msg = e.to_string();
+                let line = unknown_field(&msg).and_then(|k| locate_key(&text, index, &k));
+                anyhow!(
+                    "{shown}{}: stage `{}`: {}",
+                    line.map(|l| format!(":{l}")).unwrap_or_default(),
+                    s.name,
+                    msg.trim()
+                )
+            })?;
+            let mine: Vec<&Override> = overrides.iter().filter(|o| o.stage == s.name).collect();
+            let params = if mine.is_empty() {
+                from_file
+            } else {
+                for o in &mine {
+                    set_path(&mut table, &o.key, o.value.clone());
+                }
+                StageParams::parse(&kind, table).map_err(|e| {
+                    let texts: Vec<&str> = mine.iter().map(|o| o.text.as_str()).collect();
+                    anyhow!(
+                        "--set {}: stage `{}`: {}",
+                        texts.join(" "),
+                        s.name,
+                        e.to_string().trim()
+                    )
+                })?
+            };
+            params
+                .validate()
+                .map_err(|e| anyhow!("{shown}: stage `{}`: {e}", s.name))?;
+            stages.push(StageSpec {
+                label: s.name.clone(),
+                params,
+            });
+        }
+        if stages.is_empty() {
+            bail!("{shown}: no [[stage]] defined");
+        }
+        if stages[0].params.needs_input() {
+            bail!(
+                "{shown}: the first stage `{}` needs an input checkpoint",
+                stages[0].label
+            );
+        }
+        Ok(PipelineSpec {
+            path: path.to_path_buf(),
+            name: raw.name,
+            description: raw.description,
+            stages,
+        })
+    }
+}

@@ -1,0 +1,188 @@
+//! `compress`: servo-controlled walls load the sample to a target stress,
+//! oedometric (lateral walls fixed, top wall servo) or isotropic (top and
+//! right walls servo, each with its own target), until every servo wall is
+//! within `tolerance` of its target and the mean unbalanced-force ratio is
+//! below `ufr_tolerance`, both for `hold_steps` consecutive steps.
+//!
+//! The servo stays installed in the output scene, so a later stage (growth,
+//! shear) keeps holding the stress.
+
+use super::check;
+use super::cycle::cycle;
+use crate::engine::time_step;
+use crate::model::{walls, Scene, Servo};
+use crate::telemetry::TelemetryWriter;
+use anyhow::{bail, Context, Result};
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum CompressMode {
+    Oedometric,
+    Isotropic,
+}
+
+fn d_mode() -> CompressMode {
+    CompressMode::Oedometric
+}
+fn d_tol() -> f64 {
+    0.01
+}
+fn d_ufr() -> f64 {
+    1e-3
+}
+fn d_gain() -> f64 {
+    0.5
+}
+fn d_speed_fraction() -> f64 {
+    0.002
+}
+fn d_max_steps() -> u64 {
+    500_000
+}
+fn d_hold() -> u64 {
+    200
+}
+fn d_every() -> u64 {
+    1
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CompressParams {
+    #[serde(default = "d_mode")]
+    pub mode: CompressMode,
+    /// Target vertical (top wall) stress, Pa.
+    pub stress: f64,
+    /// Target horizontal (right wall) stress in isotropic mode, Pa;
+    /// defaults to `stress`.
+    #[serde(default)]
+    pub stress_x: Option<f64>,
+    /// Relative tolerance on each servo wall's stress, 0 < tol < 1.
+    #[serde(default = "d_tol")]
+    pub tolerance: f64,
+    /// Upper bound on the mean unbalanced-force ratio at convergence.
+    #[serde(default = "d_ufr")]
+    pub ufr_tolerance: f64,
+    /// Servo relaxation factor α, 0 < α ≤ 1.
+    #[serde(default = "d_gain")]
+    pub gain: f64,
+    /// Wall speed cap as the wall travel per step in units of the smallest
+    /// radius (speed = fraction · r_min / Δt).
+    #[serde(default = "d_speed_fraction")]
+    pub max_wall_step: f64,
+    /// Step budget; not converging within it is an error.
+    #[serde(default = "d_max_steps")]
+    pub max_steps: u64,
+    /// Consecutive converged steps required.
+    #[serde(default = "d_hold")]
+    pub hold_steps: u64,
+    /// Override the scene's local damping α for this stage.
+    #[serde(default)]
+    pub damping: Option<f64>,
+    /// Override the scene's time step safety factor.
+    #[serde(default)]
+    pub dt_safety: Option<f64>,
+    #[serde(default = "d_every")]
+    pub telemetry_every: u64,
+}
+
+impl CompressParams {
+    pub fn validate(&self) -> Result<()> {
+        check::positive("stress", self.stress)?;
+        if let Some(s) = self.stress_x {
+            check::positive("stress_x", s)?;
+            if self.mode == CompressMode::Oedometric {
+                bail!("`stress_x` is only used in mode = \"isotropic\"");
+            }
+        }
+        check::in_range("tolerance", self.tolerance, 1e-9, 1.0)?;
+        check::positive("ufr_tolerance", self.ufr_tolerance)?;
+        if !(self.gain > 0.0 && self.gain <= 1.0) {
+            bail!("`gain` = {} is out of range (0, 1]", self.gain);
+        }
+        check::positive("max_wall_step", self.max_wall_step)?;
+        if let Some(d) = self.damping {
+            check::in_range("damping", d, 0.0, 1.0)?;
+        }
+        if let Some(s) = self.dt_safety {
+            check::in_range("dt_safety", s, 1e-6, 10.0 + f64::EPSILON)?;
+        }
+        if self.telemetry_every == 0 {
+            bail!("`telemetry_every` = 0 must be ≥ 1");
+        }
+        if self.hold_steps == 0 {
+            bail!("`hold_steps` = 0 must be ≥ 1");
+        }
+        Ok(())
+    }
+
+    /// (wall index, target stress) of each servo wall.
+    pub fn servo_walls(&self) -> Vec<(usize, f64)> {
+        match self.mode {
+            CompressMode::Oedometric => vec![(walls::TOP, self.stress)],
+            CompressMode::Isotropic => vec![
+                (walls::TOP, self.stress),
+                (walls::RIGHT, self.stress_x.unwrap_or(self.stress)),
+            ],
+        }
+    }
+}
+
+pub fn run(input: &Scene, p: &CompressParams, tel: &mut TelemetryWriter) -> Result<Scene> {
+    let mut scene = input.clone();
+    if let Some(d) = p.damping {
+        scene.settings.damping = d;
+    }
+    if let Some(s) = p.dt_safety {
+        scene.settings.dt_safety = s;
+    }
+    let dt = time_step(&scene).context("compress: no free particle to integrate")?;
+    let r_min = scene
+        .particles
+        .radius
+        .iter()
+        .cloned()
+        .fold(f64::INFINITY, f64::min);
+    let max_speed = p.max_wall_step * r_min / dt;
+    let servos = p.servo_walls();
+    for &(w, target) in &servos {
+        scene.walls.walls[w].servo = Some(Servo {
+            target_stress: target,
+            gain: p.gain,
+            max_speed,
+        });
+    }
+    let mut held = 0u64;
+    let (tol, ufr_tol) = (p.tolerance, p.ufr_tolerance);
+    let (steps, ok) = cycle(
+        &mut scene,
+        dt,
+        p.max_steps,
+        p.telemetry_every,
+        tel,
+        |_, s| {
+            let at_target = servos
+                .iter()
+                .all(|&(w, t)| ((s.wall_stress[w] - t) / t).abs() < tol);
+            held = if at_target && s.unbalanced_ratio() < ufr_tol {
+                held + 1
+            } else {
+                0
+            };
+            held >= p.hold_steps
+        },
+    )?;
+    if !ok {
+        let w = &scene.walls.walls[walls::TOP];
+        bail!(
+            "compress did not converge within max_steps = {} (top wall at {:.6e} m, target {} Pa ± {}): raise `max_steps` or `max_wall_step`",
+            p.max_steps,
+            w.position,
+            p.stress,
+            p.tolerance
+        );
+    }
+    tel.event(scene.step, "converged", serde_json::json!({"steps": steps}))?;
+    Ok(scene)
+}

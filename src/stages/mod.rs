@@ -1,0 +1,117 @@
+//! Stages: pure functions `(input scene, typed params) -> output scene`, with
+//! telemetry as a side output. One file per stage; `StageParams` is the
+//! registry the pipeline runner dispatches through.
+
+pub mod compress;
+pub mod cycle;
+pub mod prepare;
+
+use crate::model::Scene;
+use crate::telemetry::TelemetryWriter;
+use anyhow::{bail, Result};
+use serde::Serialize;
+
+pub use compress::CompressParams;
+pub use prepare::PrepareParams;
+
+/// Stage kinds this build knows, in pipeline order.
+pub const STAGE_KINDS: &[&str] = &["prepare", "compress"];
+
+/// Typed, validated parameters of one stage run.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub enum StageParams {
+    Prepare(PrepareParams),
+    Compress(CompressParams),
+}
+
+impl StageParams {
+    /// Typed parameters from a merged TOML table. Unknown keys and wrong
+    /// types are errors (serde `deny_unknown_fields`).
+    pub fn parse(kind: &str, table: toml::Table) -> Result<Self> {
+        let v = toml::Value::Table(table);
+        Ok(match kind {
+            "prepare" => StageParams::Prepare(v.try_into()?),
+            "compress" => StageParams::Compress(v.try_into()?),
+            other => bail!(
+                "unknown stage kind `{other}` (known: {})",
+                STAGE_KINDS.join(", ")
+            ),
+        })
+    }
+
+    pub fn kind(&self) -> &'static str {
+        match self {
+            StageParams::Prepare(_) => "prepare",
+            StageParams::Compress(_) => "compress",
+        }
+    }
+
+    /// Range checks, before any stepping. Errors name the key and value.
+    pub fn validate(&self) -> Result<()> {
+        match self {
+            StageParams::Prepare(p) => p.validate(),
+            StageParams::Compress(p) => p.validate(),
+        }
+    }
+
+    /// Whether the stage continues from an input checkpoint.
+    pub fn needs_input(&self) -> bool {
+        !matches!(self, StageParams::Prepare(_))
+    }
+
+    /// Exact, canonical encoding of the typed params (floats bit-exact),
+    /// the bytes that go into the cache key.
+    pub fn canonical_bytes(&self) -> Vec<u8> {
+        bincode::serde::encode_to_vec(self, bincode::config::standard()).expect("params encode")
+    }
+
+    /// Human-readable canonical form stored in provenance.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string(self).expect("params to json")
+    }
+
+    pub fn run(&self, input: Option<&Scene>, tel: &mut TelemetryWriter) -> Result<Scene> {
+        match (self, input) {
+            (StageParams::Prepare(p), _) => prepare::run(p, tel),
+            (StageParams::Compress(p), Some(s)) => compress::run(s, p, tel),
+            (s, None) => bail!("stage `{}` needs an input checkpoint", s.kind()),
+        }
+    }
+}
+
+/// Shared range checks used by the stage `validate` functions.
+pub(crate) mod check {
+    use anyhow::{bail, Result};
+
+    pub fn finite(key: &str, v: f64) -> Result<()> {
+        if !v.is_finite() {
+            bail!("`{key}` = {v} is not a finite number");
+        }
+        Ok(())
+    }
+
+    pub fn positive(key: &str, v: f64) -> Result<()> {
+        finite(key, v)?;
+        if v <= 0.0 {
+            bail!("`{key}` = {v} must be > 0");
+        }
+        Ok(())
+    }
+
+    pub fn non_negative(key: &str, v: f64) -> Result<()> {
+        finite(key, v)?;
+        if v < 0.0 {
+            bail!("`{key}` = {v} must be ≥ 0");
+        }
+        Ok(())
+    }
+
+    /// lo ≤ v < hi.
+    pub fn in_range(key: &str, v: f64, lo: f64, hi: f64) -> Result<()> {
+        finite(key, v)?;
+        if !(lo..hi).contains(&v) {
+            bail!("`{key}` = {v} is out of range [{lo}, {hi})");
+        }
+        Ok(())
+    }
+}
