@@ -5,7 +5,7 @@ use super::plot::{line_figure, render, write_csv, Panel, Series, FAMILY};
 use super::FigureContext;
 use crate::analysis::Summary;
 use crate::pipeline::Checkpoint;
-use crate::telemetry::read_scalars;
+use crate::telemetry::{read_events, read_scalars};
 use anyhow::{anyhow, Result};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -15,65 +15,39 @@ const PIPELINE: &str = "oedometer.toml";
 pub fn void_ratio_vs_stress(ctx: &FigureContext, id: &str) -> Result<()> {
     let results = ctx.pipeline(PIPELINE)?;
     let cid = FigureContext::stage_id(&results, "compress")?;
-    let scalars = read_scalars(&ctx.cache().telemetry(&cid)?)?;
-    let ckpt = ctx.cache().load(&cid)?;
-    let target = serde_json::from_str::<serde_json::Value>(&ckpt.provenance.params_json)?
-        .pointer("/Compress/stress")
-        .and_then(|v| v.as_f64())
-        .unwrap_or(f64::NAN);
-    let pts: Vec<(f64, f64)> = scalars
+    let tel = ctx.cache().telemetry(&cid)?;
+    let scalars = read_scalars(&tel)?;
+    let levels: Vec<(f64, f64)> = read_events(&tel)?
+        .iter()
+        .filter(|e| e["event"] == "converged")
+        .filter_map(|e| Some((e["detail"]["stress_y"].as_f64()? / 1e3, e["detail"]["void_ratio"].as_f64()?)))
+        .collect();
+    let n = ctx.cache().load(&cid)?.scene.particles.len();
+    // The path from the first recorded stress on, on a log stress axis.
+    let x_lo = levels.first().map_or(1.0, |l| l.0) / 2.0;
+    let path: Vec<(f64, f64)> = scalars
         .iter()
         .map(|s| (s.stress_top / 1e3, s.void_ratio))
+        .filter(|p| p.0 >= x_lo)
         .collect();
-    let x_hi = pts
-        .iter()
-        .map(|p| p.0)
-        .fold(0.0, f64::max)
-        .max(target / 1e3)
-        * 1.05;
+    let x_hi = path.iter().chain(&levels).map(|p| p.0).fold(0.0, f64::max) * 1.3;
     let mut p = Panel {
-        title: format!(
-            "Oedometric servo compression to {:.0} kPa ({} disks)",
-            target / 1e3,
-            ckpt.scene.particles.len()
-        ),
-        x_label: "vertical stress on the top wall σv (kPa)".into(),
+        title: format!("Oedometric servo compression, {} load levels ({n} disks)", levels.len()),
+        x_label: "vertical stress on the top wall σv (kPa, log scale)".into(),
         y_label: "void ratio e".into(),
-        x_range: (0.0, x_hi),
+        x_range: (x_lo, x_hi),
         y_range: (0.0, 0.0),
-        series: vec![Series {
-            name: "compress stage".into(),
-            points: pts,
-            color: RGBColor(0, 0, 0),
-        }],
-        marks: vec![(target / 1e3, "target stress".into())],
-    };
-    p.fit_y(0.05);
-    line_figure(&ctx.out, id, &[p])?;
-    let rows: Vec<Vec<f64>> = scalars
-        .iter()
-        .map(|s| {
-            vec![
-                s.step as f64,
-                s.stress_top,
-                s.stress_right,
-                s.void_ratio,
-                s.unbalanced_ratio,
-            ]
-        })
-        .collect();
-    write_csv(
-        &ctx.out,
-        id,
-        &[
-            "step",
-            "stress_top_Pa",
-            "stress_right_Pa",
-            "void_ratio",
-            "unbalanced_ratio",
+        series: vec![
+            Series::line("stress path (every step)", path, RGBColor(150, 150, 150)),
+            Series::markers("converged level", levels.clone(), RGBColor(0, 0, 0)),
         ],
-        &rows,
-    )
+        marks: vec![],
+        log_x: true,
+    };
+    p.fit_y(0.08);
+    line_figure(&ctx.out, id, &[p])?;
+    let rows: Vec<Vec<f64>> = levels.iter().map(|l| vec![l.0 * 1e3, l.1]).collect();
+    write_csv(&ctx.out, id, &["stress_y_Pa", "void_ratio"], &rows)
 }
 
 fn draw_sample<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, c: &Checkpoint) -> Result<()>

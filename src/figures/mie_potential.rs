@@ -33,18 +33,11 @@ pub fn potential_and_force(ctx: &FigureContext, id: &str) -> Result<()> {
         x_range: (0.9, 2.0),
         y_range: (0.0, 0.0),
         series: vec![
-            Series {
-                name: "chosen: spring (r < σ) + Mie".into(),
-                points: pick(&|x| m.potential(x)),
-                color: BLUE,
-            },
-            Series {
-                name: "pure Mie 7-6".into(),
-                points: pick(&|x| m.mie_potential(x)),
-                color: GREY,
-            },
+            Series::line("chosen: spring (r < σ) + Mie", pick(&|x| m.potential(x)), BLUE),
+            Series::line("pure Mie 7-6", pick(&|x| m.mie_potential(x)), GREY),
         ],
         marks: mark.clone(),
+        log_x: false,
     };
     pot.y_range = (-0.045, 0.03);
     let mut force = Panel {
@@ -54,18 +47,11 @@ pub fn potential_and_force(ctx: &FigureContext, id: &str) -> Result<()> {
         x_range: (0.9, 2.0),
         y_range: (0.0, 0.0),
         series: vec![
-            Series {
-                name: "chosen: 4× spring + Mie".into(),
-                points: pick(&|x| m.force(x)),
-                color: RED,
-            },
-            Series {
-                name: "pure Mie 7-6".into(),
-                points: pick(&|x| m.mie_force(x)),
-                color: GREY,
-            },
+            Series::line("chosen: 4× spring + Mie", pick(&|x| m.force(x)), RED),
+            Series::line("pure Mie 7-6", pick(&|x| m.mie_force(x)), GREY),
         ],
         marks: mark,
+        log_x: false,
     };
     force.fit_y(0.05);
     line_figure(&ctx.out, id, &[pot, force])?;
@@ -110,18 +96,11 @@ pub fn stiffness(ctx: &FigureContext, id: &str) -> Result<()> {
         x_range: (0.9, 2.0),
         y_range: (0.0, 0.0),
         series: vec![
-            Series {
-                name: "chosen law".into(),
-                points: pick(&|x| m.stiffness(x)),
-                color: BLUE,
-            },
-            Series {
-                name: "pure Mie 7-6".into(),
-                points: pick(&|x| m.mie_stiffness(x)),
-                color: GREY,
-            },
+            Series::line("chosen law", pick(&|x| m.stiffness(x)), BLUE),
+            Series::line("pure Mie 7-6", pick(&|x| m.mie_stiffness(x)), GREY),
         ],
         marks: vec![(SIGMA, "σ".to_string())],
+        log_x: false,
     };
     p.fit_y(0.05);
     line_figure(&ctx.out, id, &[p])?;

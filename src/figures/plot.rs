@@ -3,6 +3,8 @@
 
 use crate::pipeline::cache::atomic_write;
 use anyhow::{anyhow, Result};
+use plotters::coord::ranged1d::{Ranged, ValueFormatter};
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
@@ -35,6 +37,18 @@ pub struct Series {
     pub name: String,
     pub points: Vec<(f64, f64)>,
     pub color: RGBColor,
+    /// Draw markers instead of a line.
+    pub markers: bool,
+}
+
+impl Series {
+    pub fn line(name: impl Into<String>, points: Vec<(f64, f64)>, color: RGBColor) -> Self {
+        Series { name: name.into(), points, color, markers: false }
+    }
+
+    pub fn markers(name: impl Into<String>, points: Vec<(f64, f64)>, color: RGBColor) -> Self {
+        Series { name: name.into(), points, color, markers: true }
+    }
 }
 
 /// One panel: axes, labels and line series.
@@ -47,6 +61,8 @@ pub struct Panel {
     pub series: Vec<Series>,
     /// Vertical reference lines (x, label).
     pub marks: Vec<(f64, String)>,
+    /// Logarithmic x axis.
+    pub log_x: bool,
 }
 
 impl Panel {
@@ -67,13 +83,31 @@ where
     DB::ErrorType: 'static,
 {
     let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("drawing: {e:?}");
-    let mut chart = ChartBuilder::on(area)
+    let mut builder = ChartBuilder::on(area);
+    builder
         .caption(&p.title, (FAMILY, 20))
         .margin(12)
         .x_label_area_size(45)
-        .y_label_area_size(80)
-        .build_cartesian_2d(p.x_range.0..p.x_range.1, p.y_range.0..p.y_range.1)
-        .map_err(err)?;
+        .y_label_area_size(80);
+    let y = p.y_range.0..p.y_range.1;
+    if p.log_x {
+        let mut chart = builder
+            .build_cartesian_2d((p.x_range.0..p.x_range.1).log_scale(), y)
+            .map_err(err)?;
+        fill_chart(&mut chart, p)
+    } else {
+        let mut chart = builder.build_cartesian_2d(p.x_range.0..p.x_range.1, y).map_err(err)?;
+        fill_chart(&mut chart, p)
+    }
+}
+
+fn fill_chart<'a, DB, XC>(chart: &mut ChartContext<'a, DB, Cartesian2d<XC, RangedCoordf64>>, p: &Panel) -> Result<()>
+where
+    DB: DrawingBackend + 'a,
+    DB::ErrorType: 'static,
+    XC: Ranged<ValueType = f64> + ValueFormatter<f64>,
+{
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("drawing: {e:?}");
     chart
         .configure_mesh()
         .x_desc(&p.x_label)
@@ -84,26 +118,26 @@ where
         .map_err(err)?;
     for (x, label) in &p.marks {
         chart
-            .draw_series(LineSeries::new(
-                vec![(*x, p.y_range.0), (*x, p.y_range.1)],
-                BLACK.mix(0.3),
-            ))
+            .draw_series(LineSeries::new(vec![(*x, p.y_range.0), (*x, p.y_range.1)], BLACK.mix(0.3)))
             .map_err(err)?
             .label(label.as_str())
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.mix(0.3)));
     }
     for s in &p.series {
         let color = s.color;
-        chart
-            .draw_series(LineSeries::new(
-                s.points.iter().cloned(),
-                color.stroke_width(2),
-            ))
-            .map_err(err)?
-            .label(s.name.as_str())
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-            });
+        if s.markers {
+            chart
+                .draw_series(s.points.iter().map(|&q| Circle::new(q, 4, color.filled())))
+                .map_err(err)?
+                .label(s.name.as_str())
+                .legend(move |(x, y)| Circle::new((x + 10, y), 4, color.filled()));
+        } else {
+            chart
+                .draw_series(LineSeries::new(s.points.iter().cloned(), color.stroke_width(2)))
+                .map_err(err)?
+                .label(s.name.as_str())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+        }
     }
     chart
         .configure_series_labels()

@@ -43,6 +43,9 @@ fn d_max_steps() -> u64 {
 fn d_hold() -> u64 {
     200
 }
+fn d_increments() -> u32 {
+    1
+}
 fn d_every() -> u64 {
     1
 }
@@ -54,6 +57,14 @@ pub struct CompressParams {
     pub mode: CompressMode,
     /// Target vertical (top wall) stress, Pa.
     pub stress: f64,
+    /// Number of load increments (oedometer-style staged loading): the
+    /// targets rise geometrically from `initial_stress` to `stress`, each
+    /// level converged before the next; every level is an event.
+    #[serde(default = "d_increments")]
+    pub load_increments: u32,
+    /// First level of the staged loading, Pa (only with load_increments > 1).
+    #[serde(default)]
+    pub initial_stress: Option<f64>,
     /// Target horizontal (right wall) stress in isotropic mode, Pa;
     /// defaults to `stress`.
     #[serde(default)]
@@ -96,6 +107,20 @@ impl CompressParams {
                 bail!("`stress_x` is only used in mode = \"isotropic\"");
             }
         }
+        if self.load_increments == 0 {
+            bail!("`load_increments` = 0 must be ≥ 1");
+        }
+        match (self.initial_stress, self.load_increments) {
+            (Some(s0), n) if n > 1 => {
+                check::positive("initial_stress", s0)?;
+                if s0 >= self.stress {
+                    bail!("`initial_stress` = {s0} must be below `stress` = {}", self.stress);
+                }
+            }
+            (None, n) if n > 1 => bail!("`load_increments` = {n} needs `initial_stress`"),
+            (Some(_), _) => bail!("`initial_stress` is only used with `load_increments` > 1"),
+            _ => {}
+        }
         check::in_range("tolerance", self.tolerance, 1e-9, 1.0)?;
         check::positive("ufr_tolerance", self.ufr_tolerance)?;
         if !(self.gain > 0.0 && self.gain <= 1.0) {
@@ -117,7 +142,18 @@ impl CompressParams {
         Ok(())
     }
 
-    /// (wall index, target stress) of each servo wall.
+    /// Load factors of the levels (the last is 1).
+    pub fn levels(&self) -> Vec<f64> {
+        let n = self.load_increments;
+        match self.initial_stress {
+            Some(s0) if n > 1 => (0..n)
+                .map(|k| (s0 / self.stress).powf(1.0 - k as f64 / (n - 1) as f64))
+                .collect(),
+            _ => vec![1.0],
+        }
+    }
+
+    /// (wall index, final target stress) of each servo wall.
     pub fn servo_walls(&self) -> Vec<(usize, f64)> {
         match self.mode {
             CompressMode::Oedometric => vec![(walls::TOP, self.stress)],
@@ -145,44 +181,48 @@ pub fn run(input: &Scene, p: &CompressParams, tel: &mut TelemetryWriter) -> Resu
         .cloned()
         .fold(f64::INFINITY, f64::min);
     let max_speed = p.max_wall_step * r_min / dt;
-    let servos = p.servo_walls();
-    for &(w, target) in &servos {
-        scene.walls.walls[w].servo = Some(Servo {
-            target_stress: target,
-            gain: p.gain,
-            max_speed,
-        });
-    }
-    let mut held = 0u64;
+    let final_targets = p.servo_walls();
     let (tol, ufr_tol) = (p.tolerance, p.ufr_tolerance);
-    let (steps, ok) = cycle(
-        &mut scene,
-        dt,
-        p.max_steps,
-        p.telemetry_every,
-        tel,
-        |_, s| {
+    for (level, factor) in p.levels().into_iter().enumerate() {
+        let servos: Vec<(usize, f64)> = final_targets.iter().map(|&(w, t)| (w, t * factor)).collect();
+        for &(w, target) in &servos {
+            scene.walls.walls[w].servo = Some(Servo {
+                target_stress: target,
+                gain: p.gain,
+                max_speed,
+            });
+        }
+        let mut held = 0u64;
+        let (steps, ok) = cycle(&mut scene, dt, p.max_steps, p.telemetry_every, tel, |_, s| {
             let at_target = servos
                 .iter()
                 .all(|&(w, t)| ((s.wall_stress[w] - t) / t).abs() < tol);
-            held = if at_target && s.unbalanced_ratio() < ufr_tol {
-                held + 1
-            } else {
-                0
-            };
+            held = if at_target && s.unbalanced_ratio() < ufr_tol { held + 1 } else { 0 };
             held >= p.hold_steps
-        },
-    )?;
-    if !ok {
-        let w = &scene.walls.walls[walls::TOP];
-        bail!(
-            "compress did not converge within max_steps = {} (top wall at {:.6e} m, target {} Pa ± {}): raise `max_steps` or `max_wall_step`",
-            p.max_steps,
-            w.position,
-            p.stress,
-            p.tolerance
-        );
+        })?;
+        if !ok {
+            let w = &scene.walls.walls[walls::TOP];
+            bail!(
+                "compress did not converge at level {} ({:.6e} Pa) within max_steps = {} (top wall at {:.6e} m, tolerance {}): raise `max_steps` or `max_wall_step`",
+                level + 1,
+                servos[0].1,
+                p.max_steps,
+                w.position,
+                p.tolerance
+            );
+        }
+        tel.event(
+            scene.step,
+            "converged",
+            serde_json::json!({
+                "level": level + 1,
+                "steps": steps,
+                "stress_y": servos[0].1,
+                "stress_x": servos.get(1).map(|s| s.1),
+                "void_ratio": scene.void_ratio(),
+                "porosity": scene.porosity(),
+            }),
+        )?;
     }
-    tel.event(scene.step, "converged", serde_json::json!({"steps": steps}))?;
     Ok(scene)
 }

@@ -1,0 +1,34 @@
+//! The parallel passes (neighbour search, contact forces, integration) split
+//! work into chunks; a scene large enough to span several chunks must give
+//! bit-identical state with 1, 2 and 3 threads.
+
+use clathrate::bench::dense_packing;
+use clathrate::engine::{step, time_step, Workspace};
+use clathrate::model::Scene;
+
+fn run(threads: usize) -> (Scene, Vec<u64>) {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    pool.install(|| {
+        let mut s = dense_packing(12_000, 3);
+        let dt = time_step(&s).unwrap();
+        let mut ws = Workspace::default();
+        let mut ke_bits = Vec::new();
+        for _ in 0..60 {
+            let st = step(&mut s, &mut ws, dt).unwrap();
+            ke_bits.push(st.kinetic_energy.to_bits());
+        }
+        (s, ke_bits)
+    })
+}
+
+#[test]
+fn one_two_and_three_threads_agree_bit_for_bit() {
+    let (a, ka) = run(1);
+    assert!(a.contacts.pairs.len() > 20_000, "scene spans several chunks");
+    for t in [2, 3] {
+        let (b, kb) = run(t);
+        assert_eq!(ka, kb, "kinetic energy history differs with {t} threads");
+        let enc = |s: &Scene| bincode::serde::encode_to_vec(s, bincode::config::standard()).unwrap();
+        assert!(enc(&a) == enc(&b), "state differs with {t} threads");
+    }
+}
