@@ -1,0 +1,230 @@
+//! Bad input is refused with a message that names the file, key or value,
+//! before any stepping, and nothing already cached is lost or trusted wrongly.
+
+mod common;
+
+use common::{cli, names, stderr, stdout};
+use std::path::Path;
+
+const SMALL: &str = r#"name = "small"
+
+[[stage]]
+name = "prepare"
+[stage.params]
+width = 1.0e-3
+height = 1.0e-3
+r_min = 4.0e-5
+r_max = 5.0e-5
+porosity = 0.3
+[stage.params.material]
+kn = 1.0e8
+ks = 5.0e7
+friction = 0.5
+density = 2650.0
+[stage.params.wall]
+kn = 1.0e8
+
+[[stage]]
+name = "compress"
+[stage.params]
+stress = 1.0e5
+"#;
+
+fn write(dir: &Path, name: &str, text: &str) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p.to_string_lossy().to_string()
+}
+
+/// Run and expect failure before any stepping: exit ≠ 0, nothing cached.
+fn refused(dir: &Path, args: &[&str]) -> String {
+    let cache = dir.join("cache");
+    let mut a = args.to_vec();
+    a.extend(["--cache", cache.to_str().unwrap()]);
+    let o = cli(&a);
+    assert!(!o.status.success(), "expected failure for {args:?}");
+    assert!(stdout(&o).is_empty(), "no stage may run: {}", stdout(&o));
+    assert!(!cache.join("checkpoints").exists(), "nothing may be written");
+    stderr(&o)
+}
+
+#[test]
+fn unknown_stage_kind_names_it_with_file_and_line() {
+    let d = tempfile::tempdir().unwrap();
+    let f = write(d.path(), "p.toml", &SMALL.replace("name = \"compress\"", "name = \"squash\""));
+    let e = refused(d.path(), &["run", &f]);
+    assert!(e.contains("squash") && e.contains("p.toml:20"), "{e}");
+}
+
+#[test]
+fn unknown_key_in_file_names_key_file_and_line() {
+    let d = tempfile::tempdir().unwrap();
+    let f = write(d.path(), "p.toml", &SMALL.replace("porosity = 0.3", "porosity = 0.3\nwidht = 2.0"));
+    let e = refused(d.path(), &["run", &f]);
+    assert!(e.contains("widht") && e.contains("p.toml:11"), "{e}");
+    let f = write(d.path(), "q.toml", &SMALL.replace("name = \"small\"", "name = \"small\"\ncolour = 1"));
+    let e = refused(d.path(), &["run", &f]);
+    assert!(e.contains("colour") && e.contains("line 2"), "{e}");
+}
+
+#[test]
+fn unknown_key_or_stage_in_set_is_named() {
+    let d = tempfile::tempdir().unwrap();
+    let f = write(d.path(), "p.toml", SMALL);
+    let e = refused(d.path(), &["run", &f, "--set", "prepare.widht=2"]);
+    assert!(e.contains("--set") && e.contains("widht"), "{e}");
+    let e = refused(d.path(), &["run", &f, "--set", "nothere.width=2"]);
+    assert!(e.contains("nothere"), "{e}");
+    let e = refused(d.path(), &["run", &f, "--set", "prepare"]);
+    assert!(e.contains("STAGE.KEY=VALUE"), "{e}");
+    let e = refused(d.path(), &["run", &f, "--until", "nothere"]);
+    assert!(e.contains("nothere"), "{e}");
+}
+
+#[test]
+fn out_of_range_values_are_named_before_stepping() {
+    let d = tempfile::tempdir().unwrap();
+    let f = write(d.path(), "p.toml", SMALL);
+    for (set, key) in [
+        ("prepare.r_min=-1e-5", "r_min"),
+        ("prepare.porosity=1.0", "porosity"),
+        ("prepare.material.kn=0", "material.kn"),
+        ("prepare.width=nan", "width"),
+        ("prepare.damping=1.5", "damping"),
+        ("compress.stress=-5", "stress"),
+        ("compress.tolerance=0", "tolerance"),
+    ] {
+        let e = refused(d.path(), &["run", &f, "--set", set]);
+        assert!(e.contains(&format!("`{key}`")), "{set}: {e}");
+    }
+    let bad_particle = SMALL.replace(
+        "porosity = 0.3",
+        "porosity = 0.3\nparticles = [{ x = 5e-4, y = 5e-4, r = -1e-5 }]",
+    );
+    let f = write(d.path(), "b.toml", &bad_particle);
+    let e = refused(d.path(), &["run", &f]);
+    assert!(e.contains("particles[0].r"), "{e}");
+}
+
+#[test]
+fn unstable_simulation_stops_with_diagnostic_and_no_checkpoint() {
+    let d = tempfile::tempdir().unwrap();
+    let cache = d.path().join("cache");
+    let f = write(d.path(), "p.toml", SMALL);
+    // Far beyond the critical time step: the explicit scheme diverges.
+    let o = cli(&["run", &f, "--set", "prepare.dt_safety=8", "--cache", cache.to_str().unwrap()]);
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    assert!(e.contains("unstable at step") && e.contains("particle"), "{e}");
+    assert!(e.contains("no checkpoint written"), "{e}");
+    assert!(names(&cache.join("checkpoints")).is_empty());
+    assert!(names(&cache.join("runs")).is_empty());
+
+    // Initial overlap beyond the bound: caught at the first step.
+    let two = SMALL.replace(
+        "porosity = 0.3",
+        "porosity = 0.3\nparticles = [{ x = 5.0e-4, y = 5.0e-4, r = 5.0e-5 }, { x = 5.4e-4, y = 5.0e-4, r = 5.0e-5 }]",
+    );
+    let f = write(d.path(), "two.toml", &two);
+    let o = cli(&["run", &f, "--cache", cache.to_str().unwrap()]);
+    let e = stderr(&o);
+    assert!(!o.status.success() && e.contains("overlap") && e.contains("step 0"), "{e}");
+    assert!(e.contains("particle 0") && e.contains("particle 1"), "{e}");
+    assert!(names(&cache.join("checkpoints")).is_empty());
+}
+
+#[test]
+fn corrupt_checkpoint_is_refused_and_never_used() {
+    let d = tempfile::tempdir().unwrap();
+    let cache = d.path().join("cache");
+    let c = cache.to_str().unwrap();
+    let r = common::run(&common::oedometer(), &cache, None, &[], None);
+    let id = &r[1].id;
+    let path = cache.join("checkpoints").join(format!("{id}.ckpt"));
+    let good = std::fs::read(&path).unwrap();
+    let mut bad = good.clone();
+    let mid = bad.len() / 2;
+    bad[mid] ^= 0x40;
+    std::fs::write(&path, &bad).unwrap();
+
+    for args in [vec!["inspect", id.as_str(), "--cache", c], vec!["diff", &r[0].id, id, "--cache", c]] {
+        let o = cli(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(stderr(&o).contains("corrupt"), "{}", stderr(&o));
+    }
+    let o = cli(&["inspect", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+
+    // The runner does not trust it either: it warns, recomputes, repairs.
+    let o = cli(&["run", "pipeline/oedometer.toml", "--cache", c]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("corrupt"), "{}", stderr(&o));
+    assert!(stdout(&o).contains(&format!("compress miss {id}")), "{}", stdout(&o));
+    assert_eq!(std::fs::read(&path).unwrap(), good);
+}
+
+#[test]
+fn killed_run_leaves_nothing_a_later_run_would_trust() {
+    let d = tempfile::tempdir().unwrap();
+    let cache = d.path().join("cache");
+    let c = cache.to_str().unwrap().to_string();
+    let f = write(d.path(), "p.toml", SMALL);
+    // compress with an unreachable criterion runs until killed.
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_clathrate"))
+        .args(["run", &f, "--cache", &c, "--set", "compress.ufr_tolerance=1e-300", "--set", "compress.max_steps=10000000000"])
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let t0 = std::time::Instant::now();
+    while names(&cache.join("runs")).is_empty() {
+        assert!(t0.elapsed().as_secs() < 120, "prepare never finished");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    child.kill().unwrap();
+    child.wait().unwrap();
+    // Only prepare's results exist, complete.
+    assert_eq!(names(&cache.join("runs")).len(), 1);
+    let ckpts = names(&cache.join("checkpoints"));
+    assert_eq!(ckpts.len(), 1, "{ckpts:?}");
+    // A rerun reuses prepare and computes compress afresh.
+    let o = cli(&["run", &f, "--cache", &c]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(out.starts_with("prepare hit ") && out.contains("compress miss "), "{out}");
+}
+
+#[test]
+fn diff_exit_codes() {
+    let d = tempfile::tempdir().unwrap();
+    let cache = d.path().join("cache");
+    let c = cache.to_str().unwrap();
+    let a = common::run(&common::oedometer(), &cache, None, &[], None);
+    let b = common::run(&common::oedometer(), &cache, None, &["compress.stress=8e4"], None);
+    let o = cli(&["diff", &a[1].id, &a[1].id[..12], "--cache", c]);
+    assert_eq!(o.status.code(), Some(0));
+    let o = cli(&["diff", &a[1].id, &b[1].id, "--cache", c]);
+    assert_eq!(o.status.code(), Some(1));
+    let out = stdout(&o);
+    assert!(out.contains("params.Compress.stress: 100000.0 -> 80000.0"), "{out}");
+    assert!(out.contains("porosity") && out.contains("displacement"), "{out}");
+    let o = cli(&["diff", &a[1].id, "ffffffffff", "--cache", c]);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn inspect_json_has_provenance_summary_and_particles() {
+    let d = tempfile::tempdir().unwrap();
+    let cache = d.path().join("cache");
+    let a = common::run(&common::oedometer(), &cache, None, &[], None);
+    let o = cli(&["inspect", &a[1].id[..10], "--json", "--cache", cache.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["id"], a[1].id.as_str());
+    assert_eq!(v["provenance"]["parent"], a[0].id.as_str());
+    assert_eq!(v["provenance"]["stage"], "compress");
+    let n = v["summary"]["particles"].as_u64().unwrap();
+    assert_eq!(v["particles"].as_array().unwrap().len() as u64, n);
+    assert!(v["summary"]["porosity"].as_f64().unwrap() > 0.1);
+    assert!(v["summary"]["coordination"].as_f64().unwrap() > 2.0);
+}
