@@ -2,7 +2,7 @@
 //! granular step on a dense polydisperse packing.
 //!
 //! The packing is a triangular lattice of spacing d with radii uniform in
-//! [0.46 d, 0.56 d], so neighbours whose radii sum past d touch: about four
+//! [0.45 d, 0.55 d], so neighbours whose radii sum past d touch: about four
 //! contacts per disk, friction 0.3, local damping 0.7, walls all round.
 
 use crate::engine::{step, time_step, Workspace};
@@ -28,7 +28,7 @@ pub fn dense_packing(n: usize, seed: u64) -> Scene {
             }
             let x = d * (0.6 + c as f64 + 0.5 * (r % 2) as f64);
             let y = d * 0.6 + dy * r as f64;
-            let rad = d * (0.46 + 0.10 * rng.random::<f64>());
+            let rad = d * (0.45 + 0.10 * rng.random::<f64>());
             let id = p.len() as u32;
             p.push(
                 id,

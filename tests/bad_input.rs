@@ -44,14 +44,21 @@ fn refused(dir: &Path, args: &[&str]) -> String {
     let o = cli(&a);
     assert!(!o.status.success(), "expected failure for {args:?}");
     assert!(stdout(&o).is_empty(), "no stage may run: {}", stdout(&o));
-    assert!(!cache.join("checkpoints").exists(), "nothing may be written");
+    assert!(
+        !cache.join("checkpoints").exists(),
+        "nothing may be written"
+    );
     stderr(&o)
 }
 
 #[test]
 fn unknown_stage_kind_names_it_with_file_and_line() {
     let d = tempfile::tempdir().unwrap();
-    let f = write(d.path(), "p.toml", &SMALL.replace("name = \"compress\"", "name = \"squash\""));
+    let f = write(
+        d.path(),
+        "p.toml",
+        &SMALL.replace("name = \"compress\"", "name = \"squash\""),
+    );
     let e = refused(d.path(), &["run", &f]);
     assert!(e.contains("squash") && e.contains("p.toml:20"), "{e}");
 }
@@ -59,10 +66,18 @@ fn unknown_stage_kind_names_it_with_file_and_line() {
 #[test]
 fn unknown_key_in_file_names_key_file_and_line() {
     let d = tempfile::tempdir().unwrap();
-    let f = write(d.path(), "p.toml", &SMALL.replace("porosity = 0.3", "porosity = 0.3\nwidht = 2.0"));
+    let f = write(
+        d.path(),
+        "p.toml",
+        &SMALL.replace("porosity = 0.3", "porosity = 0.3\nwidht = 2.0"),
+    );
     let e = refused(d.path(), &["run", &f]);
     assert!(e.contains("widht") && e.contains("p.toml:11"), "{e}");
-    let f = write(d.path(), "q.toml", &SMALL.replace("name = \"small\"", "name = \"small\"\ncolour = 1"));
+    let f = write(
+        d.path(),
+        "q.toml",
+        &SMALL.replace("name = \"small\"", "name = \"small\"\ncolour = 1"),
+    );
     let e = refused(d.path(), &["run", &f]);
     assert!(e.contains("colour") && e.contains("line 2"), "{e}");
 }
@@ -112,10 +127,20 @@ fn unstable_simulation_stops_with_diagnostic_and_no_checkpoint() {
     let cache = d.path().join("cache");
     let f = write(d.path(), "p.toml", SMALL);
     // Far beyond the critical time step: the explicit scheme diverges.
-    let o = cli(&["run", &f, "--set", "prepare.dt_safety=8", "--cache", cache.to_str().unwrap()]);
+    let o = cli(&[
+        "run",
+        &f,
+        "--set",
+        "prepare.dt_safety=8",
+        "--cache",
+        cache.to_str().unwrap(),
+    ]);
     assert!(!o.status.success());
     let e = stderr(&o);
-    assert!(e.contains("unstable at step") && e.contains("particle"), "{e}");
+    assert!(
+        e.contains("unstable at step") && e.contains("particle"),
+        "{e}"
+    );
     assert!(e.contains("no checkpoint written"), "{e}");
     assert!(names(&cache.join("checkpoints")).is_empty());
     assert!(names(&cache.join("runs")).is_empty());
@@ -128,7 +153,10 @@ fn unstable_simulation_stops_with_diagnostic_and_no_checkpoint() {
     let f = write(d.path(), "two.toml", &two);
     let o = cli(&["run", &f, "--cache", cache.to_str().unwrap()]);
     let e = stderr(&o);
-    assert!(!o.status.success() && e.contains("overlap") && e.contains("step 0"), "{e}");
+    assert!(
+        !o.status.success() && e.contains("overlap") && e.contains("step 0"),
+        "{e}"
+    );
     assert!(e.contains("particle 0") && e.contains("particle 1"), "{e}");
     assert!(names(&cache.join("checkpoints")).is_empty());
 }
@@ -147,7 +175,10 @@ fn corrupt_checkpoint_is_refused_and_never_used() {
     bad[mid] ^= 0x40;
     std::fs::write(&path, &bad).unwrap();
 
-    for args in [vec!["inspect", id.as_str(), "--cache", c], vec!["diff", &r[0].id, id, "--cache", c]] {
+    for args in [
+        vec!["inspect", id.as_str(), "--cache", c],
+        vec!["diff", &r[0].id, id, "--cache", c],
+    ] {
         let o = cli(&args);
         assert_eq!(o.status.code(), Some(2), "{args:?}");
         assert!(stderr(&o).contains("corrupt"), "{}", stderr(&o));
@@ -159,7 +190,11 @@ fn corrupt_checkpoint_is_refused_and_never_used() {
     let o = cli(&["run", "pipeline/oedometer.toml", "--cache", c]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stderr(&o).contains("corrupt"), "{}", stderr(&o));
-    assert!(stdout(&o).contains(&format!("compress miss {id}")), "{}", stdout(&o));
+    assert!(
+        stdout(&o).contains(&format!("compress miss {id}")),
+        "{}",
+        stdout(&o)
+    );
     assert_eq!(std::fs::read(&path).unwrap(), good);
 }
 
@@ -171,7 +206,16 @@ fn killed_run_leaves_nothing_a_later_run_would_trust() {
     let f = write(d.path(), "p.toml", SMALL);
     // compress with an unreachable criterion runs until killed.
     let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_clathrate"))
-        .args(["run", &f, "--cache", &c, "--set", "compress.ufr_tolerance=1e-300", "--set", "compress.max_steps=10000000000"])
+        .args([
+            "run",
+            &f,
+            "--cache",
+            &c,
+            "--set",
+            "compress.ufr_tolerance=1e-300",
+            "--set",
+            "compress.max_steps=10000000000",
+        ])
         .stdout(std::process::Stdio::piped())
         .spawn()
         .unwrap();
@@ -191,7 +235,10 @@ fn killed_run_leaves_nothing_a_later_run_would_trust() {
     let o = cli(&["run", &f, "--cache", &c]);
     assert!(o.status.success(), "{}", stderr(&o));
     let out = stdout(&o);
-    assert!(out.starts_with("prepare hit ") && out.contains("compress miss "), "{out}");
+    assert!(
+        out.starts_with("prepare hit ") && out.contains("compress miss "),
+        "{out}"
+    );
 }
 
 #[test]
@@ -200,14 +247,26 @@ fn diff_exit_codes() {
     let cache = d.path().join("cache");
     let c = cache.to_str().unwrap();
     let a = common::run(&common::oedometer(), &cache, None, &[], None);
-    let b = common::run(&common::oedometer(), &cache, None, &["compress.stress=8e4"], None);
+    let b = common::run(
+        &common::oedometer(),
+        &cache,
+        None,
+        &["compress.stress=8e4"],
+        None,
+    );
     let o = cli(&["diff", &a[1].id, &a[1].id[..12], "--cache", c]);
     assert_eq!(o.status.code(), Some(0));
     let o = cli(&["diff", &a[1].id, &b[1].id, "--cache", c]);
     assert_eq!(o.status.code(), Some(1));
     let out = stdout(&o);
-    assert!(out.contains("params.Compress.stress: 100000.0 -> 80000.0"), "{out}");
-    assert!(out.contains("porosity") && out.contains("displacement"), "{out}");
+    assert!(
+        out.contains("params.Compress.stress: 100000.0 -> 80000.0"),
+        "{out}"
+    );
+    assert!(
+        out.contains("porosity") && out.contains("displacement"),
+        "{out}"
+    );
     let o = cli(&["diff", &a[1].id, "ffffffffff", "--cache", c]);
     assert_eq!(o.status.code(), Some(2));
 }
@@ -217,7 +276,13 @@ fn inspect_json_has_provenance_summary_and_particles() {
     let d = tempfile::tempdir().unwrap();
     let cache = d.path().join("cache");
     let a = common::run(&common::oedometer(), &cache, None, &[], None);
-    let o = cli(&["inspect", &a[1].id[..10], "--json", "--cache", cache.to_str().unwrap()]);
+    let o = cli(&[
+        "inspect",
+        &a[1].id[..10],
+        "--json",
+        "--cache",
+        cache.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["id"], a[1].id.as_str());

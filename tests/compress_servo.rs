@@ -8,7 +8,13 @@ use clathrate::model::walls::{RIGHT, TOP};
 use clathrate::model::Scene;
 
 fn wall_normal_stress(s: &Scene, w: usize) -> f64 {
-    let f: f64 = s.contacts.walls.iter().filter(|c| c.w as usize == w).map(|c| c.fn_).sum();
+    let f: f64 = s
+        .contacts
+        .walls
+        .iter()
+        .filter(|c| c.w as usize == w)
+        .map(|c| c.fn_)
+        .sum();
     f / s.walls.length(w)
 }
 
@@ -19,13 +25,21 @@ fn oedometric_compression_reaches_target_within_one_percent() {
     let c = common::load(dir.path(), &r[1].id);
     let target = 1.0e5;
     let top = wall_normal_stress(&c.scene, TOP);
-    assert!(((top - target) / target).abs() < 0.01, "top wall stress {top} Pa vs target {target}");
+    assert!(
+        ((top - target) / target).abs() < 0.01,
+        "top wall stress {top} Pa vs target {target}"
+    );
 
     // Walls vs contacts (Love–Weber), within 3 %.
     let (w, k) = (wall_stress(&c.scene), contact_stress(&c.scene));
     for (i, name) in [(0, "xx"), (1, "yy")] {
         let rel = (k[(i, i)] - w[(i, i)]) / w[(i, i)];
-        assert!(rel.abs() < 0.03, "σ{name}: walls {} vs contacts {} ({rel:+.3})", w[(i, i)], k[(i, i)]);
+        assert!(
+            rel.abs() < 0.03,
+            "σ{name}: walls {} vs contacts {} ({rel:+.3})",
+            w[(i, i)],
+            k[(i, i)]
+        );
     }
     // Oedometric: K0 = σxx/σyy is a real lateral stress ratio, not a target.
     let k0 = w[(0, 0)] / w[(1, 1)];

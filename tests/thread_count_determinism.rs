@@ -7,7 +7,10 @@ use clathrate::engine::{step, time_step, Workspace};
 use clathrate::model::Scene;
 
 fn run(threads: usize) -> (Scene, Vec<u64>) {
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
     pool.install(|| {
         let mut s = dense_packing(12_000, 3);
         let dt = time_step(&s).unwrap();
@@ -24,11 +27,31 @@ fn run(threads: usize) -> (Scene, Vec<u64>) {
 #[test]
 fn one_two_and_three_threads_agree_bit_for_bit() {
     let (a, ka) = run(1);
-    assert!(a.contacts.pairs.len() > 20_000, "scene spans several chunks");
+    assert!(
+        a.contacts.pairs.len() > 20_000,
+        "scene spans several chunks"
+    );
     for t in [2, 3] {
         let (b, kb) = run(t);
         assert_eq!(ka, kb, "kinetic energy history differs with {t} threads");
-        let enc = |s: &Scene| bincode::serde::encode_to_vec(s, bincode::config::standard()).unwrap();
+        let enc =
+            |s: &Scene| bincode::serde::encode_to_vec(s, bincode::config::standard()).unwrap();
         assert!(enc(&a) == enc(&b), "state differs with {t} threads");
     }
+}
+
+#[test]
+fn verlet_list_reuse_does_not_change_results() {
+    // A fresh workspace rebuilds the neighbour list every step; a kept one
+    // reuses it within the skin. The states must agree bit for bit.
+    let mut a = dense_packing(3_000, 5);
+    let mut b = a.clone();
+    let dt = time_step(&a).unwrap();
+    let mut kept = Workspace::default();
+    for _ in 0..100 {
+        step(&mut a, &mut kept, dt).unwrap();
+        step(&mut b, &mut Workspace::default(), dt).unwrap();
+    }
+    assert!(kept.list_rebuilds() < 100, "the list was reused");
+    assert!(a == b, "reusing the Verlet list changed the result");
 }

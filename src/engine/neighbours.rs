@@ -1,15 +1,93 @@
-//! Cell-list neighbour search for touching disks.
+//! Neighbour search: a cell list builds a Verlet list of pairs within
+//! r_i + r_j + skin, reused until some particle has moved more than skin/2
+//! (or radii, particle count or walls changed), after which it is rebuilt.
 //!
-//! Cells are square with side 2 r_max (so only the 3×3 block around a cell
-//! can hold a touching partner). Particles are bucketed by a counting sort,
-//! which keeps the bucket order = index order, and each particle looks only
-//! for partners j > i, so the candidate list comes out sorted by (i, j)
-//! without a global sort, whatever the thread count.
+//! The touching pairs of a step are filtered from the list in list order, so
+//! they come out sorted by (i, j) and are exactly the pairs whose disks
+//! overlap — the same set whether the list is fresh or old. The skin changes
+//! speed only, never results, and a restarted run (fresh list) reproduces an
+//! uninterrupted one bit for bit.
+//!
+//! Cells are square with side 2 r_max + skin, so only the 3×3 block around a
+//! cell can hold a partner. Particles are bucketed by a counting sort (bucket
+//! order = index order) and each looks only for partners j > i.
 
 use nalgebra::Vector2;
 use rayon::prelude::*;
 
-/// Reusable grid buffers (scratch: never stored in a checkpoint).
+const CHUNK: usize = 2048;
+
+/// Verlet list and its reference state (scratch: never checkpointed).
+#[derive(Default, Debug, Clone)]
+pub struct NeighbourList {
+    /// Candidate pairs (i < j), sorted.
+    pub pairs: Vec<(u32, u32)>,
+    /// Candidate (wall, particle) contacts, sorted.
+    pub walls: Vec<(u32, u32)>,
+    ref_pos: Vec<Vector2<f64>>,
+    ref_radius: Vec<f64>,
+    ref_walls: Vec<f64>,
+    skin: f64,
+    pub rebuilds: u64,
+    grid: CellGrid,
+}
+
+impl NeighbourList {
+    /// Make sure the list covers every pair that can touch now.
+    /// `walls` = (axis coordinate index 0/1, position, inward sign) per wall.
+    pub fn update(&mut self, pos: &[Vector2<f64>], radius: &[f64], walls: &[(usize, f64, f64)]) {
+        if !self.needs_rebuild(pos, radius, walls) {
+            return;
+        }
+        let r_min = radius.iter().cloned().fold(f64::INFINITY, f64::min);
+        self.skin = 0.3 * r_min;
+        self.grid.build(pos, radius, self.skin);
+        self.grid
+            .pairs_within(pos, radius, self.skin, &mut self.pairs);
+        self.walls.clear();
+        for (w, &(axis, at, inward)) in walls.iter().enumerate() {
+            for (i, p) in pos.iter().enumerate() {
+                if (p[axis] - at) * inward < radius[i] + self.skin {
+                    self.walls.push((w as u32, i as u32));
+                }
+            }
+        }
+        self.ref_pos.clear();
+        self.ref_pos.extend_from_slice(pos);
+        self.ref_radius.clear();
+        self.ref_radius.extend_from_slice(radius);
+        self.ref_walls = walls.iter().map(|w| w.1).collect();
+        self.rebuilds += 1;
+    }
+
+    fn needs_rebuild(
+        &self,
+        pos: &[Vector2<f64>],
+        radius: &[f64],
+        walls: &[(usize, f64, f64)],
+    ) -> bool {
+        if pos.len() != self.ref_pos.len()
+            || radius != self.ref_radius.as_slice()
+            || walls.len() != self.ref_walls.len()
+        {
+            return true;
+        }
+        let half = 0.5 * self.skin;
+        if walls
+            .iter()
+            .zip(&self.ref_walls)
+            .any(|(w, r)| (w.1 - r).abs() > half)
+        {
+            return true;
+        }
+        let limit = half * half;
+        pos.par_chunks(CHUNK)
+            .zip(self.ref_pos.par_chunks(CHUNK))
+            .any(|(a, b)| a.iter().zip(b).any(|(p, q)| (p - q).norm_squared() > limit))
+    }
+}
+
+/// Cell-list buckets.
 #[derive(Default, Debug, Clone)]
 pub struct CellGrid {
     origin: Vector2<f64>,
@@ -21,8 +99,6 @@ pub struct CellGrid {
     cell_of: Vec<u32>,
 }
 
-const CHUNK: usize = 2048;
-
 impl CellGrid {
     fn cell_coords(&self, p: &Vector2<f64>) -> (usize, usize) {
         let cx = ((p.x - self.origin.x) * self.inv_cell).floor();
@@ -33,8 +109,8 @@ impl CellGrid {
         )
     }
 
-    /// Bucket all particles. `pos` must be finite.
-    pub fn build(&mut self, pos: &[Vector2<f64>], radius: &[f64]) {
+    /// Bucket all particles for partner distances up to 2 r_max + skin.
+    pub fn build(&mut self, pos: &[Vector2<f64>], radius: &[f64], skin: f64) {
         let n = pos.len();
         let r_max = radius.iter().cloned().fold(0.0_f64, f64::max).max(1e-300);
         let (mut lo, mut hi) = (Vector2::repeat(f64::MAX), Vector2::repeat(f64::MIN));
@@ -42,26 +118,28 @@ impl CellGrid {
             lo = lo.inf(p);
             hi = hi.sup(p);
         }
-        let cell = 2.0 * r_max;
+        let cell = 2.0 * r_max + skin;
         self.origin = lo;
         self.inv_cell = 1.0 / cell;
-        // Bound the grid so a few escaped particles cannot blow up memory.
+        // Bound the grid so a few escaped particles cannot blow up memory:
+        // coarser cells stay correct, only slower.
         let cap = (4 * n).max(16) as f64;
-        let mut nx = (((hi.x - lo.x) / cell).floor() + 1.0).max(1.0);
-        let mut ny = (((hi.y - lo.y) / cell).floor() + 1.0).max(1.0);
+        let (mut nx, mut ny) = (
+            ((hi.x - lo.x) / cell).floor() + 1.0,
+            ((hi.y - lo.y) / cell).floor() + 1.0,
+        );
         if nx * ny > cap {
             let s = (nx * ny / cap).sqrt();
-            nx = (nx / s).ceil();
-            ny = (ny / s).ceil();
-            self.inv_cell = (nx / (hi.x - lo.x + cell)).min(ny / (hi.y - lo.y + cell));
+            self.inv_cell /= s;
+            nx = ((hi.x - lo.x) * self.inv_cell).floor() + 1.0;
+            ny = ((hi.y - lo.y) * self.inv_cell).floor() + 1.0;
         }
-        self.nx = nx as usize;
-        self.ny = ny as usize;
+        self.nx = nx.max(1.0) as usize;
+        self.ny = ny.max(1.0) as usize;
         let ncell = self.nx * self.ny;
         self.cell_start.clear();
         self.cell_start.resize(ncell + 1, 0);
         self.cell_of.clear();
-        self.cell_of.reserve(n);
         for p in pos {
             let (cx, cy) = self.cell_coords(p);
             let c = cy * self.nx + cx;
@@ -81,31 +159,38 @@ impl CellGrid {
         }
     }
 
-    /// All pairs (i, j), i < j, whose disks overlap (distance < r_i + r_j),
-    /// sorted by (i, j).
-    pub fn touching_pairs(&self, pos: &[Vector2<f64>], radius: &[f64], out: &mut Vec<(u32, u32)>) {
+    /// All pairs (i, j), i < j, with distance < r_i + r_j + skin, sorted.
+    pub fn pairs_within(
+        &self,
+        pos: &[Vector2<f64>],
+        radius: &[f64],
+        skin: f64,
+        out: &mut Vec<(u32, u32)>,
+    ) {
         let n = pos.len();
         let chunks: Vec<Vec<(u32, u32)>> = (0..n.div_ceil(CHUNK))
             .into_par_iter()
             .map(|c| {
-                let mut local = Vec::with_capacity(CHUNK * 3);
-                let mut row: Vec<u32> = Vec::with_capacity(16);
+                let mut local = Vec::with_capacity(CHUNK * 4);
+                let mut row: Vec<u32> = Vec::with_capacity(32);
                 for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
                     row.clear();
-                    let pi = pos[i];
-                    let ri = radius[i];
+                    let (pi, ri) = (pos[i], radius[i]);
                     let ci = self.cell_of[i] as usize;
                     let (cx, cy) = (ci % self.nx, ci / self.nx);
                     for yy in cy.saturating_sub(1)..=(cy + 1).min(self.ny - 1) {
                         for xx in cx.saturating_sub(1)..=(cx + 1).min(self.nx - 1) {
                             let cc = yy * self.nx + xx;
-                            let (s, e) = (self.cell_start[cc], self.cell_start[cc + 1]);
-                            for &j in &self.order[s as usize..e as usize] {
+                            let (s, e) = (
+                                self.cell_start[cc] as usize,
+                                self.cell_start[cc + 1] as usize,
+                            );
+                            for &j in &self.order[s..e] {
                                 if (j as usize) <= i {
                                     continue;
                                 }
                                 let d = pos[j as usize] - pi;
-                                let rs = ri + radius[j as usize];
+                                let rs = ri + radius[j as usize] + skin;
                                 if d.norm_squared() < rs * rs {
                                     row.push(j);
                                 }
@@ -125,29 +210,54 @@ impl CellGrid {
     }
 }
 
+/// The candidates that actually overlap now, in candidate order.
+pub fn touching(
+    candidates: &[(u32, u32)],
+    pos: &[Vector2<f64>],
+    radius: &[f64],
+    out: &mut Vec<(u32, u32)>,
+) {
+    let chunks: Vec<Vec<(u32, u32)>> = candidates
+        .par_chunks(4 * CHUNK)
+        .map(|cs| {
+            cs.iter()
+                .copied()
+                .filter(|&(i, j)| {
+                    let d = pos[j as usize] - pos[i as usize];
+                    let rs = radius[i as usize] + radius[j as usize];
+                    d.norm_squared() < rs * rs
+                })
+                .collect()
+        })
+        .collect();
+    out.clear();
+    for c in chunks {
+        out.extend_from_slice(&c);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    #[test]
-    fn grid_finds_same_pairs_as_brute_force() {
-        let mut pos = Vec::new();
-        let mut rad = Vec::new();
-        let mut s = 12345u64;
+    fn cloud(n: usize, seed: u64) -> (Vec<Vector2<f64>>, Vec<f64>) {
+        let mut s = seed;
         let mut rnd = || {
             s = s
                 .wrapping_mul(6364136223846793005)
                 .wrapping_add(1442695040888963407);
             (s >> 11) as f64 / (1u64 << 53) as f64
         };
-        for _ in 0..500 {
+        let mut pos = Vec::new();
+        let mut rad = Vec::new();
+        for _ in 0..n {
             pos.push(Vector2::new(rnd(), rnd()));
             rad.push(0.01 + 0.02 * rnd());
         }
-        let mut grid = CellGrid::default();
-        grid.build(&pos, &rad);
-        let mut got = Vec::new();
-        grid.touching_pairs(&pos, &rad, &mut got);
+        (pos, rad)
+    }
+
+    fn brute(pos: &[Vector2<f64>], rad: &[f64]) -> Vec<(u32, u32)> {
         let mut want = Vec::new();
         for i in 0..pos.len() {
             for j in i + 1..pos.len() {
@@ -156,7 +266,30 @@ mod tests {
                 }
             }
         }
-        assert!(!want.is_empty());
-        assert_eq!(got, want);
+        want
+    }
+
+    #[test]
+    fn verlet_list_finds_same_touching_pairs_as_brute_force_while_moving() {
+        let (mut pos, rad) = cloud(3000, 12345);
+        let mut list = NeighbourList::default();
+        let mut got = Vec::new();
+        let mut s = 99u64;
+        for _ in 0..30 {
+            list.update(&pos, &rad, &[]);
+            touching(&list.pairs, &pos, &rad, &mut got);
+            assert_eq!(got, brute(&pos, &rad));
+            // Random small moves; the list must rebuild when needed.
+            for p in pos.iter_mut() {
+                s = s.wrapping_mul(6364136223846793005).wrapping_add(1);
+                let a = (s >> 11) as f64 / (1u64 << 53) as f64 * std::f64::consts::TAU;
+                *p += 0.0003 * Vector2::new(a.cos(), a.sin());
+            }
+        }
+        assert!(
+            list.rebuilds > 1 && list.rebuilds < 30,
+            "rebuilds: {}",
+            list.rebuilds
+        );
     }
 }

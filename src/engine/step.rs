@@ -1,38 +1,46 @@
 //! One time step as a fixed sequence of phases:
 //!
-//! 1. detect   — cell-list search for touching disks and disk–wall contacts;
-//! 2. history  — merge the new contact set with the stored shear forces;
-//! 3. forces   — linear spring + Coulomb law per contact (parallel, each
+//! 1. detect  — refresh the Verlet list if needed, keep the touching pairs and
+//!    disk–wall contacts, merge them with the stored shear-force history;
+//! 2. forces  — linear spring + Coulomb law per contact (parallel, each
 //!    contact writes only its own slot);
-//! 4. gather   — sum contact forces onto particles and walls in contact order;
-//! 5. servo    — new wall speeds from the measured wall stresses;
-//! 6. motion   — damped central differences per free particle (parallel);
-//! 7. walls    — move walls; advance the clock;
-//! 8. check    — NaN, per-step travel and overlap bounds.
+//! 3. gather  — sum contact forces onto particles and walls in contact order;
+//! 4. servo   — new wall speeds from the measured wall stresses;
+//! 5. motion  — damped central differences per free particle (parallel);
+//! 6. advance — move walls, store the new contact history, advance the clock.
 //!
 //! Every reduction runs in a fixed order, so the result is bit-identical for
-//! any thread count.
+//! any thread count. A state that is no longer a trustworthy solution (NaN,
+//! overlap beyond the bound, a particle moving more than half its radius in
+//! one step) is refused with an `Instability` naming step and particle.
 
 use super::contact_linear::LinearSpring;
 use super::integrate::advance;
-use super::neighbours::CellGrid;
+use super::neighbours::{touching, NeighbourList};
 use super::servo::servo_speed;
-use crate::model::{Axis, PairContact, Scene, WallContact};
+use crate::model::{Axis, PairContact, Scene, Wall, WallContact};
 use nalgebra::Vector2;
 use rayon::prelude::*;
 use std::fmt;
 
-/// Scratch buffers reused between steps. Holds no state that matters for the
+/// Scratch buffers reused between steps. Holds nothing that matters for the
 /// result: a fresh workspace gives the same step.
 #[derive(Default)]
 pub struct Workspace {
-    grid: CellGrid,
-    candidates: Vec<(u32, u32)>,
+    neighbours: NeighbourList,
+    touching: Vec<(u32, u32)>,
     pairs: Vec<PairContact>,
     walls: Vec<WallContact>,
     pair_force: Vec<Vector2<f64>>,
     force: Vec<Vector2<f64>>,
     torque: Vec<f64>,
+}
+
+impl Workspace {
+    /// How often the Verlet list was rebuilt (for benchmarks).
+    pub fn list_rebuilds(&self) -> u64 {
+        self.neighbours.rebuilds
+    }
 }
 
 /// Scalars of one step (what telemetry records).
@@ -49,7 +57,7 @@ pub struct StepStats {
     pub wall_force: [f64; 4],
     /// Normal stress on each wall, Pa (force / wall length).
     pub wall_stress: [f64; 4],
-    /// Largest overlap / smaller radius over all pair contacts.
+    /// Largest overlap / smaller radius over all contacts.
     pub max_overlap_ratio: f64,
 }
 
@@ -99,22 +107,84 @@ impl std::error::Error for Instability {}
 
 const CHUNK: usize = 4096;
 
+/// Coordinate of a point along a wall's axis.
+#[inline]
+fn along(wall: &Wall, p: &Vector2<f64>) -> f64 {
+    match wall.axis {
+        Axis::X => p.x,
+        Axis::Y => p.y,
+    }
+}
+
+/// Unit vector of a wall's axis.
+#[inline]
+fn axis_unit(wall: &Wall) -> Vector2<f64> {
+    match wall.axis {
+        Axis::X => Vector2::new(1.0, 0.0),
+        Axis::Y => Vector2::new(0.0, 1.0),
+    }
+}
+
 /// Advance `scene` by one step of length `dt`.
 pub fn step(scene: &mut Scene, ws: &mut Workspace, dt: f64) -> Result<StepStats, Instability> {
-    let n = scene.particles.len();
+    detect(scene, ws);
+    pair_forces(scene, ws, dt);
     let mut stats = StepStats::default();
+    let wall_k = gather(scene, ws, dt, &mut stats)?;
+    servo(scene, &stats, &wall_k, dt);
+    motion(scene, ws, dt, &mut stats)?;
+    for wall in scene.walls.walls.iter_mut() {
+        wall.position += wall.velocity * dt;
+    }
+    std::mem::swap(&mut scene.contacts.pairs, &mut ws.pairs);
+    std::mem::swap(&mut scene.contacts.walls, &mut ws.walls);
+    scene.time += dt;
+    scene.step += 1;
+    Ok(stats)
+}
 
-    // 1–2. detect and merge history.
-    {
-        let p = &scene.particles;
-        ws.grid.build(&p.pos, &p.radius);
-        ws.grid
-            .touching_pairs(&p.pos, &p.radius, &mut ws.candidates);
-        ws.pairs.clear();
-        let old = &scene.contacts.pairs;
-        let mut k = 0;
-        for &(i, j) in &ws.candidates {
-            let key = ((i as u64) << 32) | j as u64;
+/// Phase 1: the contacts of this step, carrying their shear-force history.
+fn detect(scene: &Scene, ws: &mut Workspace) {
+    let p = &scene.particles;
+    let walls: Vec<(usize, f64, f64)> = scene
+        .walls
+        .walls
+        .iter()
+        .map(|w| {
+            (
+                if w.axis == Axis::X { 0 } else { 1 },
+                w.position,
+                w.inward(),
+            )
+        })
+        .collect();
+    ws.neighbours.update(&p.pos, &p.radius, &walls);
+    touching(&ws.neighbours.pairs, &p.pos, &p.radius, &mut ws.touching);
+
+    // Both lists are sorted by key: merge with a forward-only cursor.
+    ws.pairs.clear();
+    let old = &scene.contacts.pairs;
+    let mut k = 0;
+    for &(i, j) in &ws.touching {
+        let key = ((i as u64) << 32) | j as u64;
+        while k < old.len() && old[k].key() < key {
+            k += 1;
+        }
+        let fs = if k < old.len() && old[k].key() == key {
+            old[k].fs
+        } else {
+            0.0
+        };
+        ws.pairs.push(PairContact { i, j, fs, fn_: 0.0 });
+    }
+    ws.walls.clear();
+    let old = &scene.contacts.walls;
+    let mut k = 0;
+    for &(w, i) in &ws.neighbours.walls {
+        let wall = &scene.walls.walls[w as usize];
+        let gap = (along(wall, &p.pos[i as usize]) - wall.position) * wall.inward();
+        if gap < p.radius[i as usize] {
+            let key = ((w as u64) << 32) | i as u64;
             while k < old.len() && old[k].key() < key {
                 k += 1;
             }
@@ -123,40 +193,13 @@ pub fn step(scene: &mut Scene, ws: &mut Workspace, dt: f64) -> Result<StepStats,
             } else {
                 0.0
             };
-            ws.pairs.push(PairContact { i, j, fs, fn_: 0.0 });
-        }
-        ws.walls.clear();
-        let oldw = &scene.contacts.walls;
-        let mut k = 0;
-        for (w, wall) in scene.walls.walls.iter().enumerate() {
-            for i in 0..n {
-                let c = match wall.axis {
-                    Axis::X => p.pos[i].x,
-                    Axis::Y => p.pos[i].y,
-                };
-                let gap = (c - wall.position) * wall.inward();
-                if gap < p.radius[i] {
-                    let key = ((w as u64) << 32) | i as u64;
-                    while k < oldw.len() && oldw[k].key() < key {
-                        k += 1;
-                    }
-                    let fs = if k < oldw.len() && oldw[k].key() == key {
-                        oldw[k].fs
-                    } else {
-                        0.0
-                    };
-                    ws.walls.push(WallContact {
-                        i: i as u32,
-                        w: w as u32,
-                        fs,
-                        fn_: 0.0,
-                    });
-                }
-            }
+            ws.walls.push(WallContact { i, w, fs, fn_: 0.0 });
         }
     }
+}
 
-    // 3. forces per pair contact.
+/// Phase 2: force on the first particle of every pair contact.
+fn pair_forces(scene: &Scene, ws: &mut Workspace, dt: f64) {
     let p = &scene.particles;
     let mats = &scene.materials;
     ws.pair_force.resize(ws.pairs.len(), Vector2::zeros());
@@ -168,8 +211,8 @@ pub fn step(scene: &mut Scene, ws: &mut Workspace, dt: f64) -> Result<StepStats,
                 let (i, j) = (c.i as usize, c.j as usize);
                 let d = p.pos[j] - p.pos[i];
                 let dist = d.norm();
-                let nrm = d / dist;
-                let t = Vector2::new(-nrm.y, nrm.x);
+                let n = d / dist;
+                let t = Vector2::new(-n.y, n.x);
                 let overlap = p.radius[i] + p.radius[j] - dist;
                 let vt = (p.vel[j] - p.vel[i]).dot(&t)
                     - p.omega[j] * p.radius[j]
@@ -181,18 +224,27 @@ pub fn step(scene: &mut Scene, ws: &mut Workspace, dt: f64) -> Result<StepStats,
                 let (fn_, fsh) = law.forces(overlap, vt, dt, c.fs);
                 c.fs = fsh;
                 c.fn_ = fn_;
-                *f = -fn_ * nrm + fsh * t;
+                *f = -fn_ * n + fsh * t;
             }
         });
+}
 
-    // 4. gather in contact order.
+/// Phase 3: sum forces in contact order, wall contacts included; returns
+/// the summed contact stiffness on each wall (for the servo gain).
+fn gather(
+    scene: &mut Scene,
+    ws: &mut Workspace,
+    dt: f64,
+    stats: &mut StepStats,
+) -> Result<[f64; 4], Instability> {
+    let p = &scene.particles;
+    let mats = &scene.materials;
+    let n = p.len();
     ws.force.clear();
     ws.force.resize(n, Vector2::zeros());
     ws.torque.clear();
     ws.torque.resize(n, 0.0);
-    let mut fn_sum = 0.0;
-    let mut max_ratio = 0.0_f64;
-    let mut worst = None;
+    let (mut fn_sum, mut worst_ratio, mut worst) = (0.0, 0.0_f64, None);
     for (c, f) in ws.pairs.iter().zip(&ws.pair_force) {
         let (i, j) = (c.i as usize, c.j as usize);
         ws.force[i] += f;
@@ -200,46 +252,39 @@ pub fn step(scene: &mut Scene, ws: &mut Workspace, dt: f64) -> Result<StepStats,
         ws.torque[i] += p.radius[i] * c.fs;
         ws.torque[j] += p.radius[j] * c.fs;
         fn_sum += c.fn_;
-        let ratio = c.fn_
-            / LinearSpring::between(&mats[p.material[i] as usize], &mats[p.material[j] as usize])
-                .kn
+        // Overlap / smaller radius, from δ = r_i + r_j − |d|.
+        let ratio = (p.radius[i] + p.radius[j] - (p.pos[j] - p.pos[i]).norm())
             / p.radius[i].min(p.radius[j]);
-        if ratio > max_ratio {
-            max_ratio = ratio;
-            worst = Some((i, j));
+        if ratio > worst_ratio {
+            worst_ratio = ratio;
+            worst = Some((i, Some(j)));
         }
     }
     let mut wall_k = [0.0; 4];
     for c in ws.walls.iter_mut() {
         let i = c.i as usize;
         let wall = &scene.walls.walls[c.w as usize];
-        let (cpos, wvel) = match wall.axis {
-            Axis::X => (p.pos[i].x, Vector2::new(wall.velocity, 0.0)),
-            Axis::Y => (p.pos[i].y, Vector2::new(0.0, wall.velocity)),
-        };
-        let gap = (cpos - wall.position) * wall.inward();
-        let overlap = p.radius[i] - gap;
-        // Normal from the particle towards the wall.
-        let nrm = match wall.axis {
-            Axis::X => Vector2::new(-wall.inward(), 0.0),
-            Axis::Y => Vector2::new(0.0, -wall.inward()),
-        };
-        let t = Vector2::new(-nrm.y, nrm.x);
-        let vt = (wvel - p.vel[i]).dot(&t) - p.omega[i] * p.radius[i];
+        let e = axis_unit(wall);
+        let overlap = p.radius[i] - (along(wall, &p.pos[i]) - wall.position) * wall.inward();
+        let n = -wall.inward() * e; // disk → wall
+        let t = Vector2::new(-n.y, n.x);
+        let vt = (wall.velocity * e - p.vel[i]).dot(&t) - p.omega[i] * p.radius[i];
         let law = LinearSpring::with_wall(&mats[p.material[i] as usize], wall);
         let (fn_, fsh) = law.forces(overlap, vt, dt, c.fs);
         c.fs = fsh;
         c.fn_ = fn_;
-        let f = -fn_ * nrm + fsh * t;
-        ws.force[i] += f;
+        ws.force[i] += -fn_ * n + fsh * t;
         ws.torque[i] += p.radius[i] * fsh;
-        stats.wall_force[c.w as usize] += fn_;
-        wall_k[c.w as usize] += law.kn;
+        let w = c.w as usize;
+        if w < 4 {
+            stats.wall_force[w] += fn_;
+            wall_k[w] += law.kn;
+        }
         fn_sum += fn_;
         let ratio = overlap / p.radius[i];
-        if ratio > max_ratio {
-            max_ratio = ratio;
-            worst = Some((i, usize::MAX));
+        if ratio > worst_ratio {
+            worst_ratio = ratio;
+            worst = Some((i, None));
         }
     }
     let ncontacts = ws.pairs.len() + ws.walls.len();
@@ -250,49 +295,73 @@ pub fn step(scene: &mut Scene, ws: &mut Workspace, dt: f64) -> Result<StepStats,
     } else {
         0.0
     };
-    stats.max_overlap_ratio = max_ratio;
-    for w in 0..scene.walls.walls.len().min(4) {
-        stats.wall_stress[w] = stats.wall_force[w] / scene.walls.length(w);
+    stats.max_overlap_ratio = worst_ratio;
+    for (w, s) in stats
+        .wall_stress
+        .iter_mut()
+        .enumerate()
+        .take(scene.walls.walls.len())
+    {
+        *s = stats.wall_force[w] / scene.walls.length(w);
     }
-    if max_ratio > scene.settings.max_overlap_ratio {
+    if worst_ratio > scene.settings.max_overlap_ratio {
         let (i, j) = worst.expect("a contact set the ratio");
         return Err(Instability {
             step: scene.step,
             particle: p.id[i],
-            other: (j != usize::MAX).then(|| p.id[j]),
+            other: j.map(|j| p.id[j]),
             reason: format!(
                 "overlap of {:.3} × radius exceeds the bound {} (max_overlap_ratio)",
-                max_ratio, scene.settings.max_overlap_ratio
+                worst_ratio, scene.settings.max_overlap_ratio
             ),
         });
     }
+    Ok(wall_k)
+}
 
-    // 5. servo walls.
-    for w in 0..scene.walls.walls.len() {
+/// Phase 4: servo walls set their speed from the stress they measure.
+fn servo(scene: &mut Scene, stats: &StepStats, wall_k: &[f64; 4], dt: f64) {
+    for (w, k) in wall_k.iter().enumerate().take(scene.walls.walls.len()) {
         let len = scene.walls.length(w);
         let wall = &scene.walls.walls[w];
         if wall.servo.is_some() {
-            let v = servo_speed(wall, stats.wall_stress[w], wall_k[w], len, dt);
+            let v = servo_speed(wall, stats.wall_stress[w], *k, len, dt);
             scene.walls.walls[w].velocity = v * wall.inward();
         }
     }
+}
 
-    // 6. motion, chunked so partial sums combine in a fixed order.
+/// Per-chunk partial sums of the motion phase.
+#[derive(Default)]
+struct MotionSums {
+    kinetic: f64,
+    unbalanced: f64,
+    free: u32,
+    bad: Option<(usize, String)>,
+}
+
+/// Phase 5: damped central differences, chunked so partial sums combine in
+/// a fixed order.
+fn motion(
+    scene: &mut Scene,
+    ws: &Workspace,
+    dt: f64,
+    stats: &mut StepStats,
+) -> Result<(), Instability> {
     let alpha = scene.settings.damping;
     let g = scene.settings.gravity;
-    let force = &ws.force;
-    let torque = &ws.torque;
+    let (force, torque) = (&ws.force, &ws.torque);
     let p = &mut scene.particles;
     let (pos, vel, omega, rot) = (&mut p.pos, &mut p.vel, &mut p.omega, &mut p.rot);
     let (radius, density, fixed) = (&p.radius, &p.density, &p.fixed);
-    let partials: Vec<(f64, f64, u32, Option<(usize, String)>)> = pos
+    let partials: Vec<MotionSums> = pos
         .par_chunks_mut(CHUNK)
         .zip(vel.par_chunks_mut(CHUNK))
         .zip(omega.par_chunks_mut(CHUNK))
         .zip(rot.par_chunks_mut(CHUNK))
         .enumerate()
-        .map(|(c, (((xs, vs), ws_), rs))| {
-            let (mut ke, mut unbal, mut free, mut bad) = (0.0, 0.0, 0u32, None);
+        .map(|(c, (((xs, vs), om), rs))| {
+            let mut sum = MotionSums::default();
             for k in 0..xs.len() {
                 let i = c * CHUNK + k;
                 if fixed[i] {
@@ -302,36 +371,34 @@ pub fn step(scene: &mut Scene, ws: &mut Workspace, dt: f64) -> Result<StepStats,
                 let m = density[i] * std::f64::consts::PI * r * r;
                 let inertia = 0.5 * m * r * r;
                 let f = force[i] + m * g;
-                let (v, w) = advance(vs[k], ws_[k], f, torque[i], m, inertia, alpha, dt);
+                let (v, w) = advance(vs[k], om[k], f, torque[i], m, inertia, alpha, dt);
                 vs[k] = v;
-                ws_[k] = w;
+                om[k] = w;
                 xs[k] += v * dt;
                 rs[k] += w * dt;
-                ke += 0.5 * m * v.norm_squared() + 0.5 * inertia * w * w;
-                unbal += f.norm();
-                free += 1;
-                if bad.is_none() {
+                sum.kinetic += 0.5 * m * v.norm_squared() + 0.5 * inertia * w * w;
+                sum.unbalanced += f.norm();
+                sum.free += 1;
+                if sum.bad.is_none() {
                     let travel = v.norm() * dt;
                     if !(xs[k].x.is_finite() && xs[k].y.is_finite() && w.is_finite()) {
-                        bad = Some((i, "position or velocity is not finite (NaN/inf)".to_string()));
+                        sum.bad = Some((i, "position or velocity is not finite (NaN/inf)".to_string()));
                     } else if travel > 0.5 * r {
-                        bad = Some((
+                        sum.bad = Some((
                             i,
                             format!(
-                                "moved {:.3e} m in one step, more than half its radius {:.3e} m (runaway kinetic energy)",
-                                travel, r
+                                "moved {travel:.3e} m in one step, more than half its radius {r:.3e} m (runaway kinetic energy)"
                             ),
                         ));
                     }
                 }
             }
-            (ke, unbal, free, bad)
+            sum
         })
         .collect();
-    let mut free = 0u32;
-    let mut unbal = 0.0;
-    for (ke, u, fr, bad) in partials {
-        if let Some((i, reason)) = bad {
+    let (mut free, mut unbalanced) = (0u32, 0.0);
+    for s in partials {
+        if let Some((i, reason)) = s.bad {
             return Err(Instability {
                 step: scene.step,
                 particle: p.id[i],
@@ -339,19 +406,14 @@ pub fn step(scene: &mut Scene, ws: &mut Workspace, dt: f64) -> Result<StepStats,
                 reason,
             });
         }
-        stats.kinetic_energy += ke;
-        unbal += u;
-        free += fr;
+        stats.kinetic_energy += s.kinetic;
+        unbalanced += s.unbalanced;
+        free += s.free;
     }
-    stats.mean_unbalanced_force = if free > 0 { unbal / free as f64 } else { 0.0 };
-
-    // 7. walls and clock.
-    for wall in scene.walls.walls.iter_mut() {
-        wall.position += wall.velocity * dt;
-    }
-    std::mem::swap(&mut scene.contacts.pairs, &mut ws.pairs);
-    std::mem::swap(&mut scene.contacts.walls, &mut ws.walls);
-    scene.time += dt;
-    scene.step += 1;
-    Ok(stats)
+    stats.mean_unbalanced_force = if free > 0 {
+        unbalanced / free as f64
+    } else {
+        0.0
+    };
+    Ok(())
 }

@@ -20,7 +20,12 @@ pub fn void_ratio_vs_stress(ctx: &FigureContext, id: &str) -> Result<()> {
     let levels: Vec<(f64, f64)> = read_events(&tel)?
         .iter()
         .filter(|e| e["event"] == "converged")
-        .filter_map(|e| Some((e["detail"]["stress_y"].as_f64()? / 1e3, e["detail"]["void_ratio"].as_f64()?)))
+        .filter_map(|e| {
+            Some((
+                e["detail"]["stress_y"].as_f64()? / 1e3,
+                e["detail"]["void_ratio"].as_f64()?,
+            ))
+        })
         .collect();
     let n = ctx.cache().load(&cid)?.scene.particles.len();
     // The path from the first recorded stress on, on a log stress axis.
@@ -32,7 +37,10 @@ pub fn void_ratio_vs_stress(ctx: &FigureContext, id: &str) -> Result<()> {
         .collect();
     let x_hi = path.iter().chain(&levels).map(|p| p.0).fold(0.0, f64::max) * 1.3;
     let mut p = Panel {
-        title: format!("Oedometric servo compression, {} load levels ({n} disks)", levels.len()),
+        title: format!(
+            "Oedometric servo compression, {} load levels ({n} disks)",
+            levels.len()
+        ),
         x_label: "vertical stress on the top wall σv (kPa, log scale)".into(),
         y_label: "void ratio e".into(),
         x_range: (x_lo, x_hi),

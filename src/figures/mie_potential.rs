@@ -33,7 +33,11 @@ pub fn potential_and_force(ctx: &FigureContext, id: &str) -> Result<()> {
         x_range: (0.9, 2.0),
         y_range: (0.0, 0.0),
         series: vec![
-            Series::line("chosen: spring (r < σ) + Mie", pick(&|x| m.potential(x)), BLUE),
+            Series::line(
+                "chosen: spring (r < σ) + Mie",
+                pick(&|x| m.potential(x)),
+                BLUE,
+            ),
             Series::line("pure Mie 7-6", pick(&|x| m.mie_potential(x)), GREY),
         ],
         marks: mark.clone(),

@@ -43,11 +43,21 @@ pub struct Series {
 
 impl Series {
     pub fn line(name: impl Into<String>, points: Vec<(f64, f64)>, color: RGBColor) -> Self {
-        Series { name: name.into(), points, color, markers: false }
+        Series {
+            name: name.into(),
+            points,
+            color,
+            markers: false,
+        }
     }
 
     pub fn markers(name: impl Into<String>, points: Vec<(f64, f64)>, color: RGBColor) -> Self {
-        Series { name: name.into(), points, color, markers: true }
+        Series {
+            name: name.into(),
+            points,
+            color,
+            markers: true,
+        }
     }
 }
 
@@ -96,12 +106,17 @@ where
             .map_err(err)?;
         fill_chart(&mut chart, p)
     } else {
-        let mut chart = builder.build_cartesian_2d(p.x_range.0..p.x_range.1, y).map_err(err)?;
+        let mut chart = builder
+            .build_cartesian_2d(p.x_range.0..p.x_range.1, y)
+            .map_err(err)?;
         fill_chart(&mut chart, p)
     }
 }
 
-fn fill_chart<'a, DB, XC>(chart: &mut ChartContext<'a, DB, Cartesian2d<XC, RangedCoordf64>>, p: &Panel) -> Result<()>
+fn fill_chart<'a, DB, XC>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<XC, RangedCoordf64>>,
+    p: &Panel,
+) -> Result<()>
 where
     DB: DrawingBackend + 'a,
     DB::ErrorType: 'static,
@@ -118,7 +133,10 @@ where
         .map_err(err)?;
     for (x, label) in &p.marks {
         chart
-            .draw_series(LineSeries::new(vec![(*x, p.y_range.0), (*x, p.y_range.1)], BLACK.mix(0.3)))
+            .draw_series(LineSeries::new(
+                vec![(*x, p.y_range.0), (*x, p.y_range.1)],
+                BLACK.mix(0.3),
+            ))
             .map_err(err)?
             .label(label.as_str())
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.mix(0.3)));
@@ -133,10 +151,15 @@ where
                 .legend(move |(x, y)| Circle::new((x + 10, y), 4, color.filled()));
         } else {
             chart
-                .draw_series(LineSeries::new(s.points.iter().cloned(), color.stroke_width(2)))
+                .draw_series(LineSeries::new(
+                    s.points.iter().cloned(),
+                    color.stroke_width(2),
+                ))
                 .map_err(err)?
                 .label(s.name.as_str())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                });
         }
     }
     chart

@@ -114,7 +114,10 @@ impl CompressParams {
             (Some(s0), n) if n > 1 => {
                 check::positive("initial_stress", s0)?;
                 if s0 >= self.stress {
-                    bail!("`initial_stress` = {s0} must be below `stress` = {}", self.stress);
+                    bail!(
+                        "`initial_stress` = {s0} must be below `stress` = {}",
+                        self.stress
+                    );
                 }
             }
             (None, n) if n > 1 => bail!("`load_increments` = {n} needs `initial_stress`"),
@@ -184,7 +187,10 @@ pub fn run(input: &Scene, p: &CompressParams, tel: &mut TelemetryWriter) -> Resu
     let final_targets = p.servo_walls();
     let (tol, ufr_tol) = (p.tolerance, p.ufr_tolerance);
     for (level, factor) in p.levels().into_iter().enumerate() {
-        let servos: Vec<(usize, f64)> = final_targets.iter().map(|&(w, t)| (w, t * factor)).collect();
+        let servos: Vec<(usize, f64)> = final_targets
+            .iter()
+            .map(|&(w, t)| (w, t * factor))
+            .collect();
         for &(w, target) in &servos {
             scene.walls.walls[w].servo = Some(Servo {
                 target_stress: target,
@@ -193,13 +199,24 @@ pub fn run(input: &Scene, p: &CompressParams, tel: &mut TelemetryWriter) -> Resu
             });
         }
         let mut held = 0u64;
-        let (steps, ok) = cycle(&mut scene, dt, p.max_steps, p.telemetry_every, tel, |_, s| {
-            let at_target = servos
-                .iter()
-                .all(|&(w, t)| ((s.wall_stress[w] - t) / t).abs() < tol);
-            held = if at_target && s.unbalanced_ratio() < ufr_tol { held + 1 } else { 0 };
-            held >= p.hold_steps
-        })?;
+        let (steps, ok) = cycle(
+            &mut scene,
+            dt,
+            p.max_steps,
+            p.telemetry_every,
+            tel,
+            |_, s| {
+                let at_target = servos
+                    .iter()
+                    .all(|&(w, t)| ((s.wall_stress[w] - t) / t).abs() < tol);
+                held = if at_target && s.unbalanced_ratio() < ufr_tol {
+                    held + 1
+                } else {
+                    0
+                };
+                held >= p.hold_steps
+            },
+        )?;
         if !ok {
             let w = &scene.walls.walls[walls::TOP];
             bail!(

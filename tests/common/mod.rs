@@ -14,7 +14,13 @@ pub fn oedometer() -> PathBuf {
 }
 
 /// Run the smoke scale of a pipeline into `cache`.
-pub fn run(pipeline: &Path, cache: &Path, threads: Option<usize>, sets: &[&str], until: Option<&str>) -> Vec<StageResult> {
+pub fn run(
+    pipeline: &Path,
+    cache: &Path,
+    threads: Option<usize>,
+    sets: &[&str],
+    until: Option<&str>,
+) -> Vec<StageResult> {
     let mut o = RunOptions::new(cache, Scale::Smoke);
     o.threads = threads;
     o.sets = sets.iter().map(|s| s.to_string()).collect();
@@ -46,7 +52,10 @@ pub fn stdout(o: &Output) -> String {
 /// Every file under `dir` (relative path, bytes), sorted.
 pub fn tree(dir: &Path) -> Vec<(String, Vec<u8>)> {
     fn walk(base: &Path, d: &Path, out: &mut Vec<(String, Vec<u8>)>) {
-        let mut es: Vec<_> = std::fs::read_dir(d).unwrap().map(|e| e.unwrap().path()).collect();
+        let mut es: Vec<_> = std::fs::read_dir(d)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .collect();
         es.sort();
         for e in es {
             if e.is_dir() {
@@ -67,7 +76,10 @@ pub fn tree(dir: &Path) -> Vec<(String, Vec<u8>)> {
 /// Names of the files in a cache sub-folder, temporaries included.
 pub fn names(dir: &Path) -> Vec<String> {
     let mut v: Vec<String> = std::fs::read_dir(dir)
-        .map(|rd| rd.map(|e| e.unwrap().file_name().to_string_lossy().to_string()).collect())
+        .map(|rd| {
+            rd.map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+                .collect()
+        })
         .unwrap_or_default();
     v.sort();
     v
