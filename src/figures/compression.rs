@@ -99,10 +99,12 @@ where
         .map(|k| k.fn_)
         .fold(0.0, f64::max)
         .max(1e-300);
+    // The strongest chain is drawn at 80 % of a mean disk radius in pixels.
+    let r_px = p.radius.iter().sum::<f64>() / p.len().max(1) as f64 * px_per_m;
     chart
         .draw_series(s.contacts.pairs.iter().filter(|k| k.fn_ > 0.0).map(|k| {
             let (a, b) = (p.pos[k.i as usize], p.pos[k.j as usize]);
-            let width = (1.0 + 5.0 * k.fn_ / fmax) as u32;
+            let width = (0.8 * r_px * k.fn_ / fmax).round().max(1.0) as u32;
             PathElement::new(vec![(a.x, a.y), (b.x, b.y)], BLACK.stroke_width(width))
         }))
         .map_err(err)?;
@@ -115,7 +117,15 @@ pub fn sample(ctx: &FigureContext, id: &str) -> Result<()> {
     let cid = FigureContext::stage_id(&results, "compress")?;
     let c = ctx.cache().load(&cid)?;
     let aspect = c.scene.walls.height() / c.scene.walls.width();
-    let size = (800, ((800.0 * aspect) as u32 + 40).clamp(200, 1600));
+    let side = if c.scene.particles.len() > 2000 {
+        1400
+    } else {
+        800
+    };
+    let size = (
+        side,
+        ((side as f64 * aspect) as u32 + 40).clamp(200, 2 * side),
+    );
     render(
         &ctx.out,
         id,

@@ -125,6 +125,7 @@ where
     let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("drawing: {e:?}");
     chart
         .configure_mesh()
+        .x_labels(8)
         .x_desc(&p.x_label)
         .y_desc(&p.y_label)
         .label_style((FAMILY, 14))
