@@ -58,6 +58,8 @@ pub fn dense_packing(n: usize, seed: u64) -> Scene {
         time: 0.0,
         step: 0,
         rng: RngState::from_seed_u64(seed),
+        surface: None,
+        agitation: None,
     }
 }
 

@@ -67,6 +67,8 @@ fn scene(alpha: f64) -> Scene {
         time: 0.0,
         step: 0,
         rng: RngState::from_seed_u64(0),
+        surface: None,
+        agitation: None,
     }
 }
 

@@ -95,9 +95,56 @@ impl Mie76 {
     }
 }
 
+/// Fast form of the simulation law for the hot loop, with s = σ/r:
+/// Mie force F = −6A r⁻⁷ + 7B r⁻⁸ = 42γ s⁷ (s − 1) for r ≥ σ, the overlap
+/// spring 4·42γ/σ · (σ − r) for r < σ. Returns (F, separated), F positive
+/// repulsive, `separated` true where the Mie (attractive) branch applies.
+#[inline]
+pub fn pair_force(gamma: f64, sigma: f64, r: f64) -> (f64, bool) {
+    if r >= sigma {
+        let s = sigma / r;
+        let s2 = s * s;
+        let s7 = s2 * s2 * s2 * s;
+        (42.0 * gamma * s7 * (s - 1.0), true)
+    } else {
+        (
+            OVERLAP_STIFFNESS_FACTOR * 42.0 * gamma / sigma * (sigma - r),
+            false,
+        )
+    }
+}
+
+/// Potential of the simulation law, J/m: −γσ(7 s⁶ − 6 s⁷) for r ≥ σ.
+#[inline]
+pub fn pair_potential(gamma: f64, sigma: f64, r: f64) -> f64 {
+    if r >= sigma {
+        let s = sigma / r;
+        let s2 = s * s;
+        let s6 = s2 * s2 * s2;
+        -gamma * sigma * (7.0 * s6 - 6.0 * s6 * s)
+    } else {
+        -gamma * sigma + 0.5 * OVERLAP_STIFFNESS_FACTOR * 42.0 * gamma / sigma * (r - sigma).powi(2)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn fast_form_equals_definition() {
+        for &(g, sg) in &[(0.039, 1.0), (1.0, 0.5), (0.078, 3e-6)] {
+            let m = Mie76::new(g, sg);
+            for k in 0..200 {
+                let r = sg * (0.8 + 0.02 * k as f64);
+                let (f, sep) = pair_force(g, sg, r);
+                assert_eq!(sep, r >= sg);
+                let scale = m.contact_stiffness() * sg;
+                assert!((f - m.force(r)).abs() <= 1e-12 * scale, "force at r = {r}");
+                assert!((pair_potential(g, sg, r) - m.potential(r)).abs() <= 1e-12 * g * sg);
+            }
+        }
+    }
 
     #[test]
     fn minimum_at_sigma_with_depth_gamma_sigma() {

@@ -1,9 +1,11 @@
 //! How a scene moves: neighbour search, interaction laws (one file each), the
 //! integrator, wall servos and the fixed sequence of phases of one step.
 
+pub mod agitation;
 pub mod contact_linear;
 pub mod integrate;
 pub mod mie_7_6;
+pub mod mie_pass;
 pub mod neighbours;
 pub mod servo;
 pub mod step;

@@ -8,9 +8,10 @@
 //! speed only, never results, and a restarted run (fresh list) reproduces an
 //! uninterrupted one bit for bit.
 //!
-//! Cells are square with side 2 r_max + skin, so only the 3×3 block around a
-//! cell can hold a partner. Particles are bucketed by a counting sort (bucket
-//! order = index order) and each looks only for partners j > i.
+//! Cells are square with side ≥ the longest interaction distance (2 r_max +
+//! skin for contacts), so only the 3×3 block around a cell can hold a
+//! partner. Particles are bucketed by a counting sort (bucket order = index
+//! order) and each looks only for partners j > i.
 
 use nalgebra::Vector2;
 use rayon::prelude::*;
@@ -41,9 +42,10 @@ impl NeighbourList {
         }
         let r_min = radius.iter().cloned().fold(f64::INFINITY, f64::min);
         self.skin = 0.3 * r_min;
-        self.grid.build(pos, radius, self.skin);
+        let r_max = radius.iter().cloned().fold(0.0_f64, f64::max);
+        self.grid.build(pos, 2.0 * r_max + self.skin);
         self.grid
-            .pairs_within(pos, radius, self.skin, &mut self.pairs);
+            .pairs_within(pos, radius, 1.0, self.skin, &mut self.pairs);
         self.walls.clear();
         for (w, &(axis, at, inward)) in walls.iter().enumerate() {
             for (i, p) in pos.iter().enumerate() {
@@ -109,16 +111,16 @@ impl CellGrid {
         )
     }
 
-    /// Bucket all particles for partner distances up to 2 r_max + skin.
-    pub fn build(&mut self, pos: &[Vector2<f64>], radius: &[f64], skin: f64) {
+    /// Bucket all particles in square cells of side `cell` (at least the
+    /// largest distance a pair may interact over).
+    pub fn build(&mut self, pos: &[Vector2<f64>], cell: f64) {
         let n = pos.len();
-        let r_max = radius.iter().cloned().fold(0.0_f64, f64::max).max(1e-300);
+        let cell = cell.max(1e-300);
         let (mut lo, mut hi) = (Vector2::repeat(f64::MAX), Vector2::repeat(f64::MIN));
         for p in pos {
             lo = lo.inf(p);
             hi = hi.sup(p);
         }
-        let cell = 2.0 * r_max + skin;
         self.origin = lo;
         self.inv_cell = 1.0 / cell;
         // Bound the grid so a few escaped particles cannot blow up memory:
@@ -159,11 +161,13 @@ impl CellGrid {
         }
     }
 
-    /// All pairs (i, j), i < j, with distance < r_i + r_j + skin, sorted.
+    /// All pairs (i, j), i < j, with distance < factor (r_i + r_j) + skin,
+    /// sorted. The cell side must cover that distance for every pair.
     pub fn pairs_within(
         &self,
         pos: &[Vector2<f64>],
         radius: &[f64],
+        factor: f64,
         skin: f64,
         out: &mut Vec<(u32, u32)>,
     ) {
@@ -190,7 +194,7 @@ impl CellGrid {
                                     continue;
                                 }
                                 let d = pos[j as usize] - pi;
-                                let rs = ri + radius[j as usize] + skin;
+                                let rs = factor * (ri + radius[j as usize]) + skin;
                                 if d.norm_squared() < rs * rs {
                                     row.push(j);
                                 }

@@ -14,8 +14,10 @@
 //! overlap beyond the bound, a particle moving more than half its radius in
 //! one step) is refused with an `Instability` naming step and particle.
 
+use super::agitation::agitate;
 use super::contact_linear::LinearSpring;
 use super::integrate::advance;
+use super::mie_pass::{self, MieWorkspace};
 use super::neighbours::{touching, NeighbourList};
 use super::servo::servo_speed;
 use crate::model::{Axis, PairContact, Scene, Wall, WallContact};
@@ -34,9 +36,18 @@ pub struct Workspace {
     pair_force: Vec<Vector2<f64>>,
     force: Vec<Vector2<f64>>,
     torque: Vec<f64>,
+    /// Scratch of the Mie pass (public so experiments can read the
+    /// attractive forces it records).
+    pub mie: MieWorkspace,
 }
 
 impl Workspace {
+    /// Net force on particle `i` in the last step (contacts + Mie, without
+    /// gravity), N/m.
+    pub fn force(&self, i: usize) -> Vector2<f64> {
+        self.force[i]
+    }
+
     /// How often the Verlet list was rebuilt (for benchmarks).
     pub fn list_rebuilds(&self) -> u64 {
         self.neighbours.rebuilds
@@ -131,8 +142,14 @@ pub fn step(scene: &mut Scene, ws: &mut Workspace, dt: f64) -> Result<StepStats,
     pair_forces(scene, ws, dt);
     let mut stats = StepStats::default();
     let wall_k = gather(scene, ws, dt, &mut stats)?;
+    if let Some(st) = &scene.surface {
+        mie_pass::accumulate(scene, st, &mut ws.mie, &mut ws.force);
+    }
     servo(scene, &stats, &wall_k, dt);
     motion(scene, ws, dt, &mut stats)?;
+    if let Some(ag) = scene.agitation.clone() {
+        agitate(scene, &ag);
+    }
     for wall in scene.walls.walls.iter_mut() {
         wall.position += wall.velocity * dt;
     }
@@ -160,6 +177,12 @@ fn detect(scene: &Scene, ws: &mut Workspace) {
         .collect();
     ws.neighbours.update(&p.pos, &p.radius, &walls);
     touching(&ws.neighbours.pairs, &p.pos, &p.radius, &mut ws.touching);
+    if let Some(st) = &scene.surface {
+        // Pairs of two surface-tensed disks belong to the Mie pass.
+        let k = &p.kind;
+        ws.touching
+            .retain(|&(i, j)| !(k[i as usize] == st.kind && k[j as usize] == st.kind));
+    }
 
     // Both lists are sorted by key: merge with a forward-only cursor.
     ws.pairs.clear();
@@ -349,11 +372,13 @@ fn motion(
     stats: &mut StepStats,
 ) -> Result<(), Instability> {
     let alpha = scene.settings.damping;
+    // Agitated disks carry their own (slight) damping.
+    let agitated = scene.agitation.as_ref().map(|a| (a.kind, a.damping));
     let g = scene.settings.gravity;
     let (force, torque) = (&ws.force, &ws.torque);
     let p = &mut scene.particles;
     let (pos, vel, omega, rot) = (&mut p.pos, &mut p.vel, &mut p.omega, &mut p.rot);
-    let (radius, density, fixed) = (&p.radius, &p.density, &p.fixed);
+    let (radius, density, fixed, kind) = (&p.radius, &p.density, &p.fixed, &p.kind);
     let partials: Vec<MotionSums> = pos
         .par_chunks_mut(CHUNK)
         .zip(vel.par_chunks_mut(CHUNK))
@@ -371,7 +396,11 @@ fn motion(
                 let m = density[i] * std::f64::consts::PI * r * r;
                 let inertia = 0.5 * m * r * r;
                 let f = force[i] + m * g;
-                let (v, w) = advance(vs[k], om[k], f, torque[i], m, inertia, alpha, dt);
+                let a = match agitated {
+                    Some((kd, a)) if kind[i] == kd => a,
+                    _ => alpha,
+                };
+                let (v, w) = advance(vs[k], om[k], f, torque[i], m, inertia, a, dt);
                 vs[k] = v;
                 om[k] = w;
                 xs[k] += v * dt;

@@ -3,11 +3,14 @@
 //! A single mass m on a spring k is stable for Δt < 2 √(m/k). A disk in a
 //! packing sees several contacts at once and rotates as well (I = m r²/2), so
 //! we take the conservative estimate Δt_crit = min_i √(m_i / k_i), with k_i the
-//! stiffest spring (normal or shear, particle or wall) the particle can meet,
-//! and multiply it by a safety factor (default 0.2, see `Settings`). The
-//! series combination of two particle springs is softer than either, so using
-//! the single-particle stiffness keeps the estimate on the safe side.
+//! stiffest spring the particle can meet: its material's normal or shear
+//! stiffness, a wall's, and for surface-tensed disks the Mie overlap spring
+//! 4·42γ/σ at the smallest σ it can form (r_i + the smallest member radius).
+//! The result is multiplied by a safety factor (default 0.2, `Settings`).
+//! The series combination of two particle springs is softer than either, so
+//! using the single-particle stiffness keeps the estimate on the safe side.
 
+use super::mie_7_6::OVERLAP_STIFFNESS_FACTOR;
 use crate::model::Scene;
 
 /// √(m/k) minimised over all free particles, s. `None` for a scene with no
@@ -20,11 +23,27 @@ pub fn critical_dt(scene: &Scene) -> Option<f64> {
         .iter()
         .map(|w| w.kn.max(w.ks))
         .fold(0.0_f64, f64::max);
+    let mie = scene.surface.as_ref().map(|st| {
+        let r_min = (0..p.len())
+            .filter(|&i| p.kind[i] == st.kind)
+            .map(|i| p.radius[i])
+            .fold(f64::INFINITY, f64::min);
+        (
+            st,
+            OVERLAP_STIFFNESS_FACTOR * 42.0 * st.effective_gamma(),
+            r_min,
+        )
+    });
     (0..p.len())
         .filter(|&i| !p.fixed[i])
         .map(|i| {
             let m = &scene.materials[p.material[i] as usize];
-            let k = m.kn.max(m.ks).max(wall_k);
+            let mut k = m.kn.max(m.ks).max(wall_k);
+            if let Some((st, k_sigma, r_min)) = mie {
+                if p.kind[i] == st.kind {
+                    k = k.max(k_sigma / (p.radius[i] + r_min));
+                }
+            }
             (p.mass(i) / k).sqrt()
         })
         .reduce(f64::min)

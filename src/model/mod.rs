@@ -7,10 +7,12 @@
 
 mod contacts;
 mod particles;
+mod surface;
 pub mod walls;
 
 pub use contacts::{ContactStore, PairContact, WallContact};
 pub use particles::{ParticleKind, Particles};
+pub use surface::{Agitation, SurfaceTension};
 pub use walls::{Axis, Servo, Side, Wall, WallSet};
 
 use nalgebra::Vector2;
@@ -90,9 +92,35 @@ pub struct Scene {
     /// Steps taken since the first stage.
     pub step: u64,
     pub rng: RngState,
+    /// Mie 7-6 attraction between hydrate disks; `None` = no Mie pass.
+    pub surface: Option<SurfaceTension>,
+    /// Random agitation (emulated temperature); `None` = none.
+    pub agitation: Option<Agitation>,
 }
 
 impl Scene {
+    /// A scene at rest at time zero, without surface tension or agitation.
+    pub fn new(
+        particles: Particles,
+        materials: Vec<Material>,
+        walls: WallSet,
+        settings: Settings,
+        seed: u64,
+    ) -> Self {
+        Scene {
+            particles,
+            materials,
+            walls,
+            contacts: ContactStore::default(),
+            settings,
+            time: 0.0,
+            step: 0,
+            rng: RngState::from_seed_u64(seed),
+            surface: None,
+            agitation: None,
+        }
+    }
+
     /// Area enclosed by the box walls, m² (per metre depth: m³).
     pub fn box_area(&self) -> f64 {
         self.walls.width() * self.walls.height()

@@ -247,6 +247,8 @@ pub fn run(p: &PrepareParams, tel: &mut TelemetryWriter) -> Result<Scene> {
         time: 0.0,
         step: 0,
         rng: RngState::capture(&rng),
+        surface: None,
+        agitation: None,
     };
     if explicit && !p.equilibrate {
         return Ok(scene);
