@@ -9,6 +9,7 @@
 pub mod analysis;
 pub mod bench;
 pub mod engine;
+pub mod experiments;
 pub mod figures;
 pub mod model;
 pub mod pipeline;

@@ -5,8 +5,9 @@
 //! of two surface-tensed disks), so a long Mie cutoff costs the sediment
 //! nothing. Pairs come from a Verlet list over the member disks only, with
 //! reach cutoff·σ + skin (or every pair when there is no cutoff), rebuilt when
-//! a member has moved more than skin/2 or radii changed. Forces are computed
-//! per pair in parallel and summed in pair order.
+//! a member has moved more than skin/2 or radii changed. Pairs of two fixed
+//! disks are left out (their force moves nothing). Forces are computed per
+//! pair in parallel and summed in pair order.
 
 use super::mie_7_6::{pair_force, pair_potential};
 use super::neighbours::CellGrid;
@@ -24,6 +25,7 @@ pub struct MieWorkspace {
     ref_pos: Vec<Vector2<f64>>,
     ref_radius: Vec<f64>,
     ref_members: Vec<u32>,
+    ref_fixed: Vec<bool>,
     skin: f64,
     grid: CellGrid,
     /// Force on the first particle of each candidate pair and whether the
@@ -47,12 +49,14 @@ impl MieWorkspace {
             .collect();
         let pos: Vec<Vector2<f64>> = members.iter().map(|&i| p.pos[i as usize]).collect();
         let rad: Vec<f64> = members.iter().map(|&i| p.radius[i as usize]).collect();
-        let fresh = members == self.ref_members && rad == self.ref_radius && {
-            let limit = 0.25 * self.skin * self.skin;
-            !pos.iter()
-                .zip(&self.ref_pos)
-                .any(|(a, b)| (a - b).norm_squared() > limit)
-        };
+        let fixed: Vec<bool> = members.iter().map(|&i| p.fixed[i as usize]).collect();
+        let fresh =
+            members == self.ref_members && rad == self.ref_radius && fixed == self.ref_fixed && {
+                let limit = 0.25 * self.skin * self.skin;
+                !pos.iter()
+                    .zip(&self.ref_pos)
+                    .any(|(a, b)| (a - b).norm_squared() > limit)
+            };
         if fresh {
             return;
         }
@@ -76,11 +80,13 @@ impl MieWorkspace {
         // Member order is index order, so the mapped list stays sorted.
         self.list = local
             .iter()
+            .filter(|&&(a, b)| !(fixed[a as usize] && fixed[b as usize]))
             .map(|&(a, b)| (members[a as usize], members[b as usize]))
             .collect();
         self.ref_pos = pos;
         self.ref_radius = rad;
         self.ref_members = members;
+        self.ref_fixed = fixed;
         self.rebuilds += 1;
     }
 

@@ -1,14 +1,17 @@
 //! Figures of the compress stage (pipeline `oedometer.toml`): the
 //! compression curve from telemetry and the compressed sample.
 
-use super::plot::{line_figure, render, write_csv, Panel, Series, FAMILY};
+use super::plot::{line_figure, write_csv, Panel, Series};
+use super::scene_plot::{scene_figure, Disk, ScenePlot, Segment};
 use super::FigureContext;
 use crate::analysis::Summary;
-use crate::pipeline::Checkpoint;
+use crate::model::walls::{BOTTOM, LEFT, RIGHT, TOP};
 use crate::telemetry::{read_events, read_scalars};
-use anyhow::{anyhow, Result};
-use plotters::coord::Shift;
-use plotters::prelude::*;
+use anyhow::Result;
+use plotters::style::{RGBColor, BLACK};
+
+/// Sediment colour (light, per the thesis captions).
+pub const SEDIMENT: RGBColor = RGBColor(205, 200, 190);
 
 const PIPELINE: &str = "oedometer.toml";
 
@@ -58,40 +61,13 @@ pub fn void_ratio_vs_stress(ctx: &FigureContext, id: &str) -> Result<()> {
     write_csv(&ctx.out, id, &["stress_y_Pa", "void_ratio"], &rows)
 }
 
-fn draw_sample<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, c: &Checkpoint) -> Result<()>
-where
-    DB::ErrorType: 'static,
-{
-    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("drawing: {e:?}");
+pub fn sample(ctx: &FigureContext, id: &str) -> Result<()> {
+    let results = ctx.pipeline(PIPELINE)?;
+    let cid = FigureContext::stage_id(&results, "compress")?;
+    let c = ctx.cache().load(&cid)?;
     let s = &c.scene;
-    let (w, h) = (s.walls.width(), s.walls.height());
-    let (x0, y0) = (s.walls.walls[0].position, s.walls.walls[2].position);
-    root.fill(&WHITE).map_err(err)?;
-    let sum = Summary::of(s);
-    let mut chart = ChartBuilder::on(&root)
-        .caption(
-            format!(
-                "Compressed sample: {} disks, n = {:.3}, σyy = {:.1} kPa",
-                sum.particles,
-                sum.porosity,
-                sum.wall_stress[2] / 1e3
-            ),
-            (FAMILY, 18),
-        )
-        .margin(10)
-        .build_cartesian_2d(x0..x0 + w, y0..y0 + h)
-        .map_err(err)?;
-    let px_per_m = root.dim_in_pixel().0 as f64 / w;
     let p = &s.particles;
-    chart
-        .draw_series((0..p.len()).map(|i| {
-            Circle::new(
-                (p.pos[i].x, p.pos[i].y),
-                (p.radius[i] * px_per_m * 0.97).max(1.0) as i32,
-                RGBColor(205, 200, 190).filled(),
-            )
-        }))
-        .map_err(err)?;
+    let sum = Summary::of(s);
     let fmax = s
         .contacts
         .pairs
@@ -99,41 +75,46 @@ where
         .map(|k| k.fn_)
         .fold(0.0, f64::max)
         .max(1e-300);
-    // The strongest chain is drawn at 80 % of a mean disk radius in pixels.
-    let r_px = p.radius.iter().sum::<f64>() / p.len().max(1) as f64 * px_per_m;
-    chart
-        .draw_series(s.contacts.pairs.iter().filter(|k| k.fn_ > 0.0).map(|k| {
-            let (a, b) = (p.pos[k.i as usize], p.pos[k.j as usize]);
-            let width = (0.8 * r_px * k.fn_ / fmax).round().max(1.0) as u32;
-            PathElement::new(vec![(a.x, a.y), (b.x, b.y)], BLACK.stroke_width(width))
-        }))
-        .map_err(err)?;
-    root.present().map_err(err)?;
-    Ok(())
-}
-
-pub fn sample(ctx: &FigureContext, id: &str) -> Result<()> {
-    let results = ctx.pipeline(PIPELINE)?;
-    let cid = FigureContext::stage_id(&results, "compress")?;
-    let c = ctx.cache().load(&cid)?;
-    let aspect = c.scene.walls.height() / c.scene.walls.width();
-    let side = if c.scene.particles.len() > 2000 {
-        1400
-    } else {
-        800
+    let plot = ScenePlot {
+        title: format!(
+            "Compressed sample: {} disks, n = {:.3}, σyy = {:.1} kPa",
+            sum.particles,
+            sum.porosity,
+            sum.wall_stress[2] / 1e3
+        ),
+        bounds: (
+            s.walls.walls[LEFT].position,
+            s.walls.walls[RIGHT].position,
+            s.walls.walls[BOTTOM].position,
+            s.walls.walls[TOP].position,
+        ),
+        disks: (0..p.len())
+            .map(|i| Disk {
+                x: p.pos[i].x,
+                y: p.pos[i].y,
+                r: p.radius[i],
+                fill: SEDIMENT,
+            })
+            .collect(),
+        dashed: vec![],
+        // The strongest chain is drawn at 80 % of a mean disk radius.
+        segments: s
+            .contacts
+            .pairs
+            .iter()
+            .filter(|k| k.fn_ > 0.0)
+            .map(|k| {
+                let (a, b) = (p.pos[k.i as usize], p.pos[k.j as usize]);
+                Segment {
+                    a: (a.x, a.y),
+                    b: (b.x, b.y),
+                    color: BLACK,
+                    width: 0.8 * k.fn_ / fmax,
+                }
+            })
+            .collect(),
     };
-    let size = (
-        side,
-        ((side as f64 * aspect) as u32 + 40).clamp(200, 2 * side),
-    );
-    render(
-        &ctx.out,
-        id,
-        size,
-        |r| draw_sample(r, &c),
-        |r| draw_sample(r, &c),
-    )?;
-    let p = &c.scene.particles;
+    scene_figure(&ctx.out, id, if p.len() > 2000 { 1400 } else { 800 }, &plot)?;
     let rows: Vec<Vec<f64>> = (0..p.len())
         .map(|i| vec![p.id[i] as f64, p.pos[i].x, p.pos[i].y, p.radius[i]])
         .collect();

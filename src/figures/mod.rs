@@ -6,6 +6,8 @@
 mod compression;
 mod mie_potential;
 pub mod plot;
+pub mod scene_plot;
+mod shells;
 
 use crate::pipeline::{run_pipeline, Cache, RunOptions, Scale, StageResult};
 use anyhow::{bail, Context, Result};
@@ -59,6 +61,16 @@ pub const FIGURES: &[Figure] = &[
         id: "p2-f4",
         caption: "Stiffness vs distance of the chosen law and of the pure Mie 7-6 potential",
         make: mie_potential::stiffness,
+    },
+    Figure {
+        id: "p2-f6",
+        caption: "Probe disk pulled from a plane close-packed surface; shells shaded, force directions",
+        make: shells::geometry,
+    },
+    Figure {
+        id: "p2-f7",
+        caption: "Separation energy vs number of shells: analytic points, DEM lines for several step counts",
+        make: shells::energy_vs_shells,
     },
     Figure {
         id: "c-compress",

@@ -14,14 +14,18 @@ use serde::Serialize;
 pub use compress::CompressParams;
 pub use prepare::PrepareParams;
 
-/// Stage kinds this build knows, in pipeline order.
-pub const STAGE_KINDS: &[&str] = &["prepare", "compress"];
+use crate::experiments::shells::{self, ShellsParams};
+
+/// Stage kinds this build knows: the sediment stages in pipeline order, then
+/// the paper-p2 experiments.
+pub const STAGE_KINDS: &[&str] = &["prepare", "compress", "shells"];
 
 /// Typed, validated parameters of one stage run.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub enum StageParams {
     Prepare(PrepareParams),
     Compress(CompressParams),
+    Shells(ShellsParams),
 }
 
 impl StageParams {
@@ -32,6 +36,7 @@ impl StageParams {
         Ok(match kind {
             "prepare" => StageParams::Prepare(v.try_into()?),
             "compress" => StageParams::Compress(v.try_into()?),
+            "shells" => StageParams::Shells(v.try_into()?),
             other => bail!(
                 "unknown stage kind `{other}` (known: {})",
                 STAGE_KINDS.join(", ")
@@ -43,6 +48,7 @@ impl StageParams {
         match self {
             StageParams::Prepare(_) => "prepare",
             StageParams::Compress(_) => "compress",
+            StageParams::Shells(_) => "shells",
         }
     }
 
@@ -51,12 +57,13 @@ impl StageParams {
         match self {
             StageParams::Prepare(p) => p.validate(),
             StageParams::Compress(p) => p.validate(),
+            StageParams::Shells(p) => p.validate(),
         }
     }
 
     /// Whether the stage continues from an input checkpoint.
     pub fn needs_input(&self) -> bool {
-        !matches!(self, StageParams::Prepare(_))
+        matches!(self, StageParams::Compress(_))
     }
 
     /// Exact, canonical encoding of the typed params (floats bit-exact),
@@ -74,13 +81,14 @@ impl StageParams {
         match (self, input) {
             (StageParams::Prepare(p), _) => prepare::run(p, tel),
             (StageParams::Compress(p), Some(s)) => compress::run(s, p, tel),
+            (StageParams::Shells(p), _) => shells::run(p, tel),
             (s, None) => bail!("stage `{}` needs an input checkpoint", s.kind()),
         }
     }
 }
 
 /// Shared range checks used by the stage `validate` functions.
-pub(crate) mod check {
+pub mod check {
     use anyhow::{bail, Result};
 
     pub fn finite(key: &str, v: f64) -> Result<()> {

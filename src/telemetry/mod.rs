@@ -9,7 +9,7 @@
 mod reader;
 mod writer;
 
-pub use reader::{read_events, read_scalars};
+pub use reader::{read_events, read_records, read_scalars};
 pub use writer::{ScalarRecord, TelemetryWriter};
 
 pub const SCALARS_TOPIC: &str = "/clathrate/scalars";

@@ -20,6 +20,14 @@ pub fn read_scalars(bytes: &[u8]) -> Result<Vec<ScalarRecord>> {
         .collect()
 }
 
+/// All records of a channel added with `TelemetryWriter::add_channel`.
+pub fn read_records<T: serde::de::DeserializeOwned>(bytes: &[u8], topic: &str) -> Result<Vec<T>> {
+    messages(bytes, topic)?
+        .iter()
+        .map(|d| serde_json::from_slice(d).with_context(|| format!("decoding a {topic} record")))
+        .collect()
+}
+
 /// All events as JSON objects `{step, event, detail}`.
 pub fn read_events(bytes: &[u8]) -> Result<Vec<serde_json::Value>> {
     messages(bytes, EVENTS_TOPIC)?

@@ -37,6 +37,8 @@ pub struct TelemetryWriter {
     scalars: u16,
     events: u16,
     sequence: u32,
+    /// Extra channels (topic, id) in registration order.
+    extra: Vec<(String, u16)>,
 }
 
 impl TelemetryWriter {
@@ -58,7 +60,32 @@ impl TelemetryWriter {
             scalars,
             events,
             sequence: 0,
+            extra: Vec::new(),
         })
+    }
+
+    /// Register a further JSON channel (an experiment's records); register
+    /// channels in a fixed order so the bytes stay deterministic.
+    pub fn add_channel(&mut self, topic: &str, schema_name: &str, schema_json: &str) -> Result<()> {
+        let no_meta = BTreeMap::new();
+        let s = self
+            .writer
+            .add_schema(schema_name, "jsonschema", schema_json.as_bytes())?;
+        let id = self.writer.add_channel(s, topic, "json", &no_meta)?;
+        self.extra.push((topic.to_string(), id));
+        Ok(())
+    }
+
+    /// Write one JSON record on a channel added with `add_channel`.
+    pub fn record<T: Serialize>(&mut self, topic: &str, step: u64, value: &T) -> Result<()> {
+        let id = self
+            .extra
+            .iter()
+            .find(|(t, _)| t == topic)
+            .map(|c| c.1)
+            .with_context(|| format!("telemetry channel {topic} was not added"))?;
+        let data = serde_json::to_vec(value)?;
+        self.write(id, step, &data)
     }
 
     fn write(&mut self, channel: u16, step: u64, data: &[u8]) -> Result<()> {

@@ -1,0 +1,5 @@
+//! The surface-tension benchmark scenes of thesis article p2 §3, each a
+//! stage (no input checkpoint) with its own pipeline file.
+
+pub mod lattice;
+pub mod shells;

@@ -1,0 +1,89 @@
+//! Drawing particle scenes: filled disks, outlines and line segments (force
+//! chains, force directions) in metre coordinates, to PNG and SVG alike.
+
+use super::plot::{render, FAMILY};
+use anyhow::{anyhow, Result};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::Path;
+
+pub struct Disk {
+    pub x: f64,
+    pub y: f64,
+    pub r: f64,
+    pub fill: RGBColor,
+}
+
+/// A segment in metres with a width in units of the mean disk radius in
+/// pixels (0 = one pixel).
+pub struct Segment {
+    pub a: (f64, f64),
+    pub b: (f64, f64),
+    pub color: RGBColor,
+    pub width: f64,
+}
+
+pub struct ScenePlot {
+    pub title: String,
+    /// (x0, x1, y0, y1) in metres.
+    pub bounds: (f64, f64, f64, f64),
+    pub disks: Vec<Disk>,
+    /// Dashed outlines (x, y, r).
+    pub dashed: Vec<(f64, f64, f64)>,
+    pub segments: Vec<Segment>,
+}
+
+fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, s: &ScenePlot) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("drawing: {e:?}");
+    root.fill(&WHITE).map_err(err)?;
+    let (x0, x1, y0, y1) = s.bounds;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(&s.title, (FAMILY, 18))
+        .margin(10)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(err)?;
+    let px_per_m = chart.plotting_area().dim_in_pixel().0 as f64 / (x1 - x0);
+    chart
+        .draw_series(s.disks.iter().map(|d| {
+            Circle::new(
+                (d.x, d.y),
+                (d.r * px_per_m * 0.97).max(1.0) as i32,
+                d.fill.filled(),
+            )
+        }))
+        .map_err(err)?;
+    for &(x, y, r) in &s.dashed {
+        let n = 48;
+        chart
+            .draw_series((0..n).step_by(2).map(|k| {
+                let a = |k: usize| std::f64::consts::TAU * k as f64 / n as f64;
+                PathElement::new(
+                    vec![
+                        (x + r * a(k).cos(), y + r * a(k).sin()),
+                        (x + r * a(k + 1).cos(), y + r * a(k + 1).sin()),
+                    ],
+                    BLACK.stroke_width(1),
+                )
+            }))
+            .map_err(err)?;
+    }
+    let r_px = s.disks.iter().map(|d| d.r).sum::<f64>() / s.disks.len().max(1) as f64 * px_per_m;
+    chart
+        .draw_series(s.segments.iter().map(|g| {
+            let w = (g.width * r_px).round().max(1.0) as u32;
+            PathElement::new(vec![g.a, g.b], g.color.stroke_width(w))
+        }))
+        .map_err(err)?;
+    root.present().map_err(err)?;
+    Ok(())
+}
+
+/// Write `<id>.png` and `<id>.svg`; `width` in pixels, height from the bounds.
+pub fn scene_figure(out: &Path, id: &str, width: u32, s: &ScenePlot) -> Result<()> {
+    let (x0, x1, y0, y1) = s.bounds;
+    let h = ((width as f64 * (y1 - y0) / (x1 - x0)) as u32 + 40).clamp(200, 2 * width);
+    render(out, id, (width, h), |r| draw(r, s), |r| draw(r, s))
+}
