@@ -63,14 +63,10 @@ pub fn geometry(ctx: &FigureContext, id: &str) -> Result<()> {
     let c = ctx.cache().load(&cid)?;
     let s = &c.scene;
     let p = &s.particles;
-    let shells = half_plane_shells(
-        i32::MAX.min(
-            serde_json::from_str::<serde_json::Value>(&c.provenance.params_json)?["Shells"]
-                ["figure_shells"]
-                .as_i64()
-                .unwrap_or(4) as i32,
-        ),
-    );
+    let params: serde_json::Value = serde_json::from_str(&c.provenance.params_json)?;
+    let figure_shells = params["Shells"]["figure_shells"].as_i64().unwrap_or(4) as i32;
+    let shells = half_plane_shells(figure_shells);
+
     let n_shells = shells.iter().map(|x| x.2).max().unwrap_or(1);
     let d = 2.0 * p.radius[0];
     let mut disks = vec![Disk {
