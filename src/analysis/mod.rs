@@ -1,5 +1,6 @@
 //! Derived quantities of a scene: stress tensors, coordination, summaries.
 
+pub mod hydrate_stability;
 pub mod stress;
 pub mod summary;
 

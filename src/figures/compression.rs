@@ -54,6 +54,7 @@ pub fn void_ratio_vs_stress(ctx: &FigureContext, id: &str) -> Result<()> {
         ],
         marks: vec![],
         log_x: true,
+        ..Default::default()
     };
     p.fit_y(0.08);
     line_figure(&ctx.out, id, &[p])?;

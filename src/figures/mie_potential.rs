@@ -41,7 +41,7 @@ pub fn potential_and_force(ctx: &FigureContext, id: &str) -> Result<()> {
             Series::line("pure Mie 7-6", pick(&|x| m.mie_potential(x)), GREY),
         ],
         marks: mark.clone(),
-        log_x: false,
+        ..Default::default()
     };
     pot.y_range = (-0.045, 0.03);
     let mut force = Panel {
@@ -55,7 +55,7 @@ pub fn potential_and_force(ctx: &FigureContext, id: &str) -> Result<()> {
             Series::line("pure Mie 7-6", pick(&|x| m.mie_force(x)), GREY),
         ],
         marks: mark,
-        log_x: false,
+        ..Default::default()
     };
     force.fit_y(0.05);
     line_figure(&ctx.out, id, &[pot, force])?;
@@ -104,7 +104,7 @@ pub fn stiffness(ctx: &FigureContext, id: &str) -> Result<()> {
             Series::line("pure Mie 7-6", pick(&|x| m.mie_stiffness(x)), GREY),
         ],
         marks: vec![(SIGMA, "σ".to_string())],
-        log_x: false,
+        ..Default::default()
     };
     p.fit_y(0.05);
     line_figure(&ctx.out, id, &[p])?;

@@ -3,6 +3,7 @@
 //! read cached checkpoints and telemetry; a missing input is produced by
 //! running its pipeline through the cache (never by simulating here).
 
+mod calculations;
 mod compression;
 mod mie_potential;
 pub mod plot;
@@ -53,6 +54,26 @@ pub struct Figure {
 /// Every figure this build can make, in catalogue order.
 pub const FIGURES: &[Figure] = &[
     Figure {
+        id: "t-f2",
+        caption: "Methane hydrate phase boundary (seawater) with temperature profiles; stability-zone thickness vs water depth",
+        make: calculations::stability_zone,
+    },
+    Figure {
+        id: "p1-f3",
+        caption: "The 2004 potential (n = 3, m = 6) with the spring force, 10 % overlap to 2 sigma",
+        make: calculations::potential_2004,
+    },
+    Figure {
+        id: "p2-f1",
+        caption: "Effective range r_1/2 vs stiffness at contact for Mie exponent pairs 3..12",
+        make: calculations::exponent_survey,
+    },
+    Figure {
+        id: "p2-f2",
+        caption: "Separating a close-packed array: each disk loses two of six neighbours",
+        make: calculations::close_packed_separation,
+    },
+    Figure {
         id: "p2-f3",
         caption: "Mie 7-6 potential and force with the 4x overlap spring; two disks of 1 m diameter, gamma = 0.039 J/m2",
         make: mie_potential::potential_and_force,
@@ -61,6 +82,11 @@ pub const FIGURES: &[Figure] = &[
         id: "p2-f4",
         caption: "Stiffness vs distance of the chosen law and of the pure Mie 7-6 potential",
         make: mie_potential::stiffness,
+    },
+    Figure {
+        id: "p2-f5",
+        caption: "Splitting geometry (a) and area-fill / radius ratio vs number of children (b)",
+        make: calculations::splitting,
     },
     Figure {
         id: "p2-f6",

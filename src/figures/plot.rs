@@ -62,6 +62,7 @@ impl Series {
 }
 
 /// One panel: axes, labels and line series.
+#[derive(Default)]
 pub struct Panel {
     pub title: String,
     pub x_label: String,
@@ -73,6 +74,10 @@ pub struct Panel {
     pub marks: Vec<(f64, String)>,
     /// Logarithmic x axis.
     pub log_x: bool,
+    /// Text notes at data coordinates.
+    pub notes: Vec<(f64, f64, String)>,
+    /// Draw the y axis downwards (depth plots).
+    pub flip_y: bool,
 }
 
 impl Panel {
@@ -99,7 +104,11 @@ where
         .margin(12)
         .x_label_area_size(45)
         .y_label_area_size(80);
-    let y = p.y_range.0..p.y_range.1;
+    let y = if p.flip_y {
+        p.y_range.1..p.y_range.0
+    } else {
+        p.y_range.0..p.y_range.1
+    };
     if p.log_x {
         let mut chart = builder
             .build_cartesian_2d((p.x_range.0..p.x_range.1).log_scale(), y)
@@ -162,6 +171,15 @@ where
                     PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
                 });
         }
+    }
+    for (x, y, text) in &p.notes {
+        chart
+            .draw_series(std::iter::once(Text::new(
+                text.clone(),
+                (*x, *y),
+                (FAMILY, 13),
+            )))
+            .map_err(err)?;
     }
     chart
         .configure_series_labels()

@@ -152,8 +152,7 @@ pub fn energy_vs_shells(ctx: &FigureContext, id: &str) -> Result<()> {
         x_range: (0.5, max_shells + 0.5),
         y_range: (0.0, 0.0),
         series,
-        marks: vec![],
-        log_x: false,
+        ..Default::default()
     };
     p.fit_y(0.08);
     line_figure(&ctx.out, id, &[p])?;
