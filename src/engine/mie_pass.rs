@@ -5,8 +5,10 @@
 //! of two surface-tensed disks), so a long Mie cutoff costs the sediment
 //! nothing. Pairs come from a Verlet list over the member disks only, with
 //! reach cutoff·σ + skin (or every pair when there is no cutoff), rebuilt when
-//! a member has moved more than skin/2 or radii changed. Pairs of two fixed
-//! disks are left out (their force moves nothing). Forces are computed per
+//! a member has moved more than skin/2 or radii changed (without a cutoff
+//! the list holds every pair and never needs a rebuild for motion). Pairs of
+//! two static disks (fixed and not driven) are left out: their force moves
+//! nothing. Forces are computed per
 //! pair in parallel and summed in pair order.
 
 use super::mie_7_6::{pair_force, pair_potential};
@@ -25,6 +27,7 @@ pub struct MieWorkspace {
     ref_pos: Vec<Vector2<f64>>,
     ref_radius: Vec<f64>,
     ref_members: Vec<u32>,
+    /// Static (fixed, not driven) flags of the members at the last build.
     ref_fixed: Vec<bool>,
     skin: f64,
     grid: CellGrid,
@@ -49,14 +52,22 @@ impl MieWorkspace {
             .collect();
         let pos: Vec<Vector2<f64>> = members.iter().map(|&i| p.pos[i as usize]).collect();
         let rad: Vec<f64> = members.iter().map(|&i| p.radius[i as usize]).collect();
-        let fixed: Vec<bool> = members.iter().map(|&i| p.fixed[i as usize]).collect();
-        let fresh =
-            members == self.ref_members && rad == self.ref_radius && fixed == self.ref_fixed && {
+        let fixed: Vec<bool> = members
+            .iter()
+            .map(|&i| {
+                let i = i as usize;
+                p.fixed[i] && p.vel[i] == Vector2::zeros() && p.omega[i] == 0.0
+            })
+            .collect();
+        let fresh = members == self.ref_members
+            && rad == self.ref_radius
+            && fixed == self.ref_fixed
+            && (st.cutoff.is_none() || {
                 let limit = 0.25 * self.skin * self.skin;
                 !pos.iter()
                     .zip(&self.ref_pos)
                     .any(|(a, b)| (a - b).norm_squared() > limit)
-            };
+            });
         if fresh {
             return;
         }

@@ -7,6 +7,7 @@
 //! 3. gather  — sum contact forces onto particles and walls in contact order;
 //! 4. servo   — new wall speeds from the measured wall stresses;
 //! 5. motion  — damped central differences per free particle (parallel);
+//!    fixed particles keep their velocity (zero, or a prescribed drive);
 //! 6. advance — move walls, store the new contact history, advance the clock.
 //!
 //! Every reduction runs in a fixed order, so the result is bit-identical for
@@ -390,6 +391,11 @@ fn motion(
             for k in 0..xs.len() {
                 let i = c * CHUNK + k;
                 if fixed[i] {
+                    // Fixed disks are not integrated; a fixed disk with a
+                    // velocity is driven: it moves at that velocity (a
+                    // kinematic probe, a rigid block pulled out).
+                    xs[k] += vs[k] * dt;
+                    rs[k] += om[k] * dt;
                     continue;
                 }
                 let r = radius[i];

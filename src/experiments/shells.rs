@@ -11,7 +11,7 @@
 //! Σ −w(r_j) over the ensemble for infinite separation.
 
 use crate::engine::mie_7_6::pair_potential;
-use crate::engine::{step, time_step, Workspace};
+use crate::engine::{step, Workspace};
 use crate::experiments::lattice::{half_plane_shells, site};
 use crate::model::{Material, ParticleKind, Particles, Scene, Settings, SurfaceTension, WallSet};
 use crate::stages::check;
@@ -143,11 +143,11 @@ pub fn check_cutoff(c: Option<f64>) -> Result<()> {
     Ok(())
 }
 
-/// Fixed ensemble of `shells` shells plus the probe (index 0, free) at `probe`.
+/// Fixed ensemble of `shells` shells plus the probe (index 0, fixed; driven
+/// once it is given a velocity) at `probe`.
 fn ensemble(p: &ShellsParams, shells: u32, probe: Vector2<f64>) -> Scene {
     let d = p.diameter;
     let r = d / 2.0;
-    // Unit density: the probe's mass only sets the (unused) time step.
     let mut parts = Particles::default();
     parts.push(
         0,
@@ -170,8 +170,9 @@ fn ensemble(p: &ShellsParams, shells: u32, probe: Vector2<f64>) -> Scene {
             0,
             ParticleKind::Hydrate,
         );
-        parts.fixed[k + 1] = true;
     }
+    // All fixed: the ensemble static, the probe driven once it has a velocity.
+    parts.fixed.iter_mut().for_each(|f| *f = true);
     let mat = Material {
         kn: 1.0,
         ks: 1.0,
@@ -201,14 +202,15 @@ fn ensemble(p: &ShellsParams, shells: u32, probe: Vector2<f64>) -> Scene {
 /// returns the work done against the attraction.
 pub fn pull_out(p: &ShellsParams, shells: u32, steps: u64) -> Result<f64> {
     let mut s = ensemble(p, shells, Vector2::zeros());
-    let dt = time_step(&s).expect("the probe is free");
+    // Nothing is integrated: the step length only scales the drive speed.
+    let dt = 1.0;
     let dx = p.separation * p.diameter / steps as f64;
+    s.particles.vel[0] = Vector2::new(0.0, dx / dt);
     let mut ws = Workspace::default();
     let mut work = 0.0;
-    for k in 0..steps {
-        // Kinematic probe: placed, then the step evaluates its force.
-        s.particles.pos[0] = Vector2::new(0.0, k as f64 * dx);
-        s.particles.vel[0] = Vector2::zeros();
+    for _ in 0..steps {
+        // The step evaluates the force at the probe's position, then
+        // drives it on by dx.
         step(&mut s, &mut ws, dt)?;
         work -= ws.force(0).y * dx;
     }
