@@ -2,4 +2,5 @@
 //! stage (no input checkpoint) with its own pipeline file.
 
 pub mod lattice;
+pub mod random_ensemble;
 pub mod shells;

@@ -7,6 +7,7 @@ mod calculations;
 mod compression;
 mod mie_potential;
 pub mod plot;
+mod random_ensemble;
 pub mod scene_plot;
 mod shells;
 
@@ -97,6 +98,21 @@ pub const FIGURES: &[Figure] = &[
         id: "p2-f7",
         caption: "Separation energy vs number of shells: analytic points, DEM lines for several step counts",
         make: shells::energy_vs_shells,
+    },
+    Figure {
+        id: "p2-f8",
+        caption: "110 randomly assembled disks (size ratio 1.3), probe moved out, force directions",
+        make: random_ensemble::snapshot,
+    },
+    Figure {
+        id: "p2-f9",
+        caption: "Energy to move the probe vs probe position",
+        make: random_ensemble::energy_vs_position,
+    },
+    Figure {
+        id: "p2-f10",
+        caption: "Normalised extraction energy vs ensemble size (cutoff study) and vs probe size",
+        make: random_ensemble::normalized_vs_size,
     },
     Figure {
         id: "c-compress",

@@ -14,11 +14,12 @@ use serde::Serialize;
 pub use compress::CompressParams;
 pub use prepare::PrepareParams;
 
+use crate::experiments::random_ensemble::{self, RandomEnsembleParams};
 use crate::experiments::shells::{self, ShellsParams};
 
 /// Stage kinds this build knows: the sediment stages in pipeline order, then
 /// the paper-p2 experiments.
-pub const STAGE_KINDS: &[&str] = &["prepare", "compress", "shells"];
+pub const STAGE_KINDS: &[&str] = &["prepare", "compress", "shells", "random_ensemble"];
 
 /// Typed, validated parameters of one stage run.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -26,6 +27,7 @@ pub enum StageParams {
     Prepare(PrepareParams),
     Compress(CompressParams),
     Shells(ShellsParams),
+    RandomEnsemble(RandomEnsembleParams),
 }
 
 impl StageParams {
@@ -37,6 +39,7 @@ impl StageParams {
             "prepare" => StageParams::Prepare(v.try_into()?),
             "compress" => StageParams::Compress(v.try_into()?),
             "shells" => StageParams::Shells(v.try_into()?),
+            "random_ensemble" => StageParams::RandomEnsemble(v.try_into()?),
             other => bail!(
                 "unknown stage kind `{other}` (known: {})",
                 STAGE_KINDS.join(", ")
@@ -49,6 +52,7 @@ impl StageParams {
             StageParams::Prepare(_) => "prepare",
             StageParams::Compress(_) => "compress",
             StageParams::Shells(_) => "shells",
+            StageParams::RandomEnsemble(_) => "random_ensemble",
         }
     }
 
@@ -58,6 +62,7 @@ impl StageParams {
             StageParams::Prepare(p) => p.validate(),
             StageParams::Compress(p) => p.validate(),
             StageParams::Shells(p) => p.validate(),
+            StageParams::RandomEnsemble(p) => p.validate(),
         }
     }
 
@@ -82,6 +87,7 @@ impl StageParams {
             (StageParams::Prepare(p), _) => prepare::run(p, tel),
             (StageParams::Compress(p), Some(s)) => compress::run(s, p, tel),
             (StageParams::Shells(p), _) => shells::run(p, tel),
+            (StageParams::RandomEnsemble(p), _) => random_ensemble::run(p, tel),
             (s, None) => bail!("stage `{}` needs an input checkpoint", s.kind()),
         }
     }

@@ -150,6 +150,32 @@ pub struct PrepareParams {
 }
 
 impl PrepareParams {
+    /// A generated sample with every optional parameter at its default.
+    pub fn new(width: f64, height: f64, material: Material, wall: WallParams) -> Self {
+        PrepareParams {
+            seed: d_seed(),
+            width,
+            height,
+            r_min: 0.0,
+            r_max: 0.0,
+            porosity: d_porosity(),
+            material,
+            wall,
+            damping: d_damping(),
+            gravity: d_gravity(),
+            dt_safety: d_dt_safety(),
+            max_overlap_ratio: d_max_overlap(),
+            expansion_stages: d_expansions(),
+            steps_per_expansion: d_steps_per_expansion(),
+            initial_radius_fraction: d_initial_fraction(),
+            ufr_tolerance: d_ufr(),
+            max_steps: d_max_steps(),
+            telemetry_every: d_every(),
+            equilibrate: d_true(),
+            particles: Vec::new(),
+        }
+    }
+
     pub fn validate(&self) -> Result<()> {
         check::positive("width", self.width)?;
         check::positive("height", self.height)?;
