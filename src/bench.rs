@@ -106,3 +106,188 @@ pub fn granular(n: usize, steps: u64, threads: usize) -> BenchRow {
         }
     })
 }
+
+/// A close-packed block of about `n` agitated surface-tensed disks at
+/// liquid density (spacing σ), γ = 0.039 J/m², r = 0.5 nm, in a box.
+pub fn mie_liquid(n: usize, cutoff: Option<f64>, seed: u64) -> Scene {
+    use crate::model::{Agitation, SurfaceTension};
+    let r = 0.5e-9;
+    let cols = (n as f64).sqrt().round().max(2.0) as usize;
+    let rows = n.div_ceil(cols);
+    let dy = 3f64.sqrt() * r;
+    let mut rng = RngState::from_seed_u64(seed).generator();
+    let mut p = Particles::default();
+    for row in 0..rows {
+        for c in 0..cols {
+            if p.len() == n {
+                break;
+            }
+            let x = r * (3.0 + 2.0 * c as f64 + (row % 2) as f64);
+            let y = r * 3.0 + dy * row as f64;
+            let rad = r * (0.95 + 0.1 * rng.random::<f64>());
+            let id = p.len() as u32;
+            p.push(
+                id,
+                Vector2::new(x, y),
+                Vector2::zeros(),
+                0.0,
+                rad,
+                910.0,
+                0,
+                ParticleKind::Hydrate,
+            );
+        }
+    }
+    let gamma = 0.039;
+    let k = 4.0 * 42.0 * gamma / (2.0 * r);
+    let mat = Material {
+        kn: k,
+        ks: k,
+        friction: 0.0,
+        density: 910.0,
+    };
+    let width = r * (2.0 * cols as f64 + 6.0);
+    let height = r * 6.0 + dy * rows as f64;
+    let settings = Settings {
+        damping: 0.02,
+        max_overlap_ratio: 1.0,
+        ..Settings::default()
+    };
+    let mut s = Scene::new(
+        p,
+        vec![mat],
+        WallSet::rectangle(width, height, k, 0.0, 0.0),
+        settings,
+        seed,
+    );
+    s.surface = Some(SurfaceTension {
+        kind: ParticleKind::Hydrate,
+        gamma,
+        correction: 0.8,
+        cutoff,
+    });
+    s.agitation = Some(Agitation {
+        kind: ParticleKind::Hydrate,
+        target_energy: 0.3 * gamma * 0.8 * 2.0 * r,
+        kick_probability: 0.02,
+        damping: 0.02,
+        seed,
+    });
+    s
+}
+
+/// Time `steps` steps (after 20 warm-up steps) of the Mie liquid.
+pub fn mie(n: usize, steps: u64, threads: usize, cutoff: Option<f64>) -> BenchRow {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("thread pool");
+    pool.install(|| {
+        let mut scene = mie_liquid(n, cutoff, 7);
+        let dt = time_step(&scene).expect("free particles");
+        let mut ws = Workspace::default();
+        for _ in 0..20 {
+            step(&mut scene, &mut ws, dt).expect("stable warm-up");
+        }
+        let t0 = Instant::now();
+        for _ in 0..steps {
+            step(&mut scene, &mut ws, dt).expect("stable benchmark");
+        }
+        let secs = t0.elapsed().as_secs_f64();
+        let pairs = ws.mie.list_len() as f64;
+        BenchRow {
+            scene: format!(
+                "mie rc={}",
+                cutoff.map_or("none".to_string(), |c| format!("{c}σ"))
+            ),
+            particles: scene.particles.len(),
+            threads,
+            steps,
+            contacts_per_particle: 2.0 * pairs / scene.particles.len() as f64,
+            particle_steps_per_s: scene.particles.len() as f64 * steps as f64 / secs,
+            ns_per_contact: secs * 1e9 / (pairs * steps as f64).max(1.0),
+        }
+    })
+}
+
+/// Relative error of the close-packed separation energy (40 shells) at a
+/// Mie cutoff, against no cutoff — the accuracy side of the cutoff choice.
+pub fn cutoff_error(cutoff: f64) -> f64 {
+    use crate::experiments::shells::{analytic_energy, ShellsParams};
+    let mut p: ShellsParams = toml::from_str("").expect("defaults");
+    let full = analytic_energy(&p, 40);
+    p.cutoff = Some(cutoff);
+    (analytic_energy(&p, 40) - full) / full
+}
+
+/// Largest energy deviation (relative to the well depth γσ) of an undamped
+/// attracting pair over 20 000 steps at a time-step safety factor.
+pub fn dt_error(safety: f64) -> f64 {
+    use crate::model::SurfaceTension;
+    let r = 0.5e-6;
+    let mut p = Particles::default();
+    p.push(
+        0,
+        Vector2::new(50.0 * r, 50.0 * r),
+        Vector2::zeros(),
+        0.0,
+        r,
+        900.0,
+        0,
+        ParticleKind::Hydrate,
+    );
+    p.push(
+        1,
+        Vector2::new(53.0 * r, 50.0 * r),
+        Vector2::zeros(),
+        0.0,
+        r,
+        900.0,
+        0,
+        ParticleKind::Hydrate,
+    );
+    let mat = Material {
+        kn: 1.0,
+        ks: 1.0,
+        friction: 0.0,
+        density: 900.0,
+    };
+    let settings = Settings {
+        damping: 0.0,
+        dt_safety: safety,
+        ..Settings::default()
+    };
+    let mut s = Scene::new(
+        p,
+        vec![mat],
+        WallSet::rectangle(100.0 * r, 100.0 * r, 1.0, 0.0, 0.0),
+        settings,
+        1,
+    );
+    s.surface = Some(SurfaceTension {
+        kind: ParticleKind::Hydrate,
+        gamma: 0.039,
+        correction: 1.0,
+        cutoff: Some(6.0),
+    });
+    let dt = time_step(&s).expect("free");
+    let mut ws = Workspace::default();
+    ws.mie.record = true;
+    let m = s.particles.mass(0);
+    let mut prev = s.particles.vel.clone();
+    let mut e0 = None;
+    let mut worst = 0.0_f64;
+    for _ in 0..20_000 {
+        if step(&mut s, &mut ws, dt).is_err() {
+            return f64::INFINITY;
+        }
+        let ke: f64 = (0..2)
+            .map(|i| 0.5 * m * ((prev[i] + s.particles.vel[i]) * 0.5).norm_squared())
+            .sum();
+        let e = ke + ws.mie.potential_energy;
+        let e0 = *e0.get_or_insert(e);
+        worst = worst.max((e - e0).abs());
+        prev.clone_from(&s.particles.vel);
+    }
+    worst / (0.039 * 2.0 * r)
+}

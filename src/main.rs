@@ -78,6 +78,9 @@ enum Command {
         threads: Vec<usize>,
         #[arg(long, default_value_t = 200)]
         steps: u64,
+        /// Also run the Mie kernel table (cutoffs, time-step safety factors).
+        #[arg(long)]
+        mie: bool,
     },
 }
 
@@ -212,6 +215,7 @@ fn main() -> ExitCode {
             sizes,
             threads,
             steps,
+            mie,
         } => {
             println!(
                 "{:<14} {:>8} {:>7} {:>6} {:>10} {:>16} {:>12}",
@@ -239,6 +243,38 @@ fn main() -> ExitCode {
                         r.particle_steps_per_s,
                         r.ns_per_contact
                     );
+                }
+            }
+            if mie {
+                println!();
+                println!(
+                    "{:<14} {:>8} {:>7} {:>6} {:>10} {:>16} {:>12} {:>14}",
+                    "scene",
+                    "disks",
+                    "threads",
+                    "steps",
+                    "pairs/p",
+                    "particle-steps/s",
+                    "ns/pair",
+                    "energy error"
+                );
+                for c in [2.5, 3.0, 4.0, 6.0] {
+                    let err = clathrate::bench::cutoff_error(c);
+                    let mut base = None;
+                    for &t in &threads {
+                        let r = clathrate::bench::mie(10_000, steps, t, Some(c));
+                        let ratio =
+                            r.particle_steps_per_s / *base.get_or_insert(r.particle_steps_per_s);
+                        println!(
+                            "{:<14} {:>8} {:>7} {:>6} {:>10.1} {:>16.3e} {:>12.2} {:>+14.3e}  ({ratio:.2}× 1st)",
+                            r.scene, r.particles, r.threads, r.steps, r.contacts_per_particle, r.particle_steps_per_s, r.ns_per_contact, err
+                        );
+                    }
+                }
+                println!();
+                println!("{:<12} {:>24}", "dt_safety", "max |ΔE| / well depth");
+                for f in [0.05, 0.1, 0.2, 0.4, 0.8, 1.6] {
+                    println!("{f:<12} {:>24.3e}", clathrate::bench::dt_error(f));
                 }
             }
             Ok(ExitCode::SUCCESS)

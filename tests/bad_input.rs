@@ -293,3 +293,36 @@ fn inspect_json_has_provenance_summary_and_particles() {
     assert!(v["summary"]["porosity"].as_f64().unwrap() > 0.1);
     assert!(v["summary"]["coordination"].as_f64().unwrap() > 2.0);
 }
+
+#[test]
+fn surface_tension_parameters_are_checked_before_stepping() {
+    let d = tempfile::tempdir().unwrap();
+    for (pipeline, set, key) in [
+        ("pipeline/shells.toml", "shells.gamma=0", "gamma"),
+        ("pipeline/shells.toml", "shells.gamma=-0.039", "gamma"),
+        ("pipeline/shells.toml", "shells.cutoff=0.5", "cutoff"),
+        (
+            "pipeline/shells.toml",
+            "shells.correction=2.5",
+            "correction",
+        ),
+        ("pipeline/shells.toml", "shells.correction=0", "correction"),
+        ("pipeline/shells.toml", "shells.diameter=0", "diameter"),
+        (
+            "pipeline/random_ensemble.toml",
+            "random_ensemble.r_min=0",
+            "r_min",
+        ),
+        (
+            "pipeline/random_ensemble.toml",
+            "random_ensemble.cutoffs=[0.0, 0.5]",
+            "cutoff",
+        ),
+        ("pipeline/du_nouy.toml", "du_nouy.r_min=0", "r_min"),
+        ("pipeline/du_nouy.toml", "du_nouy.gamma=nan", "gamma"),
+        ("pipeline/du_nouy.toml", "du_nouy.cutoff=0.9", "cutoff"),
+    ] {
+        let e = refused(d.path(), &["run", pipeline, "--set", set]);
+        assert!(e.contains(&format!("`{key}`")), "{set}: {e}");
+    }
+}

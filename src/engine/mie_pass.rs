@@ -3,12 +3,14 @@
 //! Runs only when the scene has `surface` set and at least two disks of that
 //! kind; the granular contact search never sees these pairs (it skips pairs
 //! of two surface-tensed disks), so a long Mie cutoff costs the sediment
-//! nothing. Pairs come from a Verlet list over the member disks only, with
+//! nothing, and so are pairs within one rigid block (two fixed disks driven
+//! at the same velocity). Pairs come from a Verlet list over the member disks only, with
 //! reach cutoff·σ + skin (or every pair when there is no cutoff), rebuilt when
 //! a member has moved more than skin/2 or radii changed (without a cutoff
 //! the list holds every pair and never needs a rebuild for motion). Pairs of
 //! two static disks (fixed and not driven) are left out: their force moves
-//! nothing. Forces are computed per
+//! nothing, and so are pairs within one rigid block (two fixed disks driven
+//! at the same velocity). Forces are computed per
 //! pair in parallel and summed in pair order.
 
 use super::mie_7_6::{pair_force, pair_potential};
@@ -27,8 +29,8 @@ pub struct MieWorkspace {
     ref_pos: Vec<Vector2<f64>>,
     ref_radius: Vec<f64>,
     ref_members: Vec<u32>,
-    /// Static (fixed, not driven) flags of the members at the last build.
-    ref_fixed: Vec<bool>,
+    /// Drive (velocity bits) of each fixed member at the last build.
+    ref_fixed: Vec<Option<[u64; 3]>>,
     skin: f64,
     grid: CellGrid,
     /// Force on the first particle of each candidate pair and whether the
@@ -52,11 +54,19 @@ impl MieWorkspace {
             .collect();
         let pos: Vec<Vector2<f64>> = members.iter().map(|&i| p.pos[i as usize]).collect();
         let rad: Vec<f64> = members.iter().map(|&i| p.radius[i as usize]).collect();
-        let fixed: Vec<bool> = members
+        // Fixed disks moving together (velocity bits equal) exert nothing on
+        // each other that matters.
+        let fixed: Vec<Option<[u64; 3]>> = members
             .iter()
             .map(|&i| {
                 let i = i as usize;
-                p.fixed[i] && p.vel[i] == Vector2::zeros() && p.omega[i] == 0.0
+                p.fixed[i].then(|| {
+                    [
+                        p.vel[i].x.to_bits(),
+                        p.vel[i].y.to_bits(),
+                        p.omega[i].to_bits(),
+                    ]
+                })
             })
             .collect();
         let fresh = members == self.ref_members
@@ -91,7 +101,10 @@ impl MieWorkspace {
         // Member order is index order, so the mapped list stays sorted.
         self.list = local
             .iter()
-            .filter(|&&(a, b)| !(fixed[a as usize] && fixed[b as usize]))
+            .filter(|&&(a, b)| {
+                let (fa, fb) = (&fixed[a as usize], &fixed[b as usize]);
+                fa.is_none() || fa != fb
+            })
             .map(|&(a, b)| (members[a as usize], members[b as usize]))
             .collect();
         self.ref_pos = pos;

@@ -1,6 +1,7 @@
 //! The surface-tension benchmark scenes of thesis article p2 §3, each a
 //! stage (no input checkpoint) with its own pipeline file.
 
+pub mod du_nouy;
 pub mod lattice;
 pub mod random_ensemble;
 pub mod shells;

@@ -5,7 +5,9 @@
 
 mod calculations;
 mod compression;
+mod du_nouy;
 mod mie_potential;
+mod perf;
 pub mod plot;
 mod random_ensemble;
 pub mod scene_plot;
@@ -113,6 +115,36 @@ pub const FIGURES: &[Figure] = &[
         id: "p2-f10",
         caption: "Normalised extraction energy vs ensemble size (cutoff study) and vs probe size",
         make: random_ensemble::normalized_vs_size,
+    },
+    Figure {
+        id: "p2-f11",
+        caption: "du Nouy ring set-up: free agitated disks, rigid close-packed probe, meniscus",
+        make: du_nouy::setup,
+    },
+    Figure {
+        id: "p2-f12",
+        caption: "Grey-shade plot of the attractive force per probe layer over time",
+        make: du_nouy::layer_shades,
+    },
+    Figure {
+        id: "p2-f13",
+        caption: "Surface energy from the attractive and from the total force vs time",
+        make: du_nouy::surface_energy,
+    },
+    Figure {
+        id: "p2-f14",
+        caption: "Moving average (500 values) of the surface energy",
+        make: du_nouy::moving_averages,
+    },
+    Figure {
+        id: "p2-f15",
+        caption: "(a) histogram with normal fit, mean and sd; (b) autocorrelation with exponential fit and half-life",
+        make: du_nouy::statistics,
+    },
+    Figure {
+        id: "perf-mie-cutoff",
+        caption: "Mie cutoff: interaction partners per disk (cost) vs separation-energy error",
+        make: perf::cutoff_tradeoff,
     },
     Figure {
         id: "c-compress",

@@ -14,12 +14,19 @@ use serde::Serialize;
 pub use compress::CompressParams;
 pub use prepare::PrepareParams;
 
+use crate::experiments::du_nouy::{self, DuNouyParams};
 use crate::experiments::random_ensemble::{self, RandomEnsembleParams};
 use crate::experiments::shells::{self, ShellsParams};
 
 /// Stage kinds this build knows: the sediment stages in pipeline order, then
 /// the paper-p2 experiments.
-pub const STAGE_KINDS: &[&str] = &["prepare", "compress", "shells", "random_ensemble"];
+pub const STAGE_KINDS: &[&str] = &[
+    "prepare",
+    "compress",
+    "shells",
+    "random_ensemble",
+    "du_nouy",
+];
 
 /// Typed, validated parameters of one stage run.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -28,6 +35,7 @@ pub enum StageParams {
     Compress(CompressParams),
     Shells(ShellsParams),
     RandomEnsemble(RandomEnsembleParams),
+    DuNouy(DuNouyParams),
 }
 
 impl StageParams {
@@ -40,6 +48,7 @@ impl StageParams {
             "compress" => StageParams::Compress(v.try_into()?),
             "shells" => StageParams::Shells(v.try_into()?),
             "random_ensemble" => StageParams::RandomEnsemble(v.try_into()?),
+            "du_nouy" => StageParams::DuNouy(v.try_into()?),
             other => bail!(
                 "unknown stage kind `{other}` (known: {})",
                 STAGE_KINDS.join(", ")
@@ -53,6 +62,7 @@ impl StageParams {
             StageParams::Compress(_) => "compress",
             StageParams::Shells(_) => "shells",
             StageParams::RandomEnsemble(_) => "random_ensemble",
+            StageParams::DuNouy(_) => "du_nouy",
         }
     }
 
@@ -63,6 +73,7 @@ impl StageParams {
             StageParams::Compress(p) => p.validate(),
             StageParams::Shells(p) => p.validate(),
             StageParams::RandomEnsemble(p) => p.validate(),
+            StageParams::DuNouy(p) => p.validate(),
         }
     }
 
@@ -88,6 +99,7 @@ impl StageParams {
             (StageParams::Compress(p), Some(s)) => compress::run(s, p, tel),
             (StageParams::Shells(p), _) => shells::run(p, tel),
             (StageParams::RandomEnsemble(p), _) => random_ensemble::run(p, tel),
+            (StageParams::DuNouy(p), _) => du_nouy::run(p, tel),
             (s, None) => bail!("stage `{}` needs an input checkpoint", s.kind()),
         }
     }

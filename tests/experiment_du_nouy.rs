@@ -1,0 +1,44 @@
+//! du Noüy ring experiment (thesis p2 §3.3) at smoke scale: the stage runs,
+//! records every probe layer every step, agitation holds the liquid's
+//! kinetic energy, and the measured surface energy has the right sign and
+//! magnitude. The 3 % comparison with the input γ needs the full scale
+//! (tens of thousands of steps; see the README), not a CI test.
+
+use clathrate::experiments::du_nouy::{run, DuNouyParams, ProbeLayers, TOPIC};
+use clathrate::telemetry::{read_records, TelemetryWriter};
+
+#[test]
+fn smoke_run_measures_a_downward_pull_of_the_right_size() {
+    let p: DuNouyParams = toml::from_str(
+        "disks = 300\nprobe_rows = 16\nbottom_layers = 4\nkinetic_energy = 0.35\nequilibrate_steps = 1500\npull_steps = 400\nhold_steps = 3000",
+    )
+    .unwrap();
+    p.validate().unwrap();
+    let mut tel = TelemetryWriter::new("du_nouy").unwrap();
+    let scene = run(&p, &mut tel).unwrap();
+    let recs: Vec<ProbeLayers> = read_records(&tel.finish().unwrap(), TOPIC).unwrap();
+    let hold: Vec<&ProbeLayers> = recs.iter().filter(|r| r.phase == "hold").collect();
+    assert_eq!(hold.len(), 3000);
+    assert!(hold
+        .iter()
+        .all(|r| r.attractive.len() == 16 && r.total.len() == 16));
+    // Agitation holds the free disks near the target (γ_eff σ̄ units).
+    let rm = 0.5 * p.r_min * (1.0 + p.size_ratio);
+    let target = p.kinetic_energy * p.gamma * p.correction * 2.0 * rm;
+    let ke = hold.iter().map(|r| r.kinetic_energy).sum::<f64>() / hold.len() as f64;
+    assert!(
+        ((ke - target) / target).abs() < 0.2,
+        "kinetic energy {ke:e} vs target {target:e}"
+    );
+    // The liquid pulls the probe down: γ = F/2 positive and within a factor
+    // two of the input (statistical error at this size is tens of %).
+    let g = hold.iter().map(|r| r.surface_energy(4).0).sum::<f64>() / hold.len() as f64;
+    assert!(g > 0.5 * p.gamma && g < 2.0 * p.gamma, "surface energy {g}");
+    // Nothing was lost: every free disk is still in the box.
+    let (w, h) = (scene.walls.width(), scene.walls.height());
+    assert!(scene
+        .particles
+        .pos
+        .iter()
+        .all(|q| q.x > 0.0 && q.x < w && q.y > 0.0 && q.y < h));
+}
