@@ -22,9 +22,10 @@ figures: build
 figures-smoke:
 	$(MAKE) figures SCALE=smoke
 
-# Particle-steps per second of the granular kernel, 1 and 2 threads.
+# Particle-steps per second of the granular and Mie kernels, 1 and 2 threads,
+# with the Mie cutoff and time-step error tables.
 bench: build
-	$(BIN) bench --sizes 10000,40000 --threads 1,2 --steps 200
+	$(BIN) bench --sizes 10000,40000 --threads 1,2 --steps 200 --mie
 
 lint:
 	$(CARGO) fmt --check

@@ -39,13 +39,13 @@ pub fn autocorrelation(v: &[f64], lags: usize) -> Vec<f64> {
 }
 
 /// Fit ρ(k) = exp(−k/τ) by least squares on ln ρ over the lags before ρ
-/// first drops below 0.05; returns (τ, half-life τ ln 2), both in lags.
+/// first drops below 0.2; returns (τ, half-life τ ln 2), both in lags.
 pub fn exp_fit_half_life(ac: &[f64]) -> (f64, f64) {
     let pts: Vec<(f64, f64)> = ac
         .iter()
         .enumerate()
         .skip(1)
-        .take_while(|(_, r)| **r > 0.05)
+        .take_while(|(_, r)| **r > 0.2)
         .map(|(k, r)| (k as f64, r.ln()))
         .collect();
     if pts.is_empty() {

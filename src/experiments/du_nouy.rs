@@ -56,7 +56,7 @@ fn d_rows() -> u32 {
     30
 }
 fn d_energy() -> f64 {
-    0.7
+    0.35
 }
 fn d_kick() -> f64 {
     0.02
@@ -74,7 +74,7 @@ fn d_pull() -> f64 {
     0.5
 }
 fn d_hold() -> u64 {
-    8000
+    30000
 }
 fn d_seed() -> u64 {
     1
