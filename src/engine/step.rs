@@ -161,6 +161,19 @@ pub fn step(scene: &mut Scene, ws: &mut Workspace, dt: f64) -> Result<StepStats,
     Ok(stats)
 }
 
+/// Shear force stored for `key` in the key-sorted history `old`, advancing
+/// the forward-only cursor `k` (keys are queried in increasing order); zero
+/// for a new contact.
+fn carried_shear<T>(old: &[T], k: &mut usize, key: u64, entry: impl Fn(&T) -> (u64, f64)) -> f64 {
+    while *k < old.len() && entry(&old[*k]).0 < key {
+        *k += 1;
+    }
+    match old.get(*k).map(&entry) {
+        Some((found, fs)) if found == key => fs,
+        _ => 0.0,
+    }
+}
+
 /// Phase 1: the contacts of this step, carrying their shear-force history.
 fn detect(scene: &Scene, ws: &mut Workspace) {
     let p = &scene.particles;
@@ -191,14 +204,7 @@ fn detect(scene: &Scene, ws: &mut Workspace) {
     let mut k = 0;
     for &(i, j) in &ws.touching {
         let key = ((i as u64) << 32) | j as u64;
-        while k < old.len() && old[k].key() < key {
-            k += 1;
-        }
-        let fs = if k < old.len() && old[k].key() == key {
-            old[k].fs
-        } else {
-            0.0
-        };
+        let fs = carried_shear(old, &mut k, key, |c| (c.key(), c.fs));
         ws.pairs.push(PairContact { i, j, fs, fn_: 0.0 });
     }
     ws.walls.clear();
@@ -209,14 +215,7 @@ fn detect(scene: &Scene, ws: &mut Workspace) {
         let gap = (along(wall, &p.pos[i as usize]) - wall.position) * wall.inward();
         if gap < p.radius[i as usize] {
             let key = ((w as u64) << 32) | i as u64;
-            while k < old.len() && old[k].key() < key {
-                k += 1;
-            }
-            let fs = if k < old.len() && old[k].key() == key {
-                old[k].fs
-            } else {
-                0.0
-            };
+            let fs = carried_shear(old, &mut k, key, |c| (c.key(), c.fs));
             ws.walls.push(WallContact { i, w, fs, fn_: 0.0 });
         }
     }

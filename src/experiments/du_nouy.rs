@@ -140,6 +140,10 @@ pub struct DuNouyParams {
     pub bottom_layers: u32,
     #[serde(default = "d_seed")]
     pub seed: u64,
+    /// Gravity holding the bath in the box, given as the capillary length
+    /// l_c = √(γ / (ρ g)) in mean disk diameters (0 = no gravity).
+    #[serde(default)]
+    pub capillary_length: f64,
 }
 
 /// Per-step forces on the probe layers.
@@ -196,6 +200,7 @@ impl DuNouyParams {
         check::in_range("damping", self.damping, 0.0, 1.0)?;
         check::in_range("dt_safety", self.dt_safety, 1e-6, 1.0 + f64::EPSILON)?;
         check::finite("pull_distance", self.pull_distance)?;
+        check::non_negative("capillary_length", self.capillary_length)?;
         if self.pull_steps == 0 {
             bail!("`pull_steps` = 0 must be ≥ 1");
         }
@@ -299,7 +304,12 @@ pub fn build(p: &DuNouyParams) -> Result<(Scene, usize)> {
         // Agitated liquid disks collide hard at times; overlaps are bounded
         // by the stiff spring, not by this check.
         max_overlap_ratio: 1.0,
-        ..Settings::default()
+        gravity: if p.capillary_length > 0.0 {
+            let lc = p.capillary_length * 2.0 * rm;
+            Vector2::new(0.0, -g_eff / (p.density * lc * lc))
+        } else {
+            Vector2::zeros()
+        },
     };
     let mut s = Scene::new(
         parts,

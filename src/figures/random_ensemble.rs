@@ -3,7 +3,7 @@
 
 use super::plot::{line_figure, write_csv, Panel, Series};
 use super::scene_plot::{scene_figure, Disk, ScenePlot};
-use super::shells::{force_directions, mie_forces, HYDRATE};
+use super::shells::{force_directions, mie_forces, write_force_csv, HYDRATE};
 use super::FigureContext;
 use crate::experiments::random_ensemble::{ProbeTrace, RandomEnsembleResult, TOPIC, TRACE_TOPIC};
 use crate::telemetry::read_records;
@@ -58,15 +58,7 @@ pub fn snapshot(ctx: &FigureContext, id: &str) -> Result<()> {
         segments: force_directions(s, &f),
     };
     scene_figure(&ctx.out, id, 900, &plot)?;
-    let rows: Vec<Vec<f64>> = (0..p.len())
-        .map(|i| vec![p.pos[i].x, p.pos[i].y, p.radius[i], f[i].x, f[i].y])
-        .collect();
-    write_csv(
-        &ctx.out,
-        id,
-        &["x_m", "y_m", "r_m", "fx_N_per_m", "fy_N_per_m"],
-        &rows,
-    )
+    write_force_csv(ctx, id, s, &f)
 }
 
 pub fn energy_vs_position(ctx: &FigureContext, id: &str) -> Result<()> {

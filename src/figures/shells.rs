@@ -58,6 +58,20 @@ pub fn force_directions(s: &Scene, f: &[Vector2<f64>]) -> Vec<Segment> {
         .collect()
 }
 
+/// CSV of a drawn scene with the force on every disk.
+pub fn write_force_csv(ctx: &FigureContext, id: &str, s: &Scene, f: &[Vector2<f64>]) -> Result<()> {
+    let p = &s.particles;
+    let rows: Vec<Vec<f64>> = (0..p.len())
+        .map(|i| vec![p.pos[i].x, p.pos[i].y, p.radius[i], f[i].x, f[i].y])
+        .collect();
+    write_csv(
+        &ctx.out,
+        id,
+        &["x_m", "y_m", "r_m", "fx_N_per_m", "fy_N_per_m"],
+        &rows,
+    )
+}
+
 pub fn geometry(ctx: &FigureContext, id: &str) -> Result<()> {
     let cid = FigureContext::stage_id(&ctx.pipeline(PIPELINE)?, "shells")?;
     let c = ctx.cache().load(&cid)?;
@@ -98,15 +112,7 @@ pub fn geometry(ctx: &FigureContext, id: &str) -> Result<()> {
         segments: force_directions(s, &f),
     };
     scene_figure(&ctx.out, id, 900, &plot)?;
-    let rows: Vec<Vec<f64>> = (0..p.len())
-        .map(|i| vec![p.pos[i].x, p.pos[i].y, p.radius[i], f[i].x, f[i].y])
-        .collect();
-    write_csv(
-        &ctx.out,
-        id,
-        &["x_m", "y_m", "r_m", "fx_N_per_m", "fy_N_per_m"],
-        &rows,
-    )
+    write_force_csv(ctx, id, s, &f)
 }
 
 pub fn energy_vs_shells(ctx: &FigureContext, id: &str) -> Result<()> {
