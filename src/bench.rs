@@ -1,21 +1,29 @@
 //! Speed measurements (never timed tests): particle-steps per second of the
-//! granular step on a dense polydisperse packing.
+//! granular step on a dense polydisperse packing and of the Mie pass on an
+//! agitated liquid, plus the cutoff and time-step error tables.
 //!
 //! The packing is a triangular lattice of spacing d with radii uniform in
 //! [0.45 d, 0.55 d], so neighbours whose radii sum past d touch: about four
 //! contacts per disk, friction 0.3, local damping 0.7, walls all round.
 
 use crate::engine::{step, time_step, Workspace};
-use crate::model::{
-    ContactStore, Material, ParticleKind, Particles, RngState, Scene, Settings, WallSet,
-};
+use crate::model::{Material, ParticleKind, Particles, RngState, Scene, Settings, WallSet};
 use nalgebra::Vector2;
 use rand::RngExt;
 use std::time::Instant;
 
-/// A dense packing of about `n` disks (rounded to full lattice rows).
-pub fn dense_packing(n: usize, seed: u64) -> Scene {
-    let d = 1e-3;
+/// `n` disks on a triangular lattice of spacing `d` (rows of √n disks, the
+/// first centre `margin`·d from the origin), radii uniform in [lo, hi]·d;
+/// returns the particles and the (columns, rows) of the lattice.
+fn lattice_block(
+    n: usize,
+    d: f64,
+    margin: f64,
+    (lo, hi): (f64, f64),
+    density: f64,
+    kind: ParticleKind,
+    seed: u64,
+) -> (Particles, usize, usize) {
     let cols = (n as f64).sqrt().round().max(2.0) as usize;
     let rows = n.div_ceil(cols);
     let dy = d * 3f64.sqrt() / 2.0;
@@ -26,9 +34,9 @@ pub fn dense_packing(n: usize, seed: u64) -> Scene {
             if p.len() == n {
                 break;
             }
-            let x = d * (0.6 + c as f64 + 0.5 * (r % 2) as f64);
-            let y = d * 0.6 + dy * r as f64;
-            let rad = d * (0.45 + 0.10 * rng.random::<f64>());
+            let x = d * (margin + c as f64 + 0.5 * (r % 2) as f64);
+            let y = d * margin + dy * r as f64;
+            let rad = d * (lo + (hi - lo) * rng.random::<f64>());
             let id = p.len() as u32;
             p.push(
                 id,
@@ -36,31 +44,38 @@ pub fn dense_packing(n: usize, seed: u64) -> Scene {
                 Vector2::zeros(),
                 0.0,
                 rad,
-                2650.0,
+                density,
                 0,
-                ParticleKind::Sediment,
+                kind,
             );
         }
     }
+    (p, cols, rows)
+}
+
+/// A dense packing of about `n` disks (rounded to full lattice rows).
+pub fn dense_packing(n: usize, seed: u64) -> Scene {
+    let d = 1e-3;
+    let dy = d * 3f64.sqrt() / 2.0;
+    let (p, cols, rows) = lattice_block(
+        n,
+        d,
+        0.6,
+        (0.45, 0.55),
+        2650.0,
+        ParticleKind::Sediment,
+        seed,
+    );
     let width = d * (cols as f64 + 1.2);
     let height = d * 1.2 + dy * (rows - 1) as f64;
-    Scene {
-        particles: p,
-        materials: vec![Material {
-            kn: 1e8,
-            ks: 5e7,
-            friction: 0.3,
-            density: 2650.0,
-        }],
-        walls: WallSet::rectangle(width, height, 1e8, 0.0, 0.0),
-        contacts: ContactStore::default(),
-        settings: Settings::default(),
-        time: 0.0,
-        step: 0,
-        rng: RngState::from_seed_u64(seed),
-        surface: None,
-        agitation: None,
-    }
+    let mat = Material {
+        kn: 1e8,
+        ks: 5e7,
+        friction: 0.3,
+        density: 2650.0,
+    };
+    let walls = WallSet::rectangle(width, height, 1e8, 0.0, 0.0);
+    Scene::new(p, vec![mat], walls, Settings::default(), seed)
 }
 
 #[derive(Clone, Debug)]
@@ -112,32 +127,16 @@ pub fn granular(n: usize, steps: u64, threads: usize) -> BenchRow {
 pub fn mie_liquid(n: usize, cutoff: Option<f64>, seed: u64) -> Scene {
     use crate::model::{Agitation, SurfaceTension};
     let r = 0.5e-9;
-    let cols = (n as f64).sqrt().round().max(2.0) as usize;
-    let rows = n.div_ceil(cols);
     let dy = 3f64.sqrt() * r;
-    let mut rng = RngState::from_seed_u64(seed).generator();
-    let mut p = Particles::default();
-    for row in 0..rows {
-        for c in 0..cols {
-            if p.len() == n {
-                break;
-            }
-            let x = r * (3.0 + 2.0 * c as f64 + (row % 2) as f64);
-            let y = r * 3.0 + dy * row as f64;
-            let rad = r * (0.95 + 0.1 * rng.random::<f64>());
-            let id = p.len() as u32;
-            p.push(
-                id,
-                Vector2::new(x, y),
-                Vector2::zeros(),
-                0.0,
-                rad,
-                910.0,
-                0,
-                ParticleKind::Hydrate,
-            );
-        }
-    }
+    let (p, cols, rows) = lattice_block(
+        n,
+        2.0 * r,
+        1.5,
+        (0.475, 0.525),
+        910.0,
+        ParticleKind::Hydrate,
+        seed,
+    );
     let gamma = 0.039;
     let k = 4.0 * 42.0 * gamma / (2.0 * r);
     let mat = Material {
