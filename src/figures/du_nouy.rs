@@ -302,7 +302,7 @@ pub fn statistics(ctx: &FigureContext, id: &str) -> Result<()> {
         .collect();
     let mut a = Panel {
         title: format!(
-            "(a) distribution: mean = {mean:.5} J/m², sd = {sd:.5} (input {})",
+            "(a) one run: mean = {mean:.5} J/m², sd = {sd:.5} (input {})",
             run.gamma
         ),
         x_label: "surface energy from attractive force (J/m²)".into(),
