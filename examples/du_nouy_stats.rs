@@ -15,14 +15,15 @@ fn main() -> anyhow::Result<()> {
         let ke = v.iter().map(|r| r.kinetic_energy).sum::<f64>() / n;
         println!("{phase:12} n={n} gamma_attr={ga:.5} gamma_total={gt:.5} ke={ke:.3e}");
     }
-    let h: Vec<&ProbeLayers> = recs.iter().filter(|r| r.phase == "hold").collect();
+    let phase = std::env::args().nth(4).unwrap_or_else(|| "hold".into());
+    let h: Vec<&ProbeLayers> = recs.iter().filter(|r| r.phase == phase).skip(2000).collect();
     use clathrate::analysis::statistics::*;
     let g: Vec<f64> = h.iter().map(|r| r.surface_energy(bottom).0).collect();
     let (m, sd) = mean_sd(&g);
     let (tau, half) = exp_fit_half_life(&autocorrelation(&g, 200));
     let ma = moving_average(&g, 500);
     let (mm, msd) = mean_sd(&ma);
-    println!("hold attractive: mean {m:.5} sd {sd:.5} tau {tau:.1} T_half {half:.1} steps; MA500 mean {mm:.5} sd {msd:.5}");
+    println!("{phase} attractive (after 2000): mean {m:.5} sd {sd:.5} tau {tau:.1} T_half {half:.1} steps; MA500 mean {mm:.5} sd {msd:.5}");
     let rows = h[0].attractive.len();
     let mut per = vec![0.0; rows];
     for r in &h {

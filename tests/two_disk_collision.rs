@@ -69,6 +69,7 @@ fn scene(alpha: f64) -> Scene {
         rng: RngState::from_seed_u64(0),
         surface: None,
         agitation: None,
+        clumps: Vec::new(),
     }
 }
 

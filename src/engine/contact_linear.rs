@@ -9,8 +9,10 @@
 //!
 //! Sign convention (2D): n points from body i to body j, t = (−n_y, n_x);
 //! `fs` is the tangential force on i along t, so the force on i is
-//! F_i = −F_n n + F_s t and on j it is −F_i; the torque is r_i F_s on i and
-//! r_j F_s on j (both same sign).
+//! F_i = −F_n n + F_s t and on j it is −F_i. The contact point lies in the
+//! middle of the overlap δ, so the torque is (r_i − δ/2) F_s on i and
+//! (r_j − δ/2) F_s on j (both same sign), which conserves angular momentum
+//! exactly; the tangential velocity uses the same arms.
 
 use crate::model::{Material, Wall};
 

@@ -8,6 +8,7 @@
 //! 4. servo   — new wall speeds from the measured wall stresses;
 //! 5. motion  — damped central differences per free particle (parallel);
 //!    fixed particles keep their velocity (zero, or a prescribed drive);
+//!    rigid clumps move as one body and place their members;
 //! 6. advance — move walls, store the new contact history, advance the clock.
 //!
 //! Every reduction runs in a fixed order, so the result is bit-identical for
@@ -16,6 +17,7 @@
 //! one step) is refused with an `Instability` naming step and particle.
 
 use super::agitation::agitate;
+use super::clump_motion::advance_clumps;
 use super::contact_linear::LinearSpring;
 use super::integrate::advance;
 use super::mie_pass::{self, MieWorkspace};
@@ -191,6 +193,12 @@ fn detect(scene: &Scene, ws: &mut Workspace) {
         .collect();
     ws.neighbours.update(&p.pos, &p.radius, &walls);
     touching(&ws.neighbours.pairs, &p.pos, &p.radius, &mut ws.touching);
+    if !scene.clumps.is_empty() {
+        // Members of one rigid clump never contact each other.
+        let c = &p.clump;
+        ws.touching
+            .retain(|&(i, j)| c[i as usize].is_none() || c[i as usize] != c[j as usize]);
+    }
     if let Some(st) = &scene.surface {
         // Pairs of two surface-tensed disks belong to the Mie pass.
         let k = &p.kind;
@@ -237,9 +245,11 @@ fn pair_forces(scene: &Scene, ws: &mut Workspace, dt: f64) {
                 let n = d / dist;
                 let t = Vector2::new(-n.y, n.x);
                 let overlap = p.radius[i] + p.radius[j] - dist;
-                let vt = (p.vel[j] - p.vel[i]).dot(&t)
-                    - p.omega[j] * p.radius[j]
-                    - p.omega[i] * p.radius[i];
+                // Contact point in the middle of the overlap: arms r − δ/2,
+                // so the two torques balance the couple of the shear force
+                // exactly (angular momentum is conserved).
+                let (ai, aj) = (p.radius[i] - 0.5 * overlap, p.radius[j] - 0.5 * overlap);
+                let vt = (p.vel[j] - p.vel[i]).dot(&t) - p.omega[j] * aj - p.omega[i] * ai;
                 let law = LinearSpring::between(
                     &mats[p.material[i] as usize],
                     &mats[p.material[j] as usize],
@@ -272,12 +282,11 @@ fn gather(
         let (i, j) = (c.i as usize, c.j as usize);
         ws.force[i] += f;
         ws.force[j] -= f;
-        ws.torque[i] += p.radius[i] * c.fs;
-        ws.torque[j] += p.radius[j] * c.fs;
+        let overlap = p.radius[i] + p.radius[j] - (p.pos[j] - p.pos[i]).norm();
+        ws.torque[i] += (p.radius[i] - 0.5 * overlap) * c.fs;
+        ws.torque[j] += (p.radius[j] - 0.5 * overlap) * c.fs;
         fn_sum += c.fn_;
-        // Overlap / smaller radius, from δ = r_i + r_j − |d|.
-        let ratio = (p.radius[i] + p.radius[j] - (p.pos[j] - p.pos[i]).norm())
-            / p.radius[i].min(p.radius[j]);
+        let ratio = overlap / p.radius[i].min(p.radius[j]);
         if ratio > worst_ratio {
             worst_ratio = ratio;
             worst = Some((i, Some(j)));
@@ -291,13 +300,14 @@ fn gather(
         let overlap = p.radius[i] - (along(wall, &p.pos[i]) - wall.position) * wall.inward();
         let n = -wall.inward() * e; // disk → wall
         let t = Vector2::new(-n.y, n.x);
-        let vt = (wall.velocity * e - p.vel[i]).dot(&t) - p.omega[i] * p.radius[i];
+        let arm = p.radius[i] - 0.5 * overlap;
+        let vt = (wall.velocity * e - p.vel[i]).dot(&t) - p.omega[i] * arm;
         let law = LinearSpring::with_wall(&mats[p.material[i] as usize], wall);
         let (fn_, fsh) = law.forces(overlap, vt, dt, c.fs);
         c.fs = fsh;
         c.fn_ = fn_;
         ws.force[i] += -fn_ * n + fsh * t;
-        ws.torque[i] += p.radius[i] * fsh;
+        ws.torque[i] += arm * fsh;
         let w = c.w as usize;
         if w < 4 {
             stats.wall_force[w] += fn_;
@@ -378,7 +388,7 @@ fn motion(
     let (force, torque) = (&ws.force, &ws.torque);
     let p = &mut scene.particles;
     let (pos, vel, omega, rot) = (&mut p.pos, &mut p.vel, &mut p.omega, &mut p.rot);
-    let (radius, density, fixed, kind) = (&p.radius, &p.density, &p.fixed, &p.kind);
+    let (radius, density, fixed, kind, clump) = (&p.radius, &p.density, &p.fixed, &p.kind, &p.clump);
     let partials: Vec<MotionSums> = pos
         .par_chunks_mut(CHUNK)
         .zip(vel.par_chunks_mut(CHUNK))
@@ -395,6 +405,10 @@ fn motion(
                     // kinematic probe, a rigid block pulled out).
                     xs[k] += vs[k] * dt;
                     rs[k] += om[k] * dt;
+                    continue;
+                }
+                if clump[i].is_some() {
+                    // Clump members move with their clump (below).
                     continue;
                 }
                 let r = radius[i];
@@ -443,6 +457,28 @@ fn motion(
         stats.kinetic_energy += s.kinetic;
         unbalanced += s.unbalanced;
         free += s.free;
+    }
+    if !scene.clumps.is_empty() {
+        let c = advance_clumps(scene, force, torque, dt);
+        stats.kinetic_energy += c.kinetic;
+        unbalanced += c.unbalanced;
+        free += c.count;
+        // The per-step travel bound applies to members as to free disks.
+        let p = &scene.particles;
+        for cl in &scene.clumps {
+            for &i in &cl.members {
+                let i = i as usize;
+                let travel = p.vel[i].norm() * dt;
+                if !(p.pos[i].x.is_finite() && p.pos[i].y.is_finite()) || travel > 0.5 * p.radius[i] {
+                    return Err(Instability {
+                        step: scene.step,
+                        particle: p.id[i],
+                        other: None,
+                        reason: format!("clump member moved {travel:.3e} m in one step (or is not finite)"),
+                    });
+                }
+            }
+        }
     }
     stats.mean_unbalanced_force = if free > 0 {
         unbalanced / free as f64

@@ -5,11 +5,13 @@
 //! are kg per metre of depth, stresses N/m² = force per wall length), stresses
 //! positive in compression, on-disk integers `u32`/`u64` (never `usize`).
 
+mod clumps;
 mod contacts;
 mod particles;
 mod surface;
 pub mod walls;
 
+pub use clumps::Clump;
 pub use contacts::{ContactStore, PairContact, WallContact};
 pub use particles::{ParticleKind, Particles};
 pub use surface::{Agitation, SurfaceTension};
@@ -96,6 +98,8 @@ pub struct Scene {
     pub surface: Option<SurfaceTension>,
     /// Random agitation (emulated temperature); `None` = none.
     pub agitation: Option<Agitation>,
+    /// Rigid clumps (clay plates); empty = none.
+    pub clumps: Vec<Clump>,
 }
 
 impl Scene {
@@ -118,6 +122,19 @@ impl Scene {
             rng: RngState::from_seed_u64(seed),
             surface: None,
             agitation: None,
+            clumps: Vec::new(),
+        }
+    }
+
+    /// Make rigid clumps of the given member lists (particle indices).
+    pub fn add_clumps(&mut self, groups: Vec<Vec<u32>>) {
+        for g in groups {
+            let c = Clump::from_members(&self.particles, g);
+            let id = self.clumps.len() as u32;
+            for &i in &c.members {
+                self.particles.clump[i as usize] = Some(id);
+            }
+            self.clumps.push(c);
         }
     }
 
@@ -162,6 +179,14 @@ impl Scene {
         for k in self.contacts.walls.iter_mut() {
             c(&mut k.fs);
             c(&mut k.fn_);
+        }
+        for k in self.clumps.iter_mut() {
+            c(&mut k.com.x);
+            c(&mut k.com.y);
+            c(&mut k.vel.x);
+            c(&mut k.vel.y);
+            c(&mut k.angle);
+            c(&mut k.omega);
         }
         c(&mut self.time);
     }

@@ -45,6 +45,8 @@ pub struct Particles {
     pub kind: Vec<ParticleKind>,
     /// Fixed particles are not integrated (they still exert forces).
     pub fixed: Vec<bool>,
+    /// Index into `Scene::clumps` for members of a rigid clump.
+    pub clump: Vec<Option<u32>>,
 }
 
 impl Particles {
@@ -78,6 +80,7 @@ impl Particles {
         self.material.push(material);
         self.kind.push(kind);
         self.fixed.push(false);
+        self.clump.push(None);
     }
 
     /// Mass per metre of depth, kg/m.

@@ -275,6 +275,7 @@ pub fn run(p: &PrepareParams, tel: &mut TelemetryWriter) -> Result<Scene> {
         rng: RngState::capture(&rng),
         surface: None,
         agitation: None,
+        clumps: Vec::new(),
     };
     if explicit && !p.equilibrate {
         return Ok(scene);
