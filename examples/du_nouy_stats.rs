@@ -16,7 +16,11 @@ fn main() -> anyhow::Result<()> {
         println!("{phase:12} n={n} gamma_attr={ga:.5} gamma_total={gt:.5} ke={ke:.3e}");
     }
     let phase = std::env::args().nth(4).unwrap_or_else(|| "hold".into());
-    let h: Vec<&ProbeLayers> = recs.iter().filter(|r| r.phase == phase).skip(2000).collect();
+    let h: Vec<&ProbeLayers> = recs
+        .iter()
+        .filter(|r| r.phase == phase)
+        .skip(2000)
+        .collect();
     use clathrate::analysis::statistics::*;
     let g: Vec<f64> = h.iter().map(|r| r.surface_energy(bottom).0).collect();
     let (m, sd) = mean_sd(&g);

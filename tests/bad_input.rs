@@ -326,3 +326,16 @@ fn surface_tension_parameters_are_checked_before_stepping() {
         assert!(e.contains(&format!("`{key}`")), "{set}: {e}");
     }
 }
+
+#[test]
+fn plate_parameters_are_checked_before_stepping() {
+    let d = tempfile::tempdir().unwrap();
+    for (set, key) in [
+        ("plates.length=0", "length"),
+        ("plates.orientation_range=95", "orientation_range"),
+        ("plates.orientation_range=-1", "orientation_range"),
+    ] {
+        let e = refused(d.path(), &["run", "pipeline/plates.toml", "--set", set]);
+        assert!(e.contains(&format!("`{key}`")), "{set}: {e}");
+    }
+}

@@ -19,7 +19,16 @@ fn plates(centres: &[(f64, f64, f64)], k: usize, damping: f64, gravity: f64, sid
             let off = (m as f64 - (k as f64 - 1.0) / 2.0) * 2.0 * R;
             let id = p.len() as u32;
             g.push(id);
-            p.push(id, Vector2::new(x, y) + off * dir, Vector2::zeros(), 0.0, R, 2650.0, 0, ParticleKind::Sediment);
+            p.push(
+                id,
+                Vector2::new(x, y) + off * dir,
+                Vector2::zeros(),
+                0.0,
+                R,
+                2650.0,
+                0,
+                ParticleKind::Sediment,
+            );
         }
         groups.push(g);
     }
@@ -35,7 +44,13 @@ fn plates(centres: &[(f64, f64, f64)], k: usize, damping: f64, gravity: f64, sid
         dt_safety: 0.1,
         ..Settings::default()
     };
-    let mut s = Scene::new(p, vec![mat], WallSet::rectangle(side, side, 1e6, 5e5, 0.5), settings, 1);
+    let mut s = Scene::new(
+        p,
+        vec![mat],
+        WallSet::rectangle(side, side, 1e6, 5e5, 0.5),
+        settings,
+        1,
+    );
     s.add_clumps(groups);
     s
 }
@@ -65,7 +80,10 @@ fn free_clump_is_rigid_and_conserves_momentum() {
         step(&mut s, &mut ws, dt).unwrap();
         assert_eq!(ws_contacts(&s), 0, "members of one clump must not touch");
     }
-    assert!((dist(&s) - d0).abs() < 1e-12 * d0, "member distance changed");
+    assert!(
+        (dist(&s) - d0).abs() < 1e-12 * d0,
+        "member distance changed"
+    );
     let (l1, a1) = momenta(&s);
     assert!((l1 - l0).norm() < 1e-12 * l0.norm());
     assert!((a1 - a0).abs() < 1e-9 * a0.abs());
@@ -92,9 +110,18 @@ fn two_clumps_collide_and_conserve_momentum() {
     }
     assert!(touched, "the plates met");
     let (l1, a1) = momenta(&s);
-    assert!((l1 - l0).norm() < 1e-9 * l0.norm(), "linear momentum {l0} -> {l1}");
-    assert!((a1 - a0).abs() < 1e-9 * a0.abs().max(1e-12), "angular momentum {a0} -> {a1}");
-    assert!(s.clumps[1].omega != 0.0, "the off-centre hit spun the second plate");
+    assert!(
+        (l1 - l0).norm() < 1e-9 * l0.norm(),
+        "linear momentum {l0} -> {l1}"
+    );
+    assert!(
+        (a1 - a0).abs() < 1e-9 * a0.abs().max(1e-12),
+        "angular momentum {a0} -> {a1}"
+    );
+    assert!(
+        s.clumps[1].omega != 0.0,
+        "the off-centre hit spun the second plate"
+    );
 }
 
 #[test]
@@ -111,11 +138,17 @@ fn clump_resting_on_a_wall_carries_its_weight() {
     let st = last.unwrap();
     let weight = s.clumps[0].mass * g;
     let reaction = st.wall_force[2];
-    assert!(((reaction - weight) / weight).abs() < 1e-3, "reaction {reaction} vs weight {weight}");
+    assert!(
+        ((reaction - weight) / weight).abs() < 1e-3,
+        "reaction {reaction} vs weight {weight}"
+    );
     // Level plate on three members: each carries a third.
     let per: Vec<f64> = s.contacts.walls.iter().map(|c| c.fn_).collect();
     assert_eq!(per.len(), 3);
     for f in per {
-        assert!((f - weight / 3.0).abs() < 0.01 * weight, "member reaction {f}");
+        assert!(
+            (f - weight / 3.0).abs() < 0.01 * weight,
+            "member reaction {f}"
+        );
     }
 }

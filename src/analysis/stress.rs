@@ -5,9 +5,10 @@
 //!
 //! *From contacts (Love–Weber):* σ_ij = (1/A) Σ_c f_i^c l_j^c, with f^c the
 //! contact force on the second body and l^c the branch vector from the first
-//! body's centre to the second's (for a wall, from the disk centre to the wall
-//! line). Compression is positive. At static equilibrium both agree: the
-//! contact sum equals the boundary tractions.
+//! body's centre to the second's (for a wall, from the body centre to the
+//! contact on the wall line). A body is a disk, or a whole rigid clump with
+//! its centre of mass. Compression is positive. At static equilibrium both
+//! agree: the contact sum equals the boundary tractions.
 
 use crate::model::{walls, Axis, Scene};
 use nalgebra::{Matrix2, Vector2};
@@ -31,14 +32,24 @@ pub fn wall_stress(scene: &Scene) -> Matrix2<f64> {
     Matrix2::new(sxx, sxy, sxy, syy)
 }
 
+/// Centre of the body particle `i` belongs to: its clump's centre of mass,
+/// or the disk centre.
+fn body_centre(scene: &Scene, i: usize) -> Vector2<f64> {
+    match scene.particles.clump[i] {
+        Some(c) => scene.clumps[c as usize].com,
+        None => scene.particles.pos[i],
+    }
+}
+
 /// Love–Weber average stress from all contact forces, Pa.
 pub fn contact_stress(scene: &Scene) -> Matrix2<f64> {
     let p = &scene.particles;
     let mut s = Matrix2::zeros();
     for c in &scene.contacts.pairs {
         let (i, j) = (c.i as usize, c.j as usize);
-        let l = p.pos[j] - p.pos[i];
-        let n = l / l.norm();
+        let d = p.pos[j] - p.pos[i];
+        let n = d / d.norm();
+        let l = body_centre(scene, j) - body_centre(scene, i);
         let t = Vector2::new(-n.y, n.x);
         // Force on j is minus the force on i (−F_n n + F_s t).
         let f_on_j = c.fn_ * n - c.fs * t;
@@ -54,7 +65,7 @@ pub fn contact_stress(scene: &Scene) -> Matrix2<f64> {
         let gap = (coord - wall.position) * wall.inward();
         let n = -wall.inward() * e; // disk → wall
         let t = Vector2::new(-n.y, n.x);
-        let l = gap * n;
+        let l = p.pos[i] - body_centre(scene, i) + gap * n;
         let f_on_wall = c.fn_ * n - c.fs * t;
         s += f_on_wall * l.transpose();
     }

@@ -17,7 +17,12 @@ pub struct ClumpSums {
 }
 
 /// Advance every clump by `dt` from the member forces and torques.
-pub fn advance_clumps(scene: &mut Scene, force: &[Vector2<f64>], torque: &[f64], dt: f64) -> ClumpSums {
+pub fn advance_clumps(
+    scene: &mut Scene,
+    force: &[Vector2<f64>],
+    torque: &[f64],
+    dt: f64,
+) -> ClumpSums {
     let alpha = scene.settings.damping;
     let g = scene.settings.gravity;
     let mut sums = ClumpSums::default();

@@ -388,7 +388,8 @@ fn motion(
     let (force, torque) = (&ws.force, &ws.torque);
     let p = &mut scene.particles;
     let (pos, vel, omega, rot) = (&mut p.pos, &mut p.vel, &mut p.omega, &mut p.rot);
-    let (radius, density, fixed, kind, clump) = (&p.radius, &p.density, &p.fixed, &p.kind, &p.clump);
+    let (radius, density, fixed, kind, clump) =
+        (&p.radius, &p.density, &p.fixed, &p.kind, &p.clump);
     let partials: Vec<MotionSums> = pos
         .par_chunks_mut(CHUNK)
         .zip(vel.par_chunks_mut(CHUNK))
@@ -469,12 +470,15 @@ fn motion(
             for &i in &cl.members {
                 let i = i as usize;
                 let travel = p.vel[i].norm() * dt;
-                if !(p.pos[i].x.is_finite() && p.pos[i].y.is_finite()) || travel > 0.5 * p.radius[i] {
+                if !(p.pos[i].x.is_finite() && p.pos[i].y.is_finite()) || travel > 0.5 * p.radius[i]
+                {
                     return Err(Instability {
                         step: scene.step,
                         particle: p.id[i],
                         other: None,
-                        reason: format!("clump member moved {travel:.3e} m in one step (or is not finite)"),
+                        reason: format!(
+                            "clump member moved {travel:.3e} m in one step (or is not finite)"
+                        ),
                     });
                 }
             }

@@ -8,6 +8,7 @@ mod compression;
 mod du_nouy;
 mod mie_potential;
 mod perf;
+mod plates;
 pub mod plot;
 mod random_ensemble;
 pub mod scene_plot;
@@ -145,6 +146,11 @@ pub const FIGURES: &[Figure] = &[
         id: "perf-mie-cutoff",
         caption: "Mie cutoff: interaction partners per disk (cost) vs separation-energy error",
         make: perf::cutoff_tradeoff,
+    },
+    Figure {
+        id: "p3-f3",
+        caption: "Host sediment preparation: (a) random disks, (b) three-disk plates within +-30 deg, (c) compressed",
+        make: plates::preparation,
     },
     Figure {
         id: "c-compress",

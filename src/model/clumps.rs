@@ -40,7 +40,10 @@ impl Clump {
             / mass;
         let inertia = members
             .iter()
-            .map(|&i| p.inertia(i as usize) + p.mass(i as usize) * (p.pos[i as usize] - com).norm_squared())
+            .map(|&i| {
+                p.inertia(i as usize)
+                    + p.mass(i as usize) * (p.pos[i as usize] - com).norm_squared()
+            })
             .sum();
         let offsets = members.iter().map(|&i| p.pos[i as usize] - com).collect();
         Clump {

@@ -4,6 +4,7 @@
 
 pub mod compress;
 pub mod cycle;
+pub mod plates;
 pub mod prepare;
 
 use crate::model::Scene;
@@ -12,6 +13,7 @@ use anyhow::{bail, Result};
 use serde::Serialize;
 
 pub use compress::CompressParams;
+pub use plates::PlatesParams;
 pub use prepare::PrepareParams;
 
 use crate::experiments::du_nouy::{self, DuNouyParams};
@@ -22,6 +24,7 @@ use crate::experiments::shells::{self, ShellsParams};
 /// the paper-p2 experiments.
 pub const STAGE_KINDS: &[&str] = &[
     "prepare",
+    "plates",
     "compress",
     "shells",
     "random_ensemble",
@@ -32,6 +35,7 @@ pub const STAGE_KINDS: &[&str] = &[
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub enum StageParams {
     Prepare(PrepareParams),
+    Plates(PlatesParams),
     Compress(CompressParams),
     Shells(ShellsParams),
     RandomEnsemble(RandomEnsembleParams),
@@ -45,6 +49,7 @@ impl StageParams {
         let v = toml::Value::Table(table);
         Ok(match kind {
             "prepare" => StageParams::Prepare(v.try_into()?),
+            "plates" => StageParams::Plates(v.try_into()?),
             "compress" => StageParams::Compress(v.try_into()?),
             "shells" => StageParams::Shells(v.try_into()?),
             "random_ensemble" => StageParams::RandomEnsemble(v.try_into()?),
@@ -59,6 +64,7 @@ impl StageParams {
     pub fn kind(&self) -> &'static str {
         match self {
             StageParams::Prepare(_) => "prepare",
+            StageParams::Plates(_) => "plates",
             StageParams::Compress(_) => "compress",
             StageParams::Shells(_) => "shells",
             StageParams::RandomEnsemble(_) => "random_ensemble",
@@ -70,6 +76,7 @@ impl StageParams {
     pub fn validate(&self) -> Result<()> {
         match self {
             StageParams::Prepare(p) => p.validate(),
+            StageParams::Plates(p) => p.validate(),
             StageParams::Compress(p) => p.validate(),
             StageParams::Shells(p) => p.validate(),
             StageParams::RandomEnsemble(p) => p.validate(),
@@ -79,7 +86,7 @@ impl StageParams {
 
     /// Whether the stage continues from an input checkpoint.
     pub fn needs_input(&self) -> bool {
-        matches!(self, StageParams::Compress(_))
+        matches!(self, StageParams::Compress(_) | StageParams::Plates(_))
     }
 
     /// Exact, canonical encoding of the typed params (floats bit-exact),
@@ -96,6 +103,7 @@ impl StageParams {
     pub fn run(&self, input: Option<&Scene>, tel: &mut TelemetryWriter) -> Result<Scene> {
         match (self, input) {
             (StageParams::Prepare(p), _) => prepare::run(p, tel),
+            (StageParams::Plates(p), Some(s)) => plates::run(s, p, tel),
             (StageParams::Compress(p), Some(s)) => compress::run(s, p, tel),
             (StageParams::Shells(p), _) => shells::run(p, tel),
             (StageParams::RandomEnsemble(p), _) => random_ensemble::run(p, tel),

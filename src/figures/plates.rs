@@ -1,0 +1,104 @@
+//! p3-f3: host-sediment preparation (pipeline `plates.toml`) — (a) the
+//! equilibrated random disks, (b) the disks replaced by rigid three-disk
+//! plates within ±30°, (c) the plates after compression. Plates are drawn
+//! in one colour each, cycling through browns, yellows and greys.
+
+use super::plot::write_csv;
+use super::scene_plot::{scene_figure, Disk, ScenePlot};
+use super::FigureContext;
+use crate::analysis::Summary;
+use crate::model::walls::{BOTTOM, LEFT, RIGHT, TOP};
+use crate::model::Scene;
+use anyhow::Result;
+use plotters::style::RGBColor;
+
+const PIPELINE: &str = "plates.toml";
+const PLATE_COLOURS: [RGBColor; 6] = [
+    RGBColor(150, 80, 50),
+    RGBColor(205, 170, 60),
+    RGBColor(150, 150, 150),
+    RGBColor(185, 110, 70),
+    RGBColor(225, 205, 120),
+    RGBColor(110, 110, 110),
+];
+
+fn draw(ctx: &FigureContext, id: &str, title: String, s: &Scene) -> Result<()> {
+    let p = &s.particles;
+    let disks = (0..p.len())
+        .map(|i| Disk {
+            x: p.pos[i].x,
+            y: p.pos[i].y,
+            r: p.radius[i],
+            fill: match p.clump[i] {
+                Some(c) => PLATE_COLOURS[c as usize % PLATE_COLOURS.len()],
+                None => RGBColor(190, 185, 175),
+            },
+        })
+        .collect();
+    let w = &s.walls.walls;
+    let plot = ScenePlot {
+        title,
+        bounds: (
+            w[LEFT].position,
+            w[RIGHT].position,
+            w[BOTTOM].position,
+            w[TOP].position,
+        ),
+        disks,
+        dashed: vec![],
+        segments: vec![],
+    };
+    scene_figure(&ctx.out, id, 800, &plot)
+}
+
+pub fn preparation(ctx: &FigureContext, id: &str) -> Result<()> {
+    let results = ctx.pipeline(PIPELINE)?;
+    let mut rows = Vec::new();
+    for (k, (stage, label)) in [("prepare", "a"), ("plates", "b"), ("compress", "c")]
+        .iter()
+        .enumerate()
+    {
+        let c = ctx
+            .cache()
+            .load(&FigureContext::stage_id(&results, stage)?)?;
+        let s = &c.scene;
+        let sum = Summary::of(s);
+        let title = match *stage {
+            "prepare" => format!(
+                "(a) {} equilibrated random disks, n = {:.3}",
+                sum.particles, sum.porosity
+            ),
+            "plates" => format!(
+                "(b) replaced by {} rigid plates of 3 disks (±30°)",
+                s.clumps.len()
+            ),
+            _ => format!(
+                "(c) compressed: σyy = {:.1} kPa, n = {:.3}",
+                sum.wall_stress[2] / 1e3,
+                sum.porosity
+            ),
+        };
+        draw(ctx, &format!("{id}{label}"), title, s)?;
+        rows.push(vec![
+            k as f64,
+            sum.particles as f64,
+            s.clumps.len() as f64,
+            sum.porosity,
+            sum.wall_stress[0],
+            sum.wall_stress[2],
+        ]);
+    }
+    write_csv(
+        &ctx.out,
+        id,
+        &[
+            "panel",
+            "disks",
+            "plates",
+            "porosity",
+            "wall_sxx_Pa",
+            "wall_syy_Pa",
+        ],
+        &rows,
+    )
+}
