@@ -70,6 +70,7 @@ fn scene(alpha: f64) -> Scene {
         surface: None,
         agitation: None,
         clumps: Vec::new(),
+        bonds: Vec::new(),
     }
 }
 

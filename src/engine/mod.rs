@@ -2,6 +2,7 @@
 //! integrator, wall servos and the fixed sequence of phases of one step.
 
 pub mod agitation;
+pub mod bond_contact;
 pub mod clump_motion;
 pub mod contact_linear;
 pub mod integrate;

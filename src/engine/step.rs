@@ -3,7 +3,7 @@
 //! 1. detect  — refresh the Verlet list if needed, keep the touching pairs and
 //!    disk–wall contacts, merge them with the stored shear-force history;
 //! 2. forces  — linear spring + Coulomb law per contact (parallel, each
-//!    contact writes only its own slot);
+//!    contact writes only its own slot), then the bond law per bond;
 //! 3. gather  — sum contact forces onto particles and walls in contact order;
 //! 4. servo   — new wall speeds from the measured wall stresses;
 //! 5. motion  — damped central differences per free particle (parallel);
@@ -17,13 +17,14 @@
 //! one step) is refused with an `Instability` naming step and particle.
 
 use super::agitation::agitate;
+use super::bond_contact::bond_forces;
 use super::clump_motion::advance_clumps;
 use super::contact_linear::LinearSpring;
 use super::integrate::advance;
 use super::mie_pass::{self, MieWorkspace};
 use super::neighbours::{touching, NeighbourList};
 use super::servo::servo_speed;
-use crate::model::{Axis, PairContact, Scene, Wall, WallContact};
+use crate::model::{Axis, BondFailure, PairContact, Scene, Wall, WallContact};
 use nalgebra::Vector2;
 use rayon::prelude::*;
 use std::fmt;
@@ -42,6 +43,9 @@ pub struct Workspace {
     /// Scratch of the Mie pass (public so experiments can read the
     /// attractive forces it records).
     pub mie: MieWorkspace,
+    /// Force on the first particle of each bond, and the bonds that broke.
+    bond_force: Vec<Vector2<f64>>,
+    broken: Vec<usize>,
 }
 
 impl Workspace {
@@ -73,6 +77,10 @@ pub struct StepStats {
     pub wall_stress: [f64; 4],
     /// Largest overlap / smaller radius over all contacts.
     pub max_overlap_ratio: f64,
+    /// Intact bonds after the step.
+    pub bonds: u32,
+    /// Bonds that broke in this step: (particle id, particle id, mode).
+    pub bond_breaks: Vec<(u32, u32, BondFailure)>,
 }
 
 impl StepStats {
@@ -144,6 +152,9 @@ pub fn step(scene: &mut Scene, ws: &mut Workspace, dt: f64) -> Result<StepStats,
     detect(scene, ws);
     pair_forces(scene, ws, dt);
     let mut stats = StepStats::default();
+    if !scene.bonds.is_empty() {
+        bond_forces_pass(scene, ws, dt, &mut stats);
+    }
     let wall_k = gather(scene, ws, dt, &mut stats)?;
     if let Some(st) = &scene.surface {
         mie_pass::accumulate(scene, st, &mut ws.mie, &mut ws.force);
@@ -158,6 +169,22 @@ pub fn step(scene: &mut Scene, ws: &mut Workspace, dt: f64) -> Result<StepStats,
     }
     std::mem::swap(&mut scene.contacts.pairs, &mut ws.pairs);
     std::mem::swap(&mut scene.contacts.walls, &mut ws.walls);
+    if !ws.broken.is_empty() {
+        // A broken bond is gone for good; the pair is an ordinary contact
+        // from the next step on.
+        let mut k = 0;
+        let broken = &ws.broken;
+        let mut next = 0;
+        scene.bonds.retain(|_| {
+            let keep = !(next < broken.len() && broken[next] == k);
+            if !keep {
+                next += 1;
+            }
+            k += 1;
+            keep
+        });
+    }
+    stats.bonds = scene.bonds.len() as u32;
     scene.time += dt;
     scene.step += 1;
     Ok(stats)
@@ -198,6 +225,18 @@ fn detect(scene: &Scene, ws: &mut Workspace) {
         let c = &p.clump;
         ws.touching
             .retain(|&(i, j)| c[i as usize].is_none() || c[i as usize] != c[j as usize]);
+    }
+    if !scene.bonds.is_empty() {
+        // Bonded pairs follow the bond law instead (both lists sorted).
+        let bonds = &scene.bonds;
+        let mut k = 0;
+        ws.touching.retain(|&(i, j)| {
+            let key = ((i as u64) << 32) | j as u64;
+            while k < bonds.len() && bonds[k].key() < key {
+                k += 1;
+            }
+            !(k < bonds.len() && bonds[k].key() == key)
+        });
     }
     if let Some(st) = &scene.surface {
         // Pairs of two surface-tensed disks belong to the Mie pass.
@@ -262,6 +301,36 @@ fn pair_forces(scene: &Scene, ws: &mut Workspace, dt: f64) {
         });
 }
 
+/// Phase 2b: bond law for every intact bond; broken ones are removed after
+/// the step and reported.
+fn bond_forces_pass(scene: &mut Scene, ws: &mut Workspace, dt: f64, stats: &mut StepStats) {
+    let p = &scene.particles;
+    ws.bond_force.clear();
+    ws.broken.clear();
+    for (k, b) in scene.bonds.iter_mut().enumerate() {
+        let (i, j) = (b.i as usize, b.j as usize);
+        let d = p.pos[j] - p.pos[i];
+        let dist = d.norm();
+        let n = d / dist;
+        let t = Vector2::new(-n.y, n.x);
+        let overlap = p.radius[i] + p.radius[j] - dist;
+        let (ai, aj) = (p.radius[i] - 0.5 * overlap, p.radius[j] - 0.5 * overlap);
+        let vt = (p.vel[j] - p.vel[i]).dot(&t) - p.omega[j] * aj - p.omega[i] * ai;
+        match bond_forces(b, dist, vt, dt) {
+            Ok((fn_, fs)) => {
+                b.fn_ = fn_;
+                b.fs = fs;
+                ws.bond_force.push(-fn_ * n + fs * t);
+            }
+            Err(mode) => {
+                ws.broken.push(k);
+                ws.bond_force.push(Vector2::zeros());
+                stats.bond_breaks.push((p.id[i], p.id[j], mode));
+            }
+        }
+    }
+}
+
 /// Phase 3: sum forces in contact order, wall contacts included; returns
 /// the summed contact stiffness on each wall (for the servo gain).
 fn gather(
@@ -291,6 +360,14 @@ fn gather(
             worst_ratio = ratio;
             worst = Some((i, Some(j)));
         }
+    }
+    for (b, f) in scene.bonds.iter().zip(&ws.bond_force) {
+        let (i, j) = (b.i as usize, b.j as usize);
+        ws.force[i] += f;
+        ws.force[j] -= f;
+        let overlap = p.radius[i] + p.radius[j] - (p.pos[j] - p.pos[i]).norm();
+        ws.torque[i] += (p.radius[i] - 0.5 * overlap) * b.fs;
+        ws.torque[j] += (p.radius[j] - 0.5 * overlap) * b.fs;
     }
     let mut wall_k = [0.0; 4];
     for c in ws.walls.iter_mut() {

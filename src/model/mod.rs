@@ -5,12 +5,14 @@
 //! are kg per metre of depth, stresses N/m² = force per wall length), stresses
 //! positive in compression, on-disk integers `u32`/`u64` (never `usize`).
 
+mod bonds;
 mod clumps;
 mod contacts;
 mod particles;
 mod surface;
 pub mod walls;
 
+pub use bonds::{Bond, BondFailure};
 pub use clumps::Clump;
 pub use contacts::{ContactStore, PairContact, WallContact};
 pub use particles::{ParticleKind, Particles};
@@ -100,6 +102,8 @@ pub struct Scene {
     pub agitation: Option<Agitation>,
     /// Rigid clumps (clay plates); empty = none.
     pub clumps: Vec<Clump>,
+    /// Intact contact bonds, sorted by (i, j); empty = no bond pass.
+    pub bonds: Vec<Bond>,
 }
 
 impl Scene {
@@ -123,6 +127,7 @@ impl Scene {
             surface: None,
             agitation: None,
             clumps: Vec::new(),
+            bonds: Vec::new(),
         }
     }
 
@@ -179,6 +184,10 @@ impl Scene {
         for k in self.contacts.walls.iter_mut() {
             c(&mut k.fs);
             c(&mut k.fn_);
+        }
+        for b in self.bonds.iter_mut() {
+            c(&mut b.fs);
+            c(&mut b.fn_);
         }
         for k in self.clumps.iter_mut() {
             c(&mut k.com.x);

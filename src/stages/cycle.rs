@@ -40,6 +40,13 @@ pub fn cycle(
     let solid = scene.particles.solid_area();
     for k in 1..=max_steps {
         let stats = step(scene, &mut ws, dt)?;
+        for (i, j, mode) in &stats.bond_breaks {
+            tel.event(
+                scene.step,
+                "bond_break",
+                serde_json::json!({"i": i, "j": j, "mode": format!("{mode:?}")}),
+            )?;
+        }
         let finished = done(scene, &stats);
         if k % every == 0 || finished || k == max_steps {
             tel.scalars(&record(scene, solid, &stats))?;

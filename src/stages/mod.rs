@@ -2,6 +2,7 @@
 //! telemetry as a side output. One file per stage; `StageParams` is the
 //! registry the pipeline runner dispatches through.
 
+pub mod bond;
 pub mod compress;
 pub mod cycle;
 pub mod plates;
@@ -12,6 +13,7 @@ use crate::telemetry::TelemetryWriter;
 use anyhow::{bail, Result};
 use serde::Serialize;
 
+pub use bond::BondParams;
 pub use compress::CompressParams;
 pub use plates::PlatesParams;
 pub use prepare::PrepareParams;
@@ -26,6 +28,7 @@ pub const STAGE_KINDS: &[&str] = &[
     "prepare",
     "plates",
     "compress",
+    "bond",
     "shells",
     "random_ensemble",
     "du_nouy",
@@ -37,6 +40,7 @@ pub enum StageParams {
     Prepare(PrepareParams),
     Plates(PlatesParams),
     Compress(CompressParams),
+    Bond(BondParams),
     Shells(ShellsParams),
     RandomEnsemble(RandomEnsembleParams),
     DuNouy(DuNouyParams),
@@ -51,6 +55,7 @@ impl StageParams {
             "prepare" => StageParams::Prepare(v.try_into()?),
             "plates" => StageParams::Plates(v.try_into()?),
             "compress" => StageParams::Compress(v.try_into()?),
+            "bond" => StageParams::Bond(v.try_into()?),
             "shells" => StageParams::Shells(v.try_into()?),
             "random_ensemble" => StageParams::RandomEnsemble(v.try_into()?),
             "du_nouy" => StageParams::DuNouy(v.try_into()?),
@@ -66,6 +71,7 @@ impl StageParams {
             StageParams::Prepare(_) => "prepare",
             StageParams::Plates(_) => "plates",
             StageParams::Compress(_) => "compress",
+            StageParams::Bond(_) => "bond",
             StageParams::Shells(_) => "shells",
             StageParams::RandomEnsemble(_) => "random_ensemble",
             StageParams::DuNouy(_) => "du_nouy",
@@ -78,6 +84,7 @@ impl StageParams {
             StageParams::Prepare(p) => p.validate(),
             StageParams::Plates(p) => p.validate(),
             StageParams::Compress(p) => p.validate(),
+            StageParams::Bond(p) => p.validate(),
             StageParams::Shells(p) => p.validate(),
             StageParams::RandomEnsemble(p) => p.validate(),
             StageParams::DuNouy(p) => p.validate(),
@@ -86,7 +93,10 @@ impl StageParams {
 
     /// Whether the stage continues from an input checkpoint.
     pub fn needs_input(&self) -> bool {
-        matches!(self, StageParams::Compress(_) | StageParams::Plates(_))
+        matches!(
+            self,
+            StageParams::Compress(_) | StageParams::Plates(_) | StageParams::Bond(_)
+        )
     }
 
     /// Exact, canonical encoding of the typed params (floats bit-exact),
@@ -105,6 +115,7 @@ impl StageParams {
             (StageParams::Prepare(p), _) => prepare::run(p, tel),
             (StageParams::Plates(p), Some(s)) => plates::run(s, p, tel),
             (StageParams::Compress(p), Some(s)) => compress::run(s, p, tel),
+            (StageParams::Bond(p), Some(s)) => bond::run(s, p, tel),
             (StageParams::Shells(p), _) => shells::run(p, tel),
             (StageParams::RandomEnsemble(p), _) => random_ensemble::run(p, tel),
             (StageParams::DuNouy(p), _) => du_nouy::run(p, tel),

@@ -276,6 +276,7 @@ pub fn run(p: &PrepareParams, tel: &mut TelemetryWriter) -> Result<Scene> {
         surface: None,
         agitation: None,
         clumps: Vec::new(),
+        bonds: Vec::new(),
     };
     if explicit && !p.equilibrate {
         return Ok(scene);
