@@ -71,10 +71,13 @@ pub struct StepStats {
     pub mean_contact_force: f64,
     pub pair_contacts: u32,
     pub wall_contacts: u32,
-    /// Normal force on each wall (left, right, bottom, top), N.
-    pub wall_force: [f64; 4],
+    /// Normal force on each wall (left, right, bottom, top, then any extra
+    /// walls such as the shear box's upper halves), N.
+    pub wall_force: [f64; MAX_WALLS],
+    /// Shear (tangential) force on each wall, N.
+    pub wall_shear: [f64; MAX_WALLS],
     /// Normal stress on each wall, Pa (force / wall length).
-    pub wall_stress: [f64; 4],
+    pub wall_stress: [f64; MAX_WALLS],
     /// Largest overlap / smaller radius over all contacts.
     pub max_overlap_ratio: f64,
     /// Intact bonds after the step.
@@ -129,12 +132,24 @@ impl std::error::Error for Instability {}
 
 const CHUNK: usize = 4096;
 
+/// Walls a scene may have (the box's four plus the shear box's two).
+pub const MAX_WALLS: usize = 8;
+
 /// Coordinate of a point along a wall's axis.
 #[inline]
 fn along(wall: &Wall, p: &Vector2<f64>) -> f64 {
     match wall.axis {
         Axis::X => p.x,
         Axis::Y => p.y,
+    }
+}
+
+/// Coordinate of a point along the wall line (the other axis).
+#[inline]
+fn across(wall: &Wall, p: &Vector2<f64>) -> f64 {
+    match wall.axis {
+        Axis::X => p.y,
+        Axis::Y => p.x,
     }
 }
 
@@ -260,7 +275,11 @@ fn detect(scene: &Scene, ws: &mut Workspace) {
     for &(w, i) in &ws.neighbours.walls {
         let wall = &scene.walls.walls[w as usize];
         let gap = (along(wall, &p.pos[i as usize]) - wall.position) * wall.inward();
-        if gap < p.radius[i as usize] {
+        // A finite wall (extent) only acts on disks in front of it: a disk
+        // whose centre has passed behind the end of a shear-box half is
+        // left to the other half (corners are not modelled).
+        let in_front = wall.extent.is_none() || gap > 0.0;
+        if gap < p.radius[i as usize] && in_front && wall.covers(across(wall, &p.pos[i as usize])) {
             let key = ((w as u64) << 32) | i as u64;
             let fs = carried_shear(old, &mut k, key, |c| (c.key(), c.fs));
             ws.walls.push(WallContact { i, w, fs, fn_: 0.0 });
@@ -338,7 +357,7 @@ fn gather(
     ws: &mut Workspace,
     dt: f64,
     stats: &mut StepStats,
-) -> Result<[f64; 4], Instability> {
+) -> Result<[f64; MAX_WALLS], Instability> {
     let p = &scene.particles;
     let mats = &scene.materials;
     let n = p.len();
@@ -369,7 +388,7 @@ fn gather(
         ws.torque[i] += (p.radius[i] - 0.5 * overlap) * b.fs;
         ws.torque[j] += (p.radius[j] - 0.5 * overlap) * b.fs;
     }
-    let mut wall_k = [0.0; 4];
+    let mut wall_k = [0.0; MAX_WALLS];
     for c in ws.walls.iter_mut() {
         let i = c.i as usize;
         let wall = &scene.walls.walls[c.w as usize];
@@ -378,7 +397,9 @@ fn gather(
         let n = -wall.inward() * e; // disk → wall
         let t = Vector2::new(-n.y, n.x);
         let arm = p.radius[i] - 0.5 * overlap;
-        let vt = (wall.velocity * e - p.vel[i]).dot(&t) - p.omega[i] * arm;
+        let tangent = Vector2::new(e.y, e.x);
+        let wall_vel = wall.velocity * e + wall.tangential_velocity * tangent;
+        let vt = (wall_vel - p.vel[i]).dot(&t) - p.omega[i] * arm;
         let law = LinearSpring::with_wall(&mats[p.material[i] as usize], wall);
         let (fn_, fsh) = law.forces(overlap, vt, dt, c.fs);
         c.fs = fsh;
@@ -386,8 +407,9 @@ fn gather(
         ws.force[i] += -fn_ * n + fsh * t;
         ws.torque[i] += arm * fsh;
         let w = c.w as usize;
-        if w < 4 {
+        if w < MAX_WALLS {
             stats.wall_force[w] += fn_;
+            stats.wall_shear[w] += fsh;
             wall_k[w] += law.kn;
         }
         fn_sum += fn_;
@@ -430,7 +452,7 @@ fn gather(
 }
 
 /// Phase 4: servo walls set their speed from the stress they measure.
-fn servo(scene: &mut Scene, stats: &StepStats, wall_k: &[f64; 4], dt: f64) {
+fn servo(scene: &mut Scene, stats: &StepStats, wall_k: &[f64; MAX_WALLS], dt: f64) {
     for (w, k) in wall_k.iter().enumerate().take(scene.walls.walls.len()) {
         let len = scene.walls.length(w);
         let wall = &scene.walls.walls[w];

@@ -41,6 +41,12 @@ pub struct Wall {
     pub ks: f64,
     pub friction: f64,
     pub servo: Option<Servo>,
+    /// Where along the wall line it exists: [lo, hi] of the other
+    /// coordinate (`None` = the whole line). The shear box's halves use it.
+    pub extent: Option<[f64; 2]>,
+    /// Velocity along the wall line, m/s (a rough platen dragging the
+    /// sample); enters the contact kinematics only.
+    pub tangential_velocity: f64,
 }
 
 impl Wall {
@@ -50,6 +56,12 @@ impl Wall {
             Side::Low => 1.0,
             Side::High => -1.0,
         }
+    }
+
+    /// Whether a point with coordinate `along` (on the other axis) faces the wall.
+    pub fn covers(&self, along: f64) -> bool {
+        self.extent
+            .is_none_or(|[lo, hi]| along >= lo && along <= hi)
     }
 }
 
@@ -78,6 +90,8 @@ impl WallSet {
             ks,
             friction,
             servo: None,
+            extent: None,
+            tangential_velocity: 0.0,
         };
         WallSet {
             walls: vec![
@@ -97,11 +111,16 @@ impl WallSet {
         self.walls[TOP].position - self.walls[BOTTOM].position
     }
 
-    /// Length of a wall (the box extent along the other axis), m.
+    /// Length of a wall (the box extent along the other axis, cut to the
+    /// wall's own extent), m.
     pub fn length(&self, w: usize) -> f64 {
-        match self.walls[w].axis {
-            Axis::X => self.height(),
-            Axis::Y => self.width(),
+        let (lo, hi) = match self.walls[w].axis {
+            Axis::X => (self.walls[BOTTOM].position, self.walls[TOP].position),
+            Axis::Y => (self.walls[LEFT].position, self.walls[RIGHT].position),
+        };
+        match self.walls[w].extent {
+            Some([a, b]) => (hi.min(b) - lo.max(a)).max(0.0),
+            None => hi - lo,
         }
     }
 }

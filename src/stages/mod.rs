@@ -7,6 +7,7 @@ pub mod compress;
 pub mod cycle;
 pub mod plates;
 pub mod prepare;
+pub mod shear;
 
 use crate::model::Scene;
 use crate::telemetry::TelemetryWriter;
@@ -17,6 +18,7 @@ pub use bond::BondParams;
 pub use compress::CompressParams;
 pub use plates::PlatesParams;
 pub use prepare::PrepareParams;
+pub use shear::ShearParams;
 
 use crate::experiments::du_nouy::{self, DuNouyParams};
 use crate::experiments::random_ensemble::{self, RandomEnsembleParams};
@@ -29,6 +31,7 @@ pub const STAGE_KINDS: &[&str] = &[
     "plates",
     "compress",
     "bond",
+    "shear",
     "shells",
     "random_ensemble",
     "du_nouy",
@@ -41,6 +44,7 @@ pub enum StageParams {
     Plates(PlatesParams),
     Compress(CompressParams),
     Bond(BondParams),
+    Shear(ShearParams),
     Shells(ShellsParams),
     RandomEnsemble(RandomEnsembleParams),
     DuNouy(DuNouyParams),
@@ -56,6 +60,7 @@ impl StageParams {
             "plates" => StageParams::Plates(v.try_into()?),
             "compress" => StageParams::Compress(v.try_into()?),
             "bond" => StageParams::Bond(v.try_into()?),
+            "shear" => StageParams::Shear(v.try_into()?),
             "shells" => StageParams::Shells(v.try_into()?),
             "random_ensemble" => StageParams::RandomEnsemble(v.try_into()?),
             "du_nouy" => StageParams::DuNouy(v.try_into()?),
@@ -72,6 +77,7 @@ impl StageParams {
             StageParams::Plates(_) => "plates",
             StageParams::Compress(_) => "compress",
             StageParams::Bond(_) => "bond",
+            StageParams::Shear(_) => "shear",
             StageParams::Shells(_) => "shells",
             StageParams::RandomEnsemble(_) => "random_ensemble",
             StageParams::DuNouy(_) => "du_nouy",
@@ -85,6 +91,7 @@ impl StageParams {
             StageParams::Plates(p) => p.validate(),
             StageParams::Compress(p) => p.validate(),
             StageParams::Bond(p) => p.validate(),
+            StageParams::Shear(p) => p.validate(),
             StageParams::Shells(p) => p.validate(),
             StageParams::RandomEnsemble(p) => p.validate(),
             StageParams::DuNouy(p) => p.validate(),
@@ -95,7 +102,10 @@ impl StageParams {
     pub fn needs_input(&self) -> bool {
         matches!(
             self,
-            StageParams::Compress(_) | StageParams::Plates(_) | StageParams::Bond(_)
+            StageParams::Compress(_)
+                | StageParams::Plates(_)
+                | StageParams::Bond(_)
+                | StageParams::Shear(_)
         )
     }
 
@@ -116,6 +126,7 @@ impl StageParams {
             (StageParams::Plates(p), Some(s)) => plates::run(s, p, tel),
             (StageParams::Compress(p), Some(s)) => compress::run(s, p, tel),
             (StageParams::Bond(p), Some(s)) => bond::run(s, p, tel),
+            (StageParams::Shear(p), Some(s)) => shear::run(s, p, tel),
             (StageParams::Shells(p), _) => shells::run(p, tel),
             (StageParams::RandomEnsemble(p), _) => random_ensemble::run(p, tel),
             (StageParams::DuNouy(p), _) => du_nouy::run(p, tel),
