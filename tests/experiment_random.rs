@@ -30,9 +30,14 @@ fn extraction_energy_plateaus_and_cutoff_six_is_quasi_perfect() {
         e5 < 0.9 * e200,
         "a 5-disk ensemble is not on the plateau: {e5:.4}"
     );
-    // More than nearest-neighbour energy (long-range part), less than the
+    // Averaged over blocks (one block scatters by about ±10 %): more than
+    // the nearest-neighbour energy (long-range part), less than the
     // close-packed 1.329.
-    assert!(e200 > 1.0 && e200 < 1.329, "plateau value {e200:.4}");
+    let mean = (1..=3)
+        .map(|seed| normalized(&p, &big_block(&p, seed).unwrap(), 200, None))
+        .sum::<f64>()
+        / 3.0;
+    assert!(mean > 1.0 && mean < 1.329, "plateau value {mean:.4}");
     let six = normalized(&p, &block, 200, Some(6.0));
     let three = normalized(&p, &block, 200, Some(3.0));
     assert!(

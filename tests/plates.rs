@@ -1,6 +1,6 @@
 //! The `plates` stage (thesis p3 §4.1): disks replaced by rigid plates of
-//! aligned disks within ±30°, then compressed; byte-identical across thread
-//! counts and on restart.
+//! aligned disks within ±30°, then compressed, bonded and sheared;
+//! byte-identical across thread counts and on restart from the bond stage.
 
 mod common;
 
@@ -74,8 +74,8 @@ fn plate_pipeline_is_identical_across_threads_and_restart() {
     let two = common::run(&plates_pipeline(), b.path(), Some(2), &[], None);
     assert_eq!(one, two);
     assert_eq!(common::tree(a.path()), common::tree(b.path()));
-    // Restart from the cached plates checkpoint (separate process).
-    common::run(&plates_pipeline(), c.path(), None, &[], Some("plates"));
+    // Restart from the cached bond checkpoint (separate process).
+    common::run(&plates_pipeline(), c.path(), None, &[], Some("bond"));
     let o = common::cli(&[
         "run",
         "pipeline/plates.toml",
@@ -83,5 +83,7 @@ fn plate_pipeline_is_identical_across_threads_and_restart() {
         c.path().to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", common::stderr(&o));
-    assert!(common::stdout(&o).contains(&format!("compress miss {}", one[2].id)));
+    let out = common::stdout(&o);
+    assert!(out.contains(&format!("bond hit {}", one[3].id)), "{out}");
+    assert!(out.contains(&format!("shear miss {}", one[4].id)), "{out}");
 }

@@ -44,15 +44,14 @@ mod tests {
     #[test]
     fn carries_tension_below_strength_and_breaks_at_it() {
         let b = bond();
-        assert_eq!(
-            bond_forces(&b, 1.05, 0.0, 1.0),
-            Ok((-0.5000000000000004, 0.0))
+        let (fn_, fs) = bond_forces(&b, 1.05, 0.0, 1.0).unwrap();
+        assert!(
+            (fn_ + 0.5).abs() < 1e-12 && fs == 0.0,
+            "tension −0.5, got {fn_}"
         );
         assert_eq!(bond_forces(&b, 1.1, 0.0, 1.0), Err(BondFailure::Tension));
-        assert_eq!(
-            bond_forces(&b, 0.9, 0.0, 1.0),
-            Ok((1.0000000000000009, 0.0))
-        );
+        let (fn_, _) = bond_forces(&b, 0.9, 0.0, 1.0).unwrap();
+        assert!((fn_ - 1.0).abs() < 1e-12, "compression 1.0, got {fn_}");
     }
 
     #[test]

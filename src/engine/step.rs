@@ -275,14 +275,19 @@ fn detect(scene: &Scene, ws: &mut Workspace) {
     for &(w, i) in &ws.neighbours.walls {
         let wall = &scene.walls.walls[w as usize];
         let gap = (along(wall, &p.pos[i as usize]) - wall.position) * wall.inward();
-        // A finite wall (extent) only acts on disks in front of it: a disk
-        // whose centre has passed behind the end of a shear-box half is
-        // left to the other half (corners are not modelled).
-        let in_front = wall.extent.is_none() || gap > 0.0;
-        if gap < p.radius[i as usize] && in_front && wall.covers(across(wall, &p.pos[i as usize])) {
+        if gap < p.radius[i as usize] && wall.covers(across(wall, &p.pos[i as usize])) {
             let key = ((w as u64) << 32) | i as u64;
-            let fs = carried_shear(old, &mut k, key, |c| (c.key(), c.fs));
-            ws.walls.push(WallContact { i, w, fs, fn_: 0.0 });
+            // Corners of finite walls (the shear box's halves) are not
+            // modelled: a disk reaching a face from beyond its end would
+            // start with a deep overlap; such a new contact is not made,
+            // the disk is left to the other half.
+            let corner = wall.extent.is_some()
+                && gap < 0.75 * p.radius[i as usize]
+                && old.binary_search_by_key(&key, |c| c.key()).is_err();
+            if !corner {
+                let fs = carried_shear(old, &mut k, key, |c| (c.key(), c.fs));
+                ws.walls.push(WallContact { i, w, fs, fn_: 0.0 });
+            }
         }
     }
 }
