@@ -1,6 +1,7 @@
 //! Derived quantities of a scene: stress tensors, coordination, summaries.
 
 pub mod hydrate_stability;
+pub mod mohr_coulomb;
 pub mod statistics;
 pub mod stress;
 pub mod summary;

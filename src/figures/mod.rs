@@ -4,6 +4,7 @@
 //! running its pipeline through the cache (never by simulating here).
 
 mod calculations;
+mod calibration;
 mod compression;
 mod du_nouy;
 mod mie_potential;
@@ -30,8 +31,15 @@ pub struct FigureContext {
 impl FigureContext {
     /// Run (or reuse from the cache) a pipeline; returns its stage results.
     pub fn pipeline(&self, file: &str) -> Result<Vec<StageResult>> {
+        self.pipeline_with(file, &[])
+    }
+
+    /// The same with `--set` overrides (a sweep member; shares the cache,
+    /// so stages before the first changed one are reused).
+    pub fn pipeline_with(&self, file: &str, sets: &[String]) -> Result<Vec<StageResult>> {
         let mut o = RunOptions::new(&self.cache, self.scale);
         o.threads = self.threads;
+        o.sets = sets.to_vec();
         run_pipeline(&self.pipelines.join(file), &o, |_| {})
     }
 
@@ -151,6 +159,11 @@ pub const FIGURES: &[Figure] = &[
         id: "p3-f3",
         caption: "Host sediment preparation: (a) random disks, (b) three-disk plates within +-30 deg, (c) compressed",
         make: plates::preparation,
+    },
+    Figure {
+        id: "p3-f4",
+        caption: "Shear box calibration: (a) sample with contact forces, (b) shear stress vs displacement, (c) Mohr-Coulomb envelopes, (d) micro to macro",
+        make: calibration::shear_calibration,
     },
     Figure {
         id: "c-compress",
