@@ -90,3 +90,27 @@ fn too_fast_a_shear_is_refused() {
         "{e}"
     );
 }
+
+#[test]
+fn sheared_checkpoint_can_be_inspected() {
+    let dir = tempfile::tempdir().unwrap();
+    let r = common::run(
+        &common::root().join("pipeline/plates.toml"),
+        dir.path(),
+        None,
+        &[],
+        None,
+    );
+    let o = common::cli(&[
+        "inspect",
+        &r[4].id,
+        "--json",
+        "--cache",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", common::stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    // Six walls (the split box); the normal stress on the platens is kept.
+    let syy = v["summary"]["wall_stress"][2].as_f64().unwrap();
+    assert!(syy > 0.5e5 && syy < 1.5e5, "σyy {syy}");
+}

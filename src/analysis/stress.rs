@@ -10,25 +10,29 @@
 //! its centre of mass. Compression is positive. At static equilibrium both
 //! agree: the contact sum equals the boundary tractions.
 
-use crate::model::{walls, Axis, Scene};
+use crate::model::{Axis, Scene};
 use nalgebra::{Matrix2, Vector2};
 
-/// Stress tensor from the normal and shear forces on the walls, Pa.
+/// Stress tensor from the normal and shear forces on the walls, Pa. Walls
+/// are grouped by axis, so the halves of a split shear box add up to their
+/// side.
 pub fn wall_stress(scene: &Scene) -> Matrix2<f64> {
-    let mut fnorm = [0.0; 4];
-    let mut fshear = [0.0; 4];
+    // [normal, shear] force sums on the X-axis (side) and Y-axis walls.
+    let (mut side, mut platen) = ([0.0; 2], [0.0; 2]);
     for c in &scene.contacts.walls {
-        fnorm[c.w as usize] += c.fn_;
-        fshear[c.w as usize] += c.fs;
+        let sums = match scene.walls.walls[c.w as usize].axis {
+            Axis::X => &mut side,
+            Axis::Y => &mut platen,
+        };
+        sums[0] += c.fn_;
+        sums[1] += c.fs;
     }
     let (w, h) = (scene.walls.width(), scene.walls.height());
-    let sxx = (fnorm[walls::LEFT] + fnorm[walls::RIGHT]) / (2.0 * h);
-    let syy = (fnorm[walls::BOTTOM] + fnorm[walls::TOP]) / (2.0 * w);
+    let sxx = side[0] / (2.0 * h);
+    let syy = platen[0] / (2.0 * w);
     // Shear tractions (compression-positive sign convention); `fs` is the
     // tangential force on the disk along t = perp(n), n pointing disk → wall.
-    let sxy = (fshear[walls::BOTTOM] + fshear[walls::TOP]) / (2.0 * w);
-    let syx = -(fshear[walls::LEFT] + fshear[walls::RIGHT]) / (2.0 * h);
-    let sxy = 0.5 * (sxy + syx);
+    let sxy = 0.5 * (platen[1] / (2.0 * w) - side[1] / (2.0 * h));
     Matrix2::new(sxx, sxy, sxy, syy)
 }
 
