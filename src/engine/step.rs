@@ -24,7 +24,7 @@ use super::integrate::advance;
 use super::mie_pass::{self, MieWorkspace};
 use super::neighbours::{touching, NeighbourList};
 use super::servo::servo_speed;
-use crate::model::{Axis, BondFailure, PairContact, Scene, Wall, WallContact};
+use crate::model::{Axis, BondFailure, PairContact, Particles, Scene, Wall, WallContact};
 use nalgebra::Vector2;
 use rayon::prelude::*;
 use std::fmt;
@@ -292,6 +292,39 @@ fn detect(scene: &Scene, ws: &mut Workspace) {
     }
 }
 
+/// Geometry and relative motion of a disk pair: n from i to j, t = perp(n).
+struct PairKinematics {
+    n: Vector2<f64>,
+    t: Vector2<f64>,
+    dist: f64,
+    overlap: f64,
+    /// Tangential velocity of j relative to i at the contact point.
+    vt: f64,
+}
+
+impl PairKinematics {
+    #[inline]
+    fn of(p: &Particles, i: usize, j: usize) -> Self {
+        let d = p.pos[j] - p.pos[i];
+        let dist = d.norm();
+        let n = d / dist;
+        let t = Vector2::new(-n.y, n.x);
+        let overlap = p.radius[i] + p.radius[j] - dist;
+        // Contact point in the middle of the overlap: arms r − δ/2, so the
+        // two torques balance the couple of the shear force exactly
+        // (angular momentum is conserved).
+        let (ai, aj) = (p.radius[i] - 0.5 * overlap, p.radius[j] - 0.5 * overlap);
+        let vt = (p.vel[j] - p.vel[i]).dot(&t) - p.omega[j] * aj - p.omega[i] * ai;
+        PairKinematics {
+            n,
+            t,
+            dist,
+            overlap,
+            vt,
+        }
+    }
+}
+
 /// Phase 2: force on the first particle of every pair contact.
 fn pair_forces(scene: &Scene, ws: &mut Workspace, dt: f64) {
     let p = &scene.particles;
@@ -303,16 +336,9 @@ fn pair_forces(scene: &Scene, ws: &mut Workspace, dt: f64) {
         .for_each(|(cs, fs)| {
             for (c, f) in cs.iter_mut().zip(fs.iter_mut()) {
                 let (i, j) = (c.i as usize, c.j as usize);
-                let d = p.pos[j] - p.pos[i];
-                let dist = d.norm();
-                let n = d / dist;
-                let t = Vector2::new(-n.y, n.x);
-                let overlap = p.radius[i] + p.radius[j] - dist;
-                // Contact point in the middle of the overlap: arms r − δ/2,
-                // so the two torques balance the couple of the shear force
-                // exactly (angular momentum is conserved).
-                let (ai, aj) = (p.radius[i] - 0.5 * overlap, p.radius[j] - 0.5 * overlap);
-                let vt = (p.vel[j] - p.vel[i]).dot(&t) - p.omega[j] * aj - p.omega[i] * ai;
+                let PairKinematics {
+                    n, t, overlap, vt, ..
+                } = PairKinematics::of(p, i, j);
                 let law = LinearSpring::between(
                     &mats[p.material[i] as usize],
                     &mats[p.material[j] as usize],
@@ -333,13 +359,7 @@ fn bond_forces_pass(scene: &mut Scene, ws: &mut Workspace, dt: f64, stats: &mut 
     ws.broken.clear();
     for (k, b) in scene.bonds.iter_mut().enumerate() {
         let (i, j) = (b.i as usize, b.j as usize);
-        let d = p.pos[j] - p.pos[i];
-        let dist = d.norm();
-        let n = d / dist;
-        let t = Vector2::new(-n.y, n.x);
-        let overlap = p.radius[i] + p.radius[j] - dist;
-        let (ai, aj) = (p.radius[i] - 0.5 * overlap, p.radius[j] - 0.5 * overlap);
-        let vt = (p.vel[j] - p.vel[i]).dot(&t) - p.omega[j] * aj - p.omega[i] * ai;
+        let PairKinematics { n, t, dist, vt, .. } = PairKinematics::of(p, i, j);
         match bond_forces(b, dist, vt, dt) {
             Ok((fn_, fs)) => {
                 b.fn_ = fn_;
