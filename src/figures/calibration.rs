@@ -7,7 +7,7 @@
 //! friction angle and cohesion vs inter-particle friction.
 
 use super::plot::{line_figure, write_csv, Panel, Series};
-use super::scene_plot::{scene_figure, Disk, ScenePlot, Segment};
+use super::scene_plot::{disks_of, scene_figure, ScenePlot, Segment};
 use super::FigureContext;
 use crate::analysis::mohr_coulomb::MohrCoulomb;
 use crate::model::walls::{BOTTOM, LEFT, RIGHT, TOP};
@@ -118,14 +118,7 @@ pub fn shear_calibration(ctx: &FigureContext, id: &str) -> Result<()> {
             w[BOTTOM].position,
             w[TOP].position,
         ),
-        disks: (0..p.len())
-            .map(|i| Disk {
-                x: p.pos[i].x,
-                y: p.pos[i].y,
-                r: p.radius[i],
-                fill: RGBColor(215, 205, 185),
-            })
-            .collect(),
+        disks: disks_of(p, |_| RGBColor(215, 205, 185)),
         dashed: vec![],
         segments,
     };

@@ -2,7 +2,7 @@
 //! compression curve from telemetry and the compressed sample.
 
 use super::plot::{line_figure, write_csv, Panel, Series};
-use super::scene_plot::{scene_figure, Disk, ScenePlot, Segment};
+use super::scene_plot::{disks_of, scene_figure, ScenePlot, Segment};
 use super::FigureContext;
 use crate::analysis::Summary;
 use crate::model::walls::{BOTTOM, LEFT, RIGHT, TOP};
@@ -89,14 +89,7 @@ pub fn sample(ctx: &FigureContext, id: &str) -> Result<()> {
             s.walls.walls[BOTTOM].position,
             s.walls.walls[TOP].position,
         ),
-        disks: (0..p.len())
-            .map(|i| Disk {
-                x: p.pos[i].x,
-                y: p.pos[i].y,
-                r: p.radius[i],
-                fill: SEDIMENT,
-            })
-            .collect(),
+        disks: disks_of(p, |_| SEDIMENT),
         dashed: vec![],
         // The strongest chain is drawn at 80 % of a mean disk radius.
         segments: s

@@ -1,7 +1,7 @@
 //! p2-f11 … p2-f15: the du Noüy ring experiment (pipeline `du_nouy.toml`).
 
 use super::plot::{line_figure, render, write_csv, Panel, Series, FAMILY};
-use super::scene_plot::{scene_figure, Disk, ScenePlot};
+use super::scene_plot::{disks_of, scene_figure, ScenePlot};
 use super::shells::HYDRATE;
 use super::FigureContext;
 use crate::analysis::statistics::{autocorrelation, exp_fit_half_life, mean_sd, moving_average};
@@ -48,18 +48,13 @@ pub fn setup(ctx: &FigureContext, id: &str) -> Result<()> {
     let run = load(ctx)?;
     let s = &run.scene;
     let p = &s.particles;
-    let disks = (0..p.len())
-        .map(|i| Disk {
-            x: p.pos[i].x,
-            y: p.pos[i].y,
-            r: p.radius[i],
-            fill: if p.fixed[i] {
-                HYDRATE
-            } else {
-                RGBColor(150, 170, 205)
-            },
-        })
-        .collect();
+    let disks = disks_of(p, |i| {
+        if p.fixed[i] {
+            HYDRATE
+        } else {
+            RGBColor(150, 170, 205)
+        }
+    });
     let plot = ScenePlot {
         title: format!(
             "du Noüy set-up: {} free agitated disks, rigid probe (final state)",

@@ -4,7 +4,7 @@
 //! in one colour each, cycling through browns, yellows and greys.
 
 use super::plot::write_csv;
-use super::scene_plot::{scene_figure, Disk, ScenePlot};
+use super::scene_plot::{disks_of, scene_figure, ScenePlot};
 use super::FigureContext;
 use crate::analysis::Summary;
 use crate::model::walls::{BOTTOM, LEFT, RIGHT, TOP};
@@ -24,17 +24,10 @@ const PLATE_COLOURS: [RGBColor; 6] = [
 
 fn draw(ctx: &FigureContext, id: &str, title: String, s: &Scene) -> Result<()> {
     let p = &s.particles;
-    let disks = (0..p.len())
-        .map(|i| Disk {
-            x: p.pos[i].x,
-            y: p.pos[i].y,
-            r: p.radius[i],
-            fill: match p.clump[i] {
-                Some(c) => PLATE_COLOURS[c as usize % PLATE_COLOURS.len()],
-                None => RGBColor(190, 185, 175),
-            },
-        })
-        .collect();
+    let disks = disks_of(p, |i| match p.clump[i] {
+        Some(c) => PLATE_COLOURS[c as usize % PLATE_COLOURS.len()],
+        None => RGBColor(190, 185, 175),
+    });
     let w = &s.walls.walls;
     let plot = ScenePlot {
         title,

@@ -2,7 +2,7 @@
 //! `random_ensemble.toml`).
 
 use super::plot::{line_figure, write_csv, Panel, Series};
-use super::scene_plot::{scene_figure, Disk, ScenePlot};
+use super::scene_plot::{disks_of, scene_figure, ScenePlot};
 use super::shells::{force_directions, mie_forces, write_force_csv, HYDRATE};
 use super::FigureContext;
 use crate::experiments::random_ensemble::{ProbeTrace, RandomEnsembleResult, TOPIC, TRACE_TOPIC};
@@ -34,18 +34,13 @@ pub fn snapshot(ctx: &FigureContext, id: &str) -> Result<()> {
     // The probe started at the centre of the square block, (c, c); it moved
     // along x only, so its y is c.
     let start = p.pos[probe].y;
-    let disks = (0..p.len())
-        .map(|i| Disk {
-            x: p.pos[i].x,
-            y: p.pos[i].y,
-            r: p.radius[i],
-            fill: if i == probe {
-                HYDRATE
-            } else {
-                RGBColor(170, 170, 170)
-            },
-        })
-        .collect();
+    let disks = disks_of(p, |i| {
+        if i == probe {
+            HYDRATE
+        } else {
+            RGBColor(170, 170, 170)
+        }
+    });
     let pad = 0.05 * (hi.x - lo.x);
     let plot = ScenePlot {
         title: format!(

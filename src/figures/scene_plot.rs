@@ -14,6 +14,18 @@ pub struct Disk {
     pub fill: RGBColor,
 }
 
+/// Every disk of a particle set, coloured by `fill(index)`.
+pub fn disks_of(p: &crate::model::Particles, fill: impl Fn(usize) -> RGBColor) -> Vec<Disk> {
+    (0..p.len())
+        .map(|i| Disk {
+            x: p.pos[i].x,
+            y: p.pos[i].y,
+            r: p.radius[i],
+            fill: fill(i),
+        })
+        .collect()
+}
+
 /// A segment in metres with a width in units of the mean disk radius in
 /// pixels (0 = one pixel).
 pub struct Segment {
