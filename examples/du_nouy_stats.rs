@@ -39,5 +39,15 @@ fn main() -> anyhow::Result<()> {
         "per-layer mean attractive Fy: {:?}",
         per.iter().map(|x| format!("{:.4}", x)).collect::<Vec<_>>()
     );
+    let mut tot = vec![0.0; rows];
+    for r in &h {
+        for (k, v) in r.total.iter().enumerate() {
+            tot[k] += v / h.len() as f64;
+        }
+    }
+    println!(
+        "per-layer mean total Fy: {:?}",
+        tot.iter().map(|x| format!("{:.4}", x)).collect::<Vec<_>>()
+    );
     Ok(())
 }

@@ -1,0 +1,37 @@
+//! Where the liquid surface meets the probe in a du Noüy checkpoint: probe
+//! layer heights, the highest liquid disk beside the probe and far from it.
+//! Usage: cargo run --release --example du_nouy_profile -- CACHE ID
+fn main() -> anyhow::Result<()> {
+    let a: Vec<String> = std::env::args().collect();
+    let cache = clathrate::pipeline::Cache::new(&a[1]);
+    let s = cache.load(&a[2])?.scene;
+    let p = &s.particles;
+    let probe: Vec<usize> = (0..p.len()).filter(|&i| p.fixed[i]).collect();
+    let (x0, x1) = probe.iter().fold((f64::MAX, f64::MIN), |(a, b), &i| {
+        (
+            a.min(p.pos[i].x - p.radius[i]),
+            b.max(p.pos[i].x + p.radius[i]),
+        )
+    });
+    let (y0, y1) = probe.iter().fold((f64::MAX, f64::MIN), |(a, b), &i| {
+        (a.min(p.pos[i].y), b.max(p.pos[i].y))
+    });
+    let d = 2.0 * p.radius[probe[0]];
+    let free = (0..p.len()).filter(|&i| !p.fixed[i]);
+    let (mut near, mut far) = (f64::MIN, f64::MIN);
+    for i in free {
+        let x = p.pos[i].x;
+        if x > x0 - 3.0 * d && x < x1 + 3.0 * d {
+            near = near.max(p.pos[i].y);
+        } else if x < x0 - 10.0 * d || x > x1 + 10.0 * d {
+            far = far.max(p.pos[i].y);
+        }
+    }
+    let layer = |y: f64| (y - y0) / (y1 - y0) * 29.0;
+    println!(
+        "probe layers 0..29 at y {y0:.3e}..{y1:.3e}; liquid top beside probe = layer {:.1}, far = layer {:.1}",
+        layer(near),
+        layer(far)
+    );
+    Ok(())
+}
