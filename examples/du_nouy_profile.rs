@@ -18,15 +18,22 @@ fn main() -> anyhow::Result<()> {
     });
     let d = 2.0 * p.radius[probe[0]];
     let free = (0..p.len()).filter(|&i| !p.fixed[i]);
-    let (mut near, mut far) = (f64::MIN, f64::MIN);
+    // Liquid levels as the 98th percentile of heights, so that a few
+    // evaporated disks do not count.
+    let (mut near, mut far) = (Vec::new(), Vec::new());
     for i in free {
         let x = p.pos[i].x;
-        if x > x0 - 3.0 * d && x < x1 + 3.0 * d {
-            near = near.max(p.pos[i].y);
+        if x > x0 - 2.0 * d && x < x1 + 2.0 * d {
+            near.push(p.pos[i].y);
         } else if x < x0 - 10.0 * d || x > x1 + 10.0 * d {
-            far = far.max(p.pos[i].y);
+            far.push(p.pos[i].y);
         }
     }
+    let level = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[(v.len() as f64 * 0.98) as usize]
+    };
+    let (near, far) = (level(near), level(far));
     let layer = |y: f64| (y - y0) / (y1 - y0) * 29.0;
     println!(
         "probe layers 0..29 at y {y0:.3e}..{y1:.3e}; liquid top beside probe = layer {:.1}, far = layer {:.1}",
