@@ -1,9 +1,9 @@
 //! One time step as a fixed sequence of phases:
 //!
-//! 1. detect  — refresh the Verlet list if needed, keep the touching pairs and
-//!    disk–wall contacts, merge them with the stored shear-force history;
-//! 2. forces  — linear spring + Coulomb law per contact (parallel, each
-//!    contact writes only its own slot), then the bond law per bond;
+//! 1. detect  — refresh the Verlet list if needed, and in one fused pass over
+//!    its candidate pairs (parallel, fixed chunks) keep the touching ones,
+//!    carry their shear-force history and apply the linear spring + Coulomb
+//!    law; then the disk–wall contacts and the bond law per bond;
 //! 3. gather  — sum contact forces onto particles and walls in contact order;
 //! 4. servo   — new wall speeds from the measured wall stresses;
 //! 5. motion  — damped central differences per free particle (parallel);
@@ -22,7 +22,7 @@ use super::clump_motion::advance_clumps;
 use super::contact_linear::LinearSpring;
 use super::integrate::advance;
 use super::mie_pass::{self, MieWorkspace};
-use super::neighbours::{touching, NeighbourList};
+use super::neighbours::NeighbourList;
 use super::servo::servo_speed;
 use crate::model::{Axis, BondFailure, PairContact, Particles, Scene, Wall, WallContact};
 use nalgebra::Vector2;
@@ -34,10 +34,13 @@ use std::fmt;
 #[derive(Default)]
 pub struct Workspace {
     neighbours: NeighbourList,
-    touching: Vec<(u32, u32)>,
+    /// Output of the fused contact pass, one buffer per candidate chunk
+    /// (kept between steps so the pass allocates nothing once warm).
+    pair_out: Vec<Vec<PairOut>>,
+    /// Contact law of each material pair (row-major).
+    laws: Vec<LinearSpring>,
     pairs: Vec<PairContact>,
     walls: Vec<WallContact>,
-    pair_force: Vec<Vector2<f64>>,
     force: Vec<Vector2<f64>>,
     torque: Vec<f64>,
     /// Scratch of the Mie pass (public so experiments can read the
@@ -164,8 +167,7 @@ fn axis_unit(wall: &Wall) -> Vector2<f64> {
 
 /// Advance `scene` by one step of length `dt`.
 pub fn step(scene: &mut Scene, ws: &mut Workspace, dt: f64) -> Result<StepStats, Instability> {
-    detect(scene, ws);
-    pair_forces(scene, ws, dt);
+    detect(scene, ws, dt);
     let mut stats = StepStats::default();
     if !scene.bonds.is_empty() {
         bond_forces_pass(scene, ws, dt, &mut stats);
@@ -218,8 +220,24 @@ fn carried_shear<T>(old: &[T], k: &mut usize, key: u64, entry: impl Fn(&T) -> (u
     }
 }
 
-/// Phase 1: the contacts of this step, carrying their shear-force history.
-fn detect(scene: &Scene, ws: &mut Workspace) {
+/// A touching pair and what the contact law made of it this step.
+#[derive(Clone, Copy)]
+struct PairOut {
+    contact: PairContact,
+    /// Force on i (j gets the opposite), N.
+    force: Vector2<f64>,
+    torque_i: f64,
+    torque_j: f64,
+    /// Overlap / smaller radius.
+    overlap_ratio: f64,
+}
+
+/// Candidate pairs per task of the fused contact pass.
+const PAIR_CHUNK: usize = 8192;
+
+/// Phase 1: the contacts of this step, carrying their shear-force history,
+/// with their forces (pairs) and the disk–wall contacts (forces in gather).
+fn detect(scene: &Scene, ws: &mut Workspace, dt: f64) {
     let p = &scene.particles;
     let walls: Vec<(usize, f64, f64)> = scene
         .walls
@@ -234,41 +252,7 @@ fn detect(scene: &Scene, ws: &mut Workspace) {
         })
         .collect();
     ws.neighbours.update(&p.pos, &p.radius, &walls);
-    touching(&ws.neighbours.pairs, &p.pos, &p.radius, &mut ws.touching);
-    if !scene.clumps.is_empty() {
-        // Members of one rigid clump never contact each other.
-        let c = &p.clump;
-        ws.touching
-            .retain(|&(i, j)| c[i as usize].is_none() || c[i as usize] != c[j as usize]);
-    }
-    if !scene.bonds.is_empty() {
-        // Bonded pairs follow the bond law instead (both lists sorted).
-        let bonds = &scene.bonds;
-        let mut k = 0;
-        ws.touching.retain(|&(i, j)| {
-            let key = ((i as u64) << 32) | j as u64;
-            while k < bonds.len() && bonds[k].key() < key {
-                k += 1;
-            }
-            !(k < bonds.len() && bonds[k].key() == key)
-        });
-    }
-    if let Some(st) = &scene.surface {
-        // Pairs of two surface-tensed disks belong to the Mie pass.
-        let k = &p.kind;
-        ws.touching
-            .retain(|&(i, j)| !(k[i as usize] == st.kind && k[j as usize] == st.kind));
-    }
-
-    // Both lists are sorted by key: merge with a forward-only cursor.
-    ws.pairs.clear();
-    let old = &scene.contacts.pairs;
-    let mut k = 0;
-    for &(i, j) in &ws.touching {
-        let key = ((i as u64) << 32) | j as u64;
-        let fs = carried_shear(old, &mut k, key, |c| (c.key(), c.fs));
-        ws.pairs.push(PairContact { i, j, fs, fn_: 0.0 });
-    }
+    pair_contacts(scene, ws, dt);
     ws.walls.clear();
     let old = &scene.contacts.walls;
     let mut k = 0;
@@ -303,7 +287,7 @@ struct PairKinematics {
 }
 
 impl PairKinematics {
-    #[inline]
+    #[inline(always)]
     fn of(p: &Particles, i: usize, j: usize) -> Self {
         let d = p.pos[j] - p.pos[i];
         let dist = d.norm();
@@ -325,28 +309,73 @@ impl PairKinematics {
     }
 }
 
-/// Phase 2: force on the first particle of every pair contact.
-fn pair_forces(scene: &Scene, ws: &mut Workspace, dt: f64) {
+/// The fused pair pass: of the Verlet candidates, the touching pairs that
+/// the contact law owns (not members of one clump, not bonded, not two
+/// surface-tensed disks), with the shear force carried from the last step
+/// and the new forces. Candidates are sorted, so each chunk finds its place
+/// in the (sorted) history and bond lists by bisection and then walks them
+/// forward; the output is in candidate order for any thread count.
+fn pair_contacts(scene: &Scene, ws: &mut Workspace, dt: f64) {
     let p = &scene.particles;
-    let mats = &scene.materials;
-    ws.pair_force.resize(ws.pairs.len(), Vector2::zeros());
-    ws.pairs
-        .par_chunks_mut(CHUNK)
-        .zip(ws.pair_force.par_chunks_mut(CHUNK))
-        .for_each(|(cs, fs)| {
-            for (c, f) in cs.iter_mut().zip(fs.iter_mut()) {
-                let (i, j) = (c.i as usize, c.j as usize);
+    let nm = scene.materials.len();
+    ws.laws.clear();
+    for a in &scene.materials {
+        for b in &scene.materials {
+            ws.laws.push(LinearSpring::between(a, b));
+        }
+    }
+    let cands = &ws.neighbours.pairs;
+    let chunks = cands.len().div_ceil(PAIR_CHUNK);
+    if ws.pair_out.len() < chunks {
+        ws.pair_out.resize_with(chunks, Vec::new);
+    }
+    let (old, bonds, laws) = (&scene.contacts.pairs, &scene.bonds, &ws.laws);
+    let surface = scene.surface.as_ref().map(|st| st.kind);
+    let has_clumps = !scene.clumps.is_empty();
+    let key_of = |(i, j): (u32, u32)| ((i as u64) << 32) | j as u64;
+    cands
+        .par_chunks(PAIR_CHUNK)
+        .zip(ws.pair_out[..chunks].par_iter_mut())
+        .for_each(|(cs, out)| {
+            out.clear();
+            let first = key_of(cs[0]);
+            let mut k_old = old.partition_point(|c| c.key() < first);
+            let mut k_bond = bonds.partition_point(|b| b.key() < first);
+            for &(i, j) in cs {
+                let (iu, ju) = (i as usize, j as usize);
+                let d = p.pos[ju] - p.pos[iu];
+                let rs = p.radius[iu] + p.radius[ju];
+                if d.norm_squared() >= rs * rs {
+                    continue;
+                }
+                if has_clumps && p.clump[iu].is_some() && p.clump[iu] == p.clump[ju] {
+                    continue;
+                }
+                let key = key_of((i, j));
+                if !bonds.is_empty() {
+                    while k_bond < bonds.len() && bonds[k_bond].key() < key {
+                        k_bond += 1;
+                    }
+                    if k_bond < bonds.len() && bonds[k_bond].key() == key {
+                        continue;
+                    }
+                }
+                if surface.is_some_and(|kd| p.kind[iu] == kd && p.kind[ju] == kd) {
+                    continue;
+                }
+                let fs_old = carried_shear(old, &mut k_old, key, |c| (c.key(), c.fs));
                 let PairKinematics {
                     n, t, overlap, vt, ..
-                } = PairKinematics::of(p, i, j);
-                let law = LinearSpring::between(
-                    &mats[p.material[i] as usize],
-                    &mats[p.material[j] as usize],
-                );
-                let (fn_, fsh) = law.forces(overlap, vt, dt, c.fs);
-                c.fs = fsh;
-                c.fn_ = fn_;
-                *f = -fn_ * n + fsh * t;
+                } = PairKinematics::of(p, iu, ju);
+                let law = laws[p.material[iu] as usize * nm + p.material[ju] as usize];
+                let (fn_, fsh) = law.forces(overlap, vt, dt, fs_old);
+                out.push(PairOut {
+                    contact: PairContact { i, j, fs: fsh, fn_ },
+                    force: -fn_ * n + fsh * t,
+                    torque_i: (p.radius[iu] - 0.5 * overlap) * fsh,
+                    torque_j: (p.radius[ju] - 0.5 * overlap) * fsh,
+                    overlap_ratio: overlap / p.radius[iu].min(p.radius[ju]),
+                });
             }
         });
 }
@@ -391,19 +420,21 @@ fn gather(
     ws.torque.clear();
     ws.torque.resize(n, 0.0);
     let (mut fn_sum, mut worst_ratio, mut worst) = (0.0, 0.0_f64, None);
-    for (c, f) in ws.pairs.iter().zip(&ws.pair_force) {
+    let chunks = ws.neighbours.pairs.len().div_ceil(PAIR_CHUNK);
+    ws.pairs.clear();
+    for o in ws.pair_out[..chunks].iter().flatten() {
+        let c = o.contact;
         let (i, j) = (c.i as usize, c.j as usize);
-        ws.force[i] += f;
-        ws.force[j] -= f;
-        let overlap = p.radius[i] + p.radius[j] - (p.pos[j] - p.pos[i]).norm();
-        ws.torque[i] += (p.radius[i] - 0.5 * overlap) * c.fs;
-        ws.torque[j] += (p.radius[j] - 0.5 * overlap) * c.fs;
+        ws.force[i] += o.force;
+        ws.force[j] -= o.force;
+        ws.torque[i] += o.torque_i;
+        ws.torque[j] += o.torque_j;
         fn_sum += c.fn_;
-        let ratio = overlap / p.radius[i].min(p.radius[j]);
-        if ratio > worst_ratio {
-            worst_ratio = ratio;
+        if o.overlap_ratio > worst_ratio {
+            worst_ratio = o.overlap_ratio;
             worst = Some((i, Some(j)));
         }
+        ws.pairs.push(c);
     }
     for (b, f) in scene.bonds.iter().zip(&ws.bond_force) {
         let (i, j) = (b.i as usize, b.j as usize);
