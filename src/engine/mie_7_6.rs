@@ -114,6 +114,19 @@ pub fn pair_force(gamma: f64, sigma: f64, r: f64) -> (f64, bool) {
     }
 }
 
+/// Vector-friendly form of the separated branch for the row kernel: F/r
+/// from r² with one square root and one division (u = 1/r, s = σu,
+/// F/r = 42γ s⁷ (s − 1) u); `gamma42` = 42γ. Valid for r ≥ σ; agrees with
+/// [`pair_force`] to rounding.
+#[inline(always)]
+pub fn mie_force_over_r(gamma42: f64, sigma: f64, r2: f64) -> f64 {
+    let u = 1.0 / r2.sqrt();
+    let s = sigma * u;
+    let s2 = s * s;
+    let s7 = s2 * s2 * s2 * s;
+    gamma42 * s7 * (s - 1.0) * u
+}
+
 /// Potential of the simulation law, J/m: −γσ(7 s⁶ − 6 s⁷) for r ≥ σ.
 #[inline]
 pub fn pair_potential(gamma: f64, sigma: f64, r: f64) -> f64 {

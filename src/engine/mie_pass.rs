@@ -3,29 +3,39 @@
 //! Runs only when the scene has `surface` set and at least two disks of that
 //! kind; the granular contact search never sees these pairs (it skips pairs
 //! of two surface-tensed disks), so a long Mie cutoff costs the sediment
+//! nothing.
+//!
+//! Pairs come from a Verlet list over the member disks only, with reach
+//! cutoff·σ + skin (or every pair when there is no cutoff), rebuilt when a
+//! member has moved more than skin/2 or radii changed (without a cutoff the
+//! list holds every pair and never needs a rebuild for motion). Pairs of two
+//! static disks (fixed and not driven) are left out: their force moves
 //! nothing, and so are pairs within one rigid block (two fixed disks driven
-//! at the same velocity). Pairs come from a Verlet list over the member disks only, with
-//! reach cutoff·σ + skin (or every pair when there is no cutoff), rebuilt when
-//! a member has moved more than skin/2 or radii changed (without a cutoff
-//! the list holds every pair and never needs a rebuild for motion). Pairs of
-//! two static disks (fixed and not driven) are left out: their force moves
-//! nothing, and so are pairs within one rigid block (two fixed disks driven
-//! at the same velocity). Forces are computed per
-//! pair in parallel and summed in pair order.
+//! at the same velocity).
+//!
+//! The list is *full* (each pair appears in the rows of both its disks, in
+//! compressed-row form), and each disk sums the forces of its own row. That
+//! evaluates every pair twice but writes nothing shared: rows run in
+//! parallel with no pair buffer and no scatter, each disk's sum has a fixed
+//! order (its row), and the force j gets from i is exactly the negation of
+//! the one i gets from j (d_ji = −d_ij in floating point), so momentum is
+//! still conserved bit for bit and the result is the same for any thread
+//! count.
 
-use super::mie_7_6::{pair_force, pair_potential};
+use super::mie_7_6::{mie_force_over_r, pair_force, pair_potential};
 use super::neighbours::CellGrid;
 use crate::model::{Scene, SurfaceTension};
 use nalgebra::Vector2;
 use rayon::prelude::*;
 
-const CHUNK: usize = 4096;
-
 /// Scratch of the Mie pass (never checkpointed).
 #[derive(Default, Debug, Clone)]
 pub struct MieWorkspace {
-    /// Candidate pairs, particle indices, sorted.
-    list: Vec<(u32, u32)>,
+    /// Full neighbour list in compressed-row form: the row of member `m`
+    /// (particle `ref_members[m]`) is `neighbours[row_start[m]..row_start[m+1]]`
+    /// (member indices).
+    row_start: Vec<u32>,
+    neighbours: Vec<u32>,
     ref_pos: Vec<Vector2<f64>>,
     ref_radius: Vec<f64>,
     ref_members: Vec<u32>,
@@ -33,9 +43,11 @@ pub struct MieWorkspace {
     ref_fixed: Vec<Option<[u64; 3]>>,
     skin: f64,
     grid: CellGrid,
-    /// Force on the first particle of each candidate pair and whether the
-    /// pair was on the attractive (separated) branch.
-    pair: Vec<(Vector2<f64>, bool)>,
+    /// (x, y, r) of each member this step.
+    xyr: Vec<[f64; 3]>,
+    /// Per member: summed force, summed attractive force, half the pair
+    /// energy of its row.
+    row_out: Vec<RowSums>,
     /// Record per-particle attractive force and potential energy (costs a
     /// little; off unless an experiment reads them).
     pub record: bool,
@@ -44,6 +56,14 @@ pub struct MieWorkspace {
     /// Total Mie + overlap-spring potential energy, J/m (when `record`).
     pub potential_energy: f64,
     pub rebuilds: u64,
+}
+
+/// What one disk's row adds up to.
+#[derive(Clone, Copy, Debug, Default)]
+struct RowSums {
+    force: Vector2<f64>,
+    attraction: Vector2<f64>,
+    energy: f64,
 }
 
 impl MieWorkspace {
@@ -98,15 +118,33 @@ impl MieWorkspace {
                 }
             }
         }
-        // Member order is index order, so the mapped list stays sorted.
-        self.list = local
-            .iter()
-            .filter(|&&(a, b)| {
+        let local: Vec<(u32, u32)> = local
+            .into_iter()
+            .filter(|&(a, b)| {
                 let (fa, fb) = (&fixed[a as usize], &fixed[b as usize]);
                 fa.is_none() || fa != fb
             })
-            .map(|&(a, b)| (members[a as usize], members[b as usize]))
             .collect();
+        // Compressed rows, both directions; the fill order follows the
+        // sorted half list, so it is the same on every run.
+        let mut degree = vec![0u32; members.len() + 1];
+        for &(a, b) in &local {
+            degree[a as usize + 1] += 1;
+            degree[b as usize + 1] += 1;
+        }
+        for m in 0..members.len() {
+            degree[m + 1] += degree[m];
+        }
+        let mut fill = degree.clone();
+        self.neighbours.clear();
+        self.neighbours.resize(2 * local.len(), 0);
+        for &(a, b) in &local {
+            self.neighbours[fill[a as usize] as usize] = b;
+            fill[a as usize] += 1;
+            self.neighbours[fill[b as usize] as usize] = a;
+            fill[b as usize] += 1;
+        }
+        self.row_start = degree;
         self.ref_pos = pos;
         self.ref_radius = rad;
         self.ref_members = members;
@@ -114,9 +152,90 @@ impl MieWorkspace {
         self.rebuilds += 1;
     }
 
-    /// Candidate pairs currently in the list (for benchmarks).
+    /// Candidate pairs currently in the list (each counted once; for
+    /// benchmarks).
     pub fn list_len(&self) -> usize {
-        self.list.len()
+        self.neighbours.len() / 2
+    }
+}
+
+/// Rows per parallel task.
+const ROWS: usize = 256;
+
+/// Pairs per block of the row kernel: the arithmetic of a block runs over
+/// fixed-size arrays (so the compiler can vectorise it) and the block is
+/// then summed in row order.
+const LANES: usize = 8;
+
+/// Sum the Mie forces on member `m` over its row (member indices). Each
+/// lane of a block keeps its own running sums, added up at the end of the
+/// row in lane order: the order of every addition is fixed by the row
+/// alone, and the lanes vectorise. `xyr` holds (x, y, r) per member,
+/// packed so one neighbour costs one load stream.
+#[inline]
+fn row_sums(
+    xyr: &[[f64; 3]],
+    m: usize,
+    row: &[u32],
+    gamma: f64,
+    cutoff: f64,
+    record: bool,
+) -> RowSums {
+    let [xi, yi, ri] = xyr[m];
+    let gamma42 = 42.0 * gamma;
+    let (mut fx, mut fy) = ([0.0; LANES], [0.0; LANES]);
+    let (mut ax, mut ay, mut en) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
+    for block in row.chunks(LANES) {
+        // Lanes past the end of the row sit at infinity: no force.
+        let (mut dx, mut dy) = ([0.0; LANES], [0.0; LANES]);
+        let (mut sigma, mut r2) = ([1.0; LANES], [f64::INFINITY; LANES]);
+        for (l, &j) in block.iter().enumerate() {
+            let [xj, yj, rj] = xyr[j as usize];
+            dx[l] = xj - xi;
+            dy[l] = yj - yi;
+            sigma[l] = ri + rj;
+            r2[l] = dx[l] * dx[l] + dy[l] * dy[l];
+        }
+        let mut f_over_r = [0.0; LANES];
+        let mut overlapping = false;
+        for l in 0..LANES {
+            let reach = cutoff * sigma[l];
+            let f = mie_force_over_r(gamma42, sigma[l], r2[l]);
+            f_over_r[l] = if r2[l] < reach * reach { f } else { 0.0 };
+            overlapping |= r2[l] < sigma[l] * sigma[l];
+        }
+        if overlapping {
+            // Overlapping pairs are rare: the spring branch, scalar.
+            for l in 0..LANES {
+                if r2[l] < sigma[l] * sigma[l] {
+                    let r = r2[l].sqrt();
+                    f_over_r[l] = pair_force(gamma, sigma[l], r).0 / r;
+                }
+            }
+        }
+        for l in 0..LANES {
+            fx[l] -= f_over_r[l] * dx[l];
+            fy[l] -= f_over_r[l] * dy[l];
+        }
+        if record {
+            for l in 0..block.len() {
+                let reach = cutoff * sigma[l];
+                if r2[l] >= reach * reach {
+                    continue;
+                }
+                if r2[l] >= sigma[l] * sigma[l] {
+                    ax[l] -= f_over_r[l] * dx[l];
+                    ay[l] -= f_over_r[l] * dy[l];
+                }
+                en[l] += 0.5 * pair_potential(gamma, sigma[l], r2[l].sqrt());
+            }
+        }
+    }
+    let sum = |v: &[f64; LANES]| v.iter().fold(0.0, |a, b| a + b);
+    RowSums {
+        force: Vector2::new(sum(&fx), sum(&fy)),
+        attraction: Vector2::new(sum(&ax), sum(&ay)),
+        energy: sum(&en),
     }
 }
 
@@ -131,47 +250,36 @@ pub fn accumulate(
     let p = &scene.particles;
     let gamma = st.effective_gamma();
     let cutoff = st.cutoff.unwrap_or(f64::INFINITY);
-    ws.pair.resize(ws.list.len(), (Vector2::zeros(), false));
-    ws.list
-        .par_chunks(CHUNK)
-        .zip(ws.pair.par_chunks_mut(CHUNK))
-        .for_each(|(pairs, out)| {
-            for (&(i, j), o) in pairs.iter().zip(out.iter_mut()) {
-                let (i, j) = (i as usize, j as usize);
-                let d = p.pos[j] - p.pos[i];
-                let r = d.norm();
-                let sigma = p.radius[i] + p.radius[j];
-                if r >= cutoff * sigma {
-                    *o = (Vector2::zeros(), false);
-                    continue;
-                }
-                let (f, separated) = pair_force(gamma, sigma, r);
-                *o = (-f / r * d, separated);
+    let record = ws.record;
+    let members = &ws.ref_members;
+    ws.row_out.resize(members.len(), RowSums::default());
+    ws.xyr.clear();
+    ws.xyr.extend(members.iter().map(|&i| {
+        let i = i as usize;
+        [p.pos[i].x, p.pos[i].y, p.radius[i]]
+    }));
+    let (starts, nbrs, xyr) = (&ws.row_start, &ws.neighbours, &ws.xyr);
+    ws.row_out
+        .par_chunks_mut(ROWS)
+        .enumerate()
+        .for_each(|(c, out)| {
+            for (k, o) in out.iter_mut().enumerate() {
+                let m = c * ROWS + k;
+                let row = &nbrs[starts[m] as usize..starts[m + 1] as usize];
+                *o = row_sums(xyr, m, row, gamma, cutoff, record);
             }
         });
-    if ws.record {
+    for (&i, o) in members.iter().zip(&ws.row_out) {
+        force[i as usize] += o.force;
+    }
+    if record {
         ws.attraction.clear();
         ws.attraction.resize(p.len(), Vector2::zeros());
         let mut e = 0.0;
-        for (&(i, j), (f, separated)) in ws.list.iter().zip(&ws.pair) {
-            let (i, j) = (i as usize, j as usize);
-            force[i] += f;
-            force[j] -= f;
-            if *separated {
-                ws.attraction[i] += f;
-                ws.attraction[j] -= f;
-            }
-            let r = (p.pos[j] - p.pos[i]).norm();
-            let sigma = p.radius[i] + p.radius[j];
-            if r < cutoff * sigma {
-                e += pair_potential(gamma, sigma, r);
-            }
+        for (&i, o) in members.iter().zip(&ws.row_out) {
+            ws.attraction[i as usize] = o.attraction;
+            e += o.energy;
         }
         ws.potential_energy = e;
-    } else {
-        for (&(i, j), (f, _)) in ws.list.iter().zip(&ws.pair) {
-            force[i as usize] += f;
-            force[j as usize] -= f;
-        }
     }
 }

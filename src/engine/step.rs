@@ -583,7 +583,10 @@ fn motion(
                 sum.kinetic += 0.5 * m * v.norm_squared() + 0.5 * inertia * w * w;
                 sum.unbalanced += f.norm();
                 sum.free += 1;
-                if sum.bad.is_none() {
+                // Squared travel against the bound: no square root per disk
+                // on the (always taken) good path.
+                let travel2 = v.norm_squared() * (dt * dt);
+                if sum.bad.is_none() && !(travel2 <= 0.25 * r * r && w.is_finite()) {
                     let travel = v.norm() * dt;
                     if !(xs[k].x.is_finite() && xs[k].y.is_finite() && w.is_finite()) {
                         sum.bad = Some((i, "position or velocity is not finite (NaN/inf)".to_string()));
