@@ -4,7 +4,7 @@ SCALE  ?= full
 THREADS ?= 2
 BIN    := target/release/clathrate
 
-.PHONY: all build test figures figures-smoke bench lint fmt clean-cache
+.PHONY: all build test figures figures-smoke bench bench-peer lint fmt clean-cache
 
 all: build
 
@@ -22,10 +22,18 @@ figures: build
 figures-smoke:
 	$(MAKE) figures SCALE=smoke
 
-# Particle-steps per second of the granular and Mie kernels, 1 and 2 threads,
-# with the Mie cutoff and time-step error tables.
+# Kernel benchmarks: particle-steps/s, ns per interaction, peak heap per disk
+# and ratios to each group's baseline measured in the same run (granular
+# 10 000 / 40 000 disks, 1 and 2 threads; feature costs; Mie 6σ and 2.5σ),
+# then the Mie cutoff and time-step error tables.
 bench: build
-	$(BIN) bench --sizes 10000,40000 --threads 1,2 --steps 200 --mie
+	$(BIN) bench --sizes 10000,40000 --threads 1,2 --steps 200 --errors
+
+# The same kernels side by side with LAMMPS on equivalent inputs
+# (data/peer/*.in). INSTALL=1 installs Debian's lammps package if missing;
+# without LAMMPS the comparison is skipped.
+bench-peer: build
+	CLATHRATE=$(BIN) bash data/peer/bench-peer.sh $(if $(INSTALL),--install)
 
 lint:
 	$(CARGO) fmt --check

@@ -5,6 +5,10 @@ use clap::{Parser, Subcommand};
 use clathrate::analysis::Summary;
 use clathrate::pipeline::{diff::diff, run_pipeline, Cache, Checkpoint, RunOptions, Scale};
 use std::path::PathBuf;
+
+/// Counts heap use for the benchmark's bytes-per-particle column.
+#[global_allocator]
+static ALLOC: clathrate::bench::memory::PeakAlloc = clathrate::bench::memory::PeakAlloc;
 use std::process::ExitCode;
 
 #[derive(Parser)]
@@ -69,18 +73,25 @@ enum Command {
         #[arg(long)]
         threads: Option<usize>,
     },
-    /// Measure particle-steps per second (granular kernel).
+    /// Benchmark the kernels: particle-steps/s, ns per interaction, memory, ratios
     Bench {
-        /// Particle counts.
+        /// Particle counts of the granular cases.
         #[arg(long, value_delimiter = ',', default_value = "10000,40000")]
         sizes: Vec<usize>,
         #[arg(long, value_delimiter = ',', default_value = "1,2")]
         threads: Vec<usize>,
+        /// Steps per timed block (the best block counts).
         #[arg(long, default_value_t = 200)]
         steps: u64,
-        /// Also run the Mie kernel table (cutoffs, time-step safety factors).
+        /// Which groups: granular, features, mie (default all).
+        #[arg(long, value_delimiter = ',', default_value = "granular,features,mie")]
+        only: Vec<String>,
+        /// Also print the Mie cutoff and time-step error tables.
         #[arg(long)]
-        mie: bool,
+        errors: bool,
+        /// Tab-separated rows (for scripts) instead of the table.
+        #[arg(long)]
+        tsv: bool,
     },
 }
 
@@ -215,61 +226,48 @@ fn main() -> ExitCode {
             sizes,
             threads,
             steps,
-            mie,
+            only,
+            errors,
+            tsv,
         } => {
-            println!(
-                "{:<14} {:>8} {:>7} {:>6} {:>10} {:>16} {:>12}",
-                "scene",
-                "disks",
-                "threads",
-                "steps",
-                "contacts/p",
-                "particle-steps/s",
-                "ns/contact"
-            );
-            for &n in &sizes {
-                let mut base = None;
-                for &t in &threads {
-                    let r = clathrate::bench::granular(n, steps, t);
-                    let ratio =
-                        r.particle_steps_per_s / *base.get_or_insert(r.particle_steps_per_s);
-                    println!(
-                        "{:<14} {:>8} {:>7} {:>6} {:>10.2} {:>16.3e} {:>12.1}  ({ratio:.2}× 1st)",
-                        r.scene,
-                        r.particles,
-                        r.threads,
-                        r.steps,
-                        r.contacts_per_particle,
-                        r.particle_steps_per_s,
-                        r.ns_per_contact
-                    );
+            use clathrate::bench::harness;
+            let mut cases = Vec::new();
+            for group in &only {
+                match group.as_str() {
+                    "granular" => cases.extend(harness::granular_cases(&sizes, &threads)),
+                    "features" => cases.extend(harness::feature_cases()),
+                    "mie" => cases.extend(harness::mie_cases(&threads)),
+                    other => {
+                        anyhow::bail!("unknown benchmark group `{other}` (granular, features, mie)")
+                    }
                 }
             }
-            if mie {
+            if tsv {
+                for c in &cases {
+                    let r = harness::measure(c, steps);
+                    println!(
+                        "{}\t{}\t{}\t{}\t{:.4e}",
+                        r.group, r.label, r.particles, r.threads, r.particle_steps_per_s
+                    );
+                }
+                return Ok(ExitCode::SUCCESS);
+            }
+            println!(
+                "{} cores available; best of {} blocks of {steps} steps per case",
+                std::thread::available_parallelism().map_or(1, |n| n.get()),
+                harness::BLOCKS
+            );
+            let rows: Vec<_> = cases.iter().map(|c| harness::measure(c, steps)).collect();
+            harness::print_table(&rows);
+            if errors {
                 println!();
-                println!(
-                    "{:<14} {:>8} {:>7} {:>6} {:>10} {:>16} {:>12} {:>14}",
-                    "scene",
-                    "disks",
-                    "threads",
-                    "steps",
-                    "pairs/p",
-                    "particle-steps/s",
-                    "ns/pair",
-                    "energy error"
-                );
+                println!("{:<10} {:>26}", "Mie cutoff", "separation-energy error");
                 for c in [2.5, 3.0, 4.0, 6.0] {
-                    let err = clathrate::bench::cutoff_error(c);
-                    let mut base = None;
-                    for &t in &threads {
-                        let r = clathrate::bench::mie(10_000, steps, t, Some(c));
-                        let ratio =
-                            r.particle_steps_per_s / *base.get_or_insert(r.particle_steps_per_s);
-                        println!(
-                            "{:<14} {:>8} {:>7} {:>6} {:>10.1} {:>16.3e} {:>12.2} {:>+14.3e}  ({ratio:.2}× 1st)",
-                            r.scene, r.particles, r.threads, r.steps, r.contacts_per_particle, r.particle_steps_per_s, r.ns_per_contact, err
-                        );
-                    }
+                    println!(
+                        "{:<10} {:>+26.3e}",
+                        format!("{c}σ"),
+                        clathrate::bench::cutoff_error(c)
+                    );
                 }
                 println!();
                 println!("{:<12} {:>24}", "dt_safety", "max |ΔE| / well depth");

@@ -49,6 +49,10 @@ pub struct Workspace {
     /// Force on the first particle of each bond, and the bonds that broke.
     bond_force: Vec<Vector2<f64>>,
     broken: Vec<usize>,
+    /// Leave out the kinetic energy and the unbalanced force (a square root
+    /// per disk) from `StepStats` — for runs that record no telemetry and
+    /// test no convergence; both read 0 then.
+    pub skip_scalars: bool,
 }
 
 impl Workspace {
@@ -540,6 +544,7 @@ fn motion(
     // Agitated disks carry their own (slight) damping.
     let agitated = scene.agitation.as_ref().map(|a| (a.kind, a.damping));
     let g = scene.settings.gravity;
+    let skip_scalars = ws.skip_scalars;
     let (force, torque) = (&ws.force, &ws.torque);
     let p = &mut scene.particles;
     let (pos, vel, omega, rot) = (&mut p.pos, &mut p.vel, &mut p.omega, &mut p.rot);
@@ -580,8 +585,10 @@ fn motion(
                 om[k] = w;
                 xs[k] += v * dt;
                 rs[k] += w * dt;
-                sum.kinetic += 0.5 * m * v.norm_squared() + 0.5 * inertia * w * w;
-                sum.unbalanced += f.norm();
+                if !skip_scalars {
+                    sum.kinetic += 0.5 * m * v.norm_squared() + 0.5 * inertia * w * w;
+                    sum.unbalanced += f.norm();
+                }
                 sum.free += 1;
                 // Squared travel against the bound: no square root per disk
                 // on the (always taken) good path.

@@ -1,7 +1,7 @@
 //! perf-mie-cutoff: cost against error of the Mie cutoff. The cost axis is
 //! deterministic — interaction partners per disk in a close-packed liquid
 //! (lattice sites within the cutoff), to which the Mie pass time is
-//! proportional (`clathrate bench --mie` prints measured particle-steps/s
+//! proportional (`clathrate bench --errors` prints measured particle-steps/s
 //! and ns per pair next to it) — so the figure is byte-reproducible.
 
 use super::plot::{line_figure, write_csv, Panel, Series};

@@ -6,6 +6,9 @@
 //! [0.45 d, 0.55 d], so neighbours whose radii sum past d touch: about four
 //! contacts per disk, friction 0.3, local damping 0.7, walls all round.
 
+pub mod harness;
+pub mod memory;
+
 use crate::engine::{step, time_step, Workspace};
 use crate::model::{Material, ParticleKind, Particles, RngState, Scene, Settings, WallSet};
 use nalgebra::Vector2;

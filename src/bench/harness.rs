@@ -1,0 +1,237 @@
+//! The benchmark harness behind `clathrate bench` / `make bench`: named
+//! cases in groups, each group's first case the baseline the others are
+//! compared with in the same run. Per case: particle-steps per second,
+//! nanoseconds per interaction (contact, bond or Mie pair), peak heap per
+//! particle, and the ratio to the group's baseline.
+//!
+//! Timing is the best of `BLOCKS` blocks of `steps` steps after a warm-up:
+//! the machine is shared, and the fastest block is the one least disturbed.
+
+use super::{dense_packing, memory, mie_liquid};
+use crate::engine::{step, time_step, Workspace};
+use crate::model::{ParticleKind, Scene, SurfaceTension};
+use crate::telemetry::TelemetryWriter;
+use std::time::Instant;
+
+/// Timed blocks per case; the fastest counts.
+pub const BLOCKS: usize = 5;
+
+/// One benchmark case.
+pub struct Case {
+    pub group: String,
+    pub label: String,
+    pub threads: usize,
+    pub build: Box<dyn Fn() -> Scene + Send + Sync>,
+    /// Compute the telemetry scalars (kinetic energy, unbalanced force).
+    pub scalars: bool,
+    /// Record per-disk attraction and the Mie energy (what experiments read).
+    pub record_mie: bool,
+}
+
+#[derive(Clone, Debug)]
+pub struct Measurement {
+    pub group: String,
+    pub label: String,
+    pub particles: usize,
+    pub threads: usize,
+    pub steps: u64,
+    /// Interactions (contacts + bonds + Mie list pairs) per particle, each
+    /// counted once per disk it touches.
+    pub interactions_per_particle: f64,
+    pub particle_steps_per_s: f64,
+    pub ns_per_interaction: f64,
+    /// Peak heap growth while building and stepping, per particle (None
+    /// without the counting allocator).
+    pub bytes_per_particle: Option<f64>,
+}
+
+pub fn measure(case: &Case, steps: u64) -> Measurement {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(case.threads)
+        .build()
+        .expect("thread pool");
+    pool.install(|| {
+        let base = memory::reset_peak();
+        let mut scene = (case.build)();
+        let dt = time_step(&scene).expect("free particles");
+        let mut ws = Workspace::default();
+        ws.skip_scalars = !case.scalars;
+        ws.mie.record = case.record_mie;
+        for _ in 0..20 {
+            step(&mut scene, &mut ws, dt).expect("stable warm-up");
+        }
+        let mut best = f64::INFINITY;
+        let mut interactions = 0.0;
+        for _ in 0..BLOCKS {
+            let t0 = Instant::now();
+            let mut count = 0u64;
+            for _ in 0..steps {
+                let s = step(&mut scene, &mut ws, dt).expect("stable benchmark");
+                count +=
+                    (s.pair_contacts + s.wall_contacts + s.bonds) as u64 + ws.mie.list_len() as u64;
+            }
+            let secs = t0.elapsed().as_secs_f64();
+            if secs < best {
+                best = secs;
+                interactions = count as f64 / steps as f64;
+            }
+        }
+        let n = scene.particles.len();
+        let peak = memory::peak();
+        Measurement {
+            group: case.group.clone(),
+            label: case.label.clone(),
+            particles: n,
+            threads: case.threads,
+            steps,
+            interactions_per_particle: 2.0 * interactions / n as f64,
+            particle_steps_per_s: n as f64 * steps as f64 / best,
+            ns_per_interaction: best * 1e9 / (interactions * steps as f64).max(1.0),
+            bytes_per_particle: (peak > base).then(|| (peak - base) as f64 / n as f64),
+        }
+    })
+}
+
+fn case(
+    group: &str,
+    label: &str,
+    threads: usize,
+    build: impl Fn() -> Scene + Send + Sync + 'static,
+) -> Case {
+    Case {
+        group: group.into(),
+        label: label.into(),
+        threads,
+        build: Box::new(build),
+        scalars: true,
+        record_mie: false,
+    }
+}
+
+/// The dense packing, settled for 50 steps, with a bond at every contact.
+fn bonded_packing(n: usize) -> Scene {
+    let mut s = dense_packing(n, 7);
+    let dt = time_step(&s).expect("free");
+    let mut ws = Workspace::default();
+    for _ in 0..50 {
+        step(&mut s, &mut ws, dt).expect("settles");
+    }
+    let p: crate::stages::bond::BondParams =
+        toml::from_str("tensile_strength = 1e6\nshear_strength = 1e6").expect("params");
+    let mut tel = TelemetryWriter::new("bench").expect("telemetry");
+    crate::stages::bond::run(&s, &p, &mut tel).expect("bond")
+}
+
+/// The granular kernel at each size and thread count.
+pub fn granular_cases(sizes: &[usize], threads: &[usize]) -> Vec<Case> {
+    let mut v = Vec::new();
+    for &n in sizes {
+        for &t in threads {
+            v.push(case(
+                &format!("granular {n}"),
+                "dense packing",
+                t,
+                move || dense_packing(n, 7),
+            ));
+        }
+    }
+    v
+}
+
+/// A scene pays only for what it has: the same 10 000-disk packing with and
+/// without each feature, one thread.
+pub fn feature_cases() -> Vec<Case> {
+    let n = 10_000;
+    let g = "features (10000, 1 thread)";
+    let mut v = vec![
+        case(g, "dense packing", 1, move || dense_packing(n, 7)),
+        case(g, "+ surface tension set, no hydrate disk", 1, move || {
+            let mut s = dense_packing(n, 7);
+            s.surface = Some(SurfaceTension {
+                kind: ParticleKind::Hydrate,
+                gamma: 0.039,
+                correction: 0.8,
+                cutoff: Some(6.0),
+            });
+            s
+        }),
+        case(g, "+ a bond at every contact", 1, move || bonded_packing(n)),
+        case(g, "half the disks fixed", 1, move || {
+            let mut s = dense_packing(n, 7);
+            for i in (0..s.particles.len()).step_by(2) {
+                s.particles.fixed[i] = true;
+            }
+            s
+        }),
+    ];
+    let mut lean = case(g, "telemetry scalars not computed", 1, move || {
+        dense_packing(n, 7)
+    });
+    lean.scalars = false;
+    v.push(lean);
+    v
+}
+
+/// The Mie kernel: 10 000 agitated disks, cutoffs 6σ and 2.5σ.
+pub fn mie_cases(threads: &[usize]) -> Vec<Case> {
+    let mut v = Vec::new();
+    for c in [6.0, 2.5] {
+        for &t in threads {
+            v.push(case(
+                &format!("mie rc={c}σ (10000)"),
+                "agitated liquid",
+                t,
+                move || mie_liquid(10_000, Some(c), 7),
+            ));
+        }
+        let mut rec = case(
+            &format!("mie rc={c}σ (10000)"),
+            "+ recording attraction and energy",
+            1,
+            move || mie_liquid(10_000, Some(c), 7),
+        );
+        rec.record_mie = true;
+        v.push(rec);
+    }
+    v
+}
+
+/// Print the measurements as a table, with each group's ratio to its first
+/// case.
+pub fn print_table(rows: &[Measurement]) {
+    println!(
+        "{:<28} {:<40} {:>6} {:>3} {:>8} {:>16} {:>8} {:>9} {:>7}",
+        "group",
+        "case",
+        "disks",
+        "thr",
+        "inter/p",
+        "particle-steps/s",
+        "ns/inter",
+        "B/disk",
+        "ratio"
+    );
+    let mut base: Option<(&str, f64)> = None;
+    for r in rows {
+        let b = match base {
+            Some((g, b)) if g == r.group => b,
+            _ => {
+                base = Some((&r.group, r.particle_steps_per_s));
+                r.particle_steps_per_s
+            }
+        };
+        println!(
+            "{:<28} {:<40} {:>6} {:>3} {:>8.2} {:>16.3e} {:>8.2} {:>9} {:>6.2}×",
+            r.group,
+            r.label,
+            r.particles,
+            r.threads,
+            r.interactions_per_particle,
+            r.particle_steps_per_s,
+            r.ns_per_interaction,
+            r.bytes_per_particle
+                .map_or("n/a".to_string(), |b| format!("{b:.0}")),
+            r.particle_steps_per_s / b
+        );
+    }
+}
