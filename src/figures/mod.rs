@@ -156,6 +156,11 @@ pub const FIGURES: &[Figure] = &[
         make: perf::cutoff_tradeoff,
     },
     Figure {
+        id: "perf-pareto",
+        caption: "Runtime against error: compressed packing (time-step safety, mass scaling) and close-packed shells (cutoff, step count)",
+        make: perf::pareto,
+    },
+    Figure {
         id: "p3-f3",
         caption: "Host sediment preparation: (a) random disks, (b) three-disk plates within +-30 deg, (c) compressed",
         make: plates::preparation,

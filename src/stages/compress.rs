@@ -94,6 +94,13 @@ pub struct CompressParams {
     /// Override the scene's time step safety factor.
     #[serde(default)]
     pub dt_safety: Option<f64>,
+    /// Density (mass) scaling for this stage: every particle's density is
+    /// multiplied by this factor while compressing, so the time step grows
+    /// by its square root; the output has the original densities. Valid for
+    /// quasi-static loading only (check the porosity and stress against an
+    /// unscaled run: figure perf-pareto). Not for rigid clumps.
+    #[serde(default)]
+    pub mass_scale: Option<f64>,
     #[serde(default = "d_every")]
     pub telemetry_every: u64,
 }
@@ -136,6 +143,9 @@ impl CompressParams {
         if let Some(s) = self.dt_safety {
             check::in_range("dt_safety", s, 1e-6, 10.0 + f64::EPSILON)?;
         }
+        if let Some(m) = self.mass_scale {
+            check::in_range("mass_scale", m, 1e-6, 1e6 + 1.0)?;
+        }
         if self.telemetry_every == 0 {
             bail!("`telemetry_every` = 0 must be ≥ 1");
         }
@@ -175,6 +185,15 @@ pub fn run(input: &Scene, p: &CompressParams, tel: &mut TelemetryWriter) -> Resu
     }
     if let Some(s) = p.dt_safety {
         scene.settings.dt_safety = s;
+    }
+    let densities = scene.particles.density.clone();
+    if let Some(m) = p.mass_scale {
+        if !scene.clumps.is_empty() {
+            bail!("`mass_scale` is not supported for samples with rigid clumps");
+        }
+        for d in scene.particles.density.iter_mut() {
+            *d *= m;
+        }
     }
     let dt = time_step(&scene).context("compress: no free particle to integrate")?;
     let r_min = scene
@@ -241,5 +260,7 @@ pub fn run(input: &Scene, p: &CompressParams, tel: &mut TelemetryWriter) -> Resu
             }),
         )?;
     }
+    // Back to the true masses (exactly: the originals are restored).
+    scene.particles.density = densities;
     Ok(scene)
 }
