@@ -95,10 +95,17 @@ fn compress_variant(ctx: &FigureContext, dt: f64, mass: f64) -> Result<(f64, f64
     Ok((work, after.porosity(), contact_stress(&after)[(1, 1)]))
 }
 
-/// The shells experiment's energy for the largest shell count at each step
-/// count, at a cutoff: (steps, energy), the analytic energy and the
-/// ensemble size.
-fn shells_variant(ctx: &FigureContext, cutoff: Option<f64>) -> Result<(Vec<(u64, f64)>, f64, u32)> {
+/// What a shells run gives for its largest shell count.
+struct ShellsCurve {
+    /// (probe steps, separation energy), by step count.
+    energies: Vec<(u64, f64)>,
+    analytic: f64,
+    /// Ensemble disks.
+    disks: u32,
+}
+
+/// The shells experiment at a cutoff.
+fn shells_variant(ctx: &FigureContext, cutoff: Option<f64>) -> Result<ShellsCurve> {
     let sets: Vec<String> = cutoff
         .map(|c| vec![format!("shells.cutoff={c}")])
         .unwrap_or_default();
@@ -116,7 +123,11 @@ fn shells_variant(ctx: &FigureContext, cutoff: Option<f64>) -> Result<(Vec<(u64,
         .iter()
         .find(|r| r.shells == top)
         .map_or((f64::NAN, 0), |r| (r.energy_analytic, r.disks));
-    Ok((out, analytic, disks))
+    Ok(ShellsCurve {
+        energies: out,
+        analytic,
+        disks,
+    })
 }
 
 /// log₁₀ of a relative error in percent (floored at 10⁻⁶ %).
@@ -226,7 +237,11 @@ pub fn pareto(ctx: &FigureContext, id: &str) -> Result<()> {
         "log₁₀ |σyy error| (%)",
     );
     // (c) shells: one series per cutoff, points over the probe step counts.
-    let (exact_pts, exact, disks) = shells_variant(ctx, None)?;
+    let ShellsCurve {
+        energies: exact_pts,
+        analytic: exact,
+        disks,
+    } = shells_variant(ctx, None)?;
     let mut shell_series = Vec::new();
     let mut notes = Vec::new();
     let colours = [c_blue, c_green, c_purple, c_red, c_grey];
@@ -237,7 +252,7 @@ pub fn pareto(ctx: &FigureContext, id: &str) -> Result<()> {
         let pts = if cutoff.is_none() {
             exact_pts.clone()
         } else {
-            shells_variant(ctx, cutoff)?.0
+            shells_variant(ctx, cutoff)?.energies
         };
         // A probe step costs one force per ensemble disk in reach: the
         // half-plane ensemble fills about half the cutoff circle.
