@@ -169,7 +169,31 @@ pub fn feature_cases() -> Vec<Case> {
     });
     lean.scalars = false;
     v.push(lean);
+    v.push(case(
+        g,
+        "rigid plates: 3300 clumps of 3 disks",
+        1,
+        move || clumped_plates(n),
+    ));
     v
+}
+
+/// The dense packing with every three neighbours along a lattice row made
+/// one rigid plate (the rest of a row stays free disks): ≈ 3300 plates in
+/// contact with each other.
+fn clumped_plates(members: usize) -> Scene {
+    let mut s = dense_packing(members, 7);
+    let cols = (members as f64).sqrt().round() as usize;
+    let groups: Vec<Vec<u32>> = (0..s.particles.len() / cols)
+        .flat_map(|row| {
+            (0..cols / 3).map(move |k| {
+                let first = (row * cols + 3 * k) as u32;
+                vec![first, first + 1, first + 2]
+            })
+        })
+        .collect();
+    s.add_clumps(groups);
+    s
 }
 
 /// The Mie kernel: 10 000 agitated disks, cutoffs 6σ and 2.5σ.
