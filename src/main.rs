@@ -83,8 +83,12 @@ enum Command {
         /// Steps per timed block (the best block counts).
         #[arg(long, default_value_t = 200)]
         steps: u64,
-        /// Which groups: granular, features, mie (default all).
-        #[arg(long, value_delimiter = ',', default_value = "granular,features,mie")]
+        /// Which groups: granular, features, skin, mie (default all).
+        #[arg(
+            long,
+            value_delimiter = ',',
+            default_value = "granular,features,skin,mie"
+        )]
         only: Vec<String>,
         /// Also print the Mie cutoff and time-step error tables.
         #[arg(long)]
@@ -237,9 +241,10 @@ fn main() -> ExitCode {
                     "granular" => cases.extend(harness::granular_cases(&sizes, &threads)),
                     "features" => cases.extend(harness::feature_cases()),
                     "mie" => cases.extend(harness::mie_cases(&threads)),
-                    other => {
-                        anyhow::bail!("unknown benchmark group `{other}` (granular, features, mie)")
-                    }
+                    "skin" => cases.extend(harness::skin_cases()),
+                    other => anyhow::bail!(
+                        "unknown benchmark group `{other}` (granular, features, skin, mie)"
+                    ),
                 }
             }
             if tsv {

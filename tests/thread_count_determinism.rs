@@ -55,3 +55,24 @@ fn verlet_list_reuse_does_not_change_results() {
     assert!(kept.list_rebuilds() < 100, "the list was reused");
     assert!(a == b, "reusing the Verlet list changed the result");
 }
+
+#[test]
+fn contact_skin_changes_speed_only() {
+    // Thin and thick skins rebuild at different steps (and the thin one
+    // often); the states must agree bit for bit after a run with motion.
+    let mut scenes: Vec<Scene> = Vec::new();
+    let mut rebuilds = Vec::new();
+    for skin in [0.05, 0.3, 1.0] {
+        let mut s = dense_packing(2_000, 8);
+        let dt = time_step(&s).unwrap();
+        let mut ws = Workspace::default();
+        ws.set_contact_skin(skin);
+        for _ in 0..300 {
+            step(&mut s, &mut ws, dt).unwrap();
+        }
+        rebuilds.push(ws.list_rebuilds());
+        scenes.push(s);
+    }
+    assert!(rebuilds[0] > rebuilds[2], "rebuilds per skin: {rebuilds:?}");
+    assert!(scenes[0] == scenes[1] && scenes[1] == scenes[2]);
+}

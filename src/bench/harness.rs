@@ -26,6 +26,8 @@ pub struct Case {
     pub scalars: bool,
     /// Record per-disk attraction and the Mie energy (what experiments read).
     pub record_mie: bool,
+    /// Contact Verlet skin in smallest radii (None: the default).
+    pub skin: Option<f64>,
 }
 
 #[derive(Clone, Debug)]
@@ -57,6 +59,9 @@ pub fn measure(case: &Case, steps: u64) -> Measurement {
         let mut ws = Workspace::default();
         ws.skip_scalars = !case.scalars;
         ws.mie.record = case.record_mie;
+        if let Some(k) = case.skin {
+            ws.set_contact_skin(k);
+        }
         for _ in 0..20 {
             step(&mut scene, &mut ws, dt).expect("stable warm-up");
         }
@@ -105,6 +110,7 @@ fn case(
         build: Box::new(build),
         scalars: true,
         record_mie: false,
+        skin: None,
     }
 }
 
@@ -196,6 +202,23 @@ fn clumped_plates(members: usize) -> Scene {
     s
 }
 
+/// The contact Verlet skin (speed only: results are bit-identical for any
+/// skin, tested): the default first, then smaller and larger ones.
+pub fn skin_cases() -> Vec<Case> {
+    let g = "contact skin (10000, 1 thread)";
+    let default = crate::engine::neighbours::DEFAULT_SKIN;
+    [default, 0.05, 0.1, 0.2, 0.5, 1.0]
+        .into_iter()
+        .map(|k| {
+            let mut c = case(g, &format!("skin {k} r_min"), 1, move || {
+                dense_packing(10_000, 7)
+            });
+            c.skin = Some(k);
+            c
+        })
+        .collect()
+}
+
 /// The Mie kernel: 10 000 agitated disks, cutoffs 6σ and 2.5σ.
 pub fn mie_cases(threads: &[usize]) -> Vec<Case> {
     let mut v = Vec::new();
@@ -224,7 +247,7 @@ pub fn mie_cases(threads: &[usize]) -> Vec<Case> {
 /// case.
 pub fn print_table(rows: &[Measurement]) {
     println!(
-        "{:<28} {:<40} {:>6} {:>3} {:>8} {:>16} {:>8} {:>9} {:>7}",
+        "{:<31} {:<40} {:>6} {:>3} {:>8} {:>16} {:>8} {:>9} {:>7}",
         "group",
         "case",
         "disks",
@@ -245,7 +268,7 @@ pub fn print_table(rows: &[Measurement]) {
             }
         };
         println!(
-            "{:<28} {:<40} {:>6} {:>3} {:>8.2} {:>16.3e} {:>8.2} {:>9} {:>6.2}×",
+            "{:<31} {:<40} {:>6} {:>3} {:>8.2} {:>16.3e} {:>8.2} {:>9} {:>6.2}×",
             r.group,
             r.label,
             r.particles,

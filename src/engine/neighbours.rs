@@ -29,9 +29,19 @@ pub struct NeighbourList {
     ref_radius: Vec<f64>,
     ref_walls: Vec<f64>,
     skin: f64,
+    /// Skin as a fraction of the smallest radius (None: `DEFAULT_SKIN`).
+    /// Changes speed only, never results.
+    pub skin_factor: Option<f64>,
     pub rebuilds: u64,
     grid: CellGrid,
 }
+
+/// Default Verlet skin, in smallest radii. On a dense packing nearly at
+/// rest `make bench` (skin group) finds a thin skin (0.05) up to 10 %
+/// faster, since the list is rarely rebuilt either way; 0.3 is kept for
+/// samples that move (compression, shear, agitated hydrate), where a thin
+/// skin rebuilds every few steps.
+pub const DEFAULT_SKIN: f64 = 0.3;
 
 impl NeighbourList {
     /// Make sure the list covers every pair that can touch now.
@@ -41,7 +51,7 @@ impl NeighbourList {
             return;
         }
         let r_min = radius.iter().cloned().fold(f64::INFINITY, f64::min);
-        self.skin = 0.3 * r_min;
+        self.skin = self.skin_factor.unwrap_or(DEFAULT_SKIN) * r_min;
         let r_max = radius.iter().cloned().fold(0.0_f64, f64::max);
         self.grid.build(pos, 2.0 * r_max + self.skin);
         self.grid

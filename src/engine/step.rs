@@ -66,6 +66,11 @@ impl Workspace {
     pub fn list_rebuilds(&self) -> u64 {
         self.neighbours.rebuilds
     }
+
+    /// Set the contact Verlet skin, in smallest radii (speed only).
+    pub fn set_contact_skin(&mut self, factor: f64) {
+        self.neighbours.skin_factor = Some(factor);
+    }
 }
 
 /// Scalars of one step (what telemetry records).
