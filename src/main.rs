@@ -248,8 +248,7 @@ fn main() -> ExitCode {
                 }
             }
             if tsv {
-                for c in &cases {
-                    let r = harness::measure(c, steps);
+                for r in harness::measure_all(&cases, steps) {
                     println!(
                         "{}\t{}\t{}\t{}\t{:.4e}",
                         r.group, r.label, r.particles, r.threads, r.particle_steps_per_s
@@ -262,7 +261,7 @@ fn main() -> ExitCode {
                 std::thread::available_parallelism().map_or(1, |n| n.get()),
                 harness::BLOCKS
             );
-            let rows: Vec<_> = cases.iter().map(|c| harness::measure(c, steps)).collect();
+            let rows = harness::measure_all(&cases, steps);
             harness::print_table(&rows);
             if errors {
                 println!();

@@ -4,8 +4,10 @@
 //! nanoseconds per interaction (contact, bond or Mie pair), peak heap per
 //! particle, and the ratio to the group's baseline.
 //!
-//! Timing is the best of `BLOCKS` blocks of `steps` steps after a warm-up:
-//! the machine is shared, and the fastest block is the one least disturbed.
+//! Timing is the best of `BLOCKS` blocks of `steps` steps after a warm-up,
+//! the cases of a group timed in interleaved rounds: the machine is shared,
+//! the fastest block is the one least disturbed, and interleaving exposes
+//! every case of a group to the same disturbances.
 
 use super::{dense_packing, memory, mie_liquid};
 use crate::engine::{step, time_step, Workspace};
@@ -47,12 +49,23 @@ pub struct Measurement {
     pub bytes_per_particle: Option<f64>,
 }
 
-pub fn measure(case: &Case, steps: u64) -> Measurement {
+/// A case made ready to time: its scene after the warm-up, in its pool.
+struct Ready {
+    pool: rayon::ThreadPool,
+    scene: Scene,
+    ws: Workspace,
+    dt: f64,
+    bytes_per_particle: Option<f64>,
+    best: f64,
+    interactions: f64,
+}
+
+fn prepare(case: &Case) -> Ready {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(case.threads)
         .build()
         .expect("thread pool");
-    pool.install(|| {
+    let (scene, ws, dt, bytes_per_particle) = pool.install(|| {
         let base = memory::reset_peak();
         let mut scene = (case.build)();
         let dt = time_step(&scene).expect("free particles");
@@ -65,36 +78,95 @@ pub fn measure(case: &Case, steps: u64) -> Measurement {
         for _ in 0..20 {
             step(&mut scene, &mut ws, dt).expect("stable warm-up");
         }
-        let mut best = f64::INFINITY;
-        let mut interactions = 0.0;
-        for _ in 0..BLOCKS {
-            let t0 = Instant::now();
-            let mut count = 0u64;
-            for _ in 0..steps {
-                let s = step(&mut scene, &mut ws, dt).expect("stable benchmark");
-                count +=
-                    (s.pair_contacts + s.wall_contacts + s.bonds) as u64 + ws.mie.list_len() as u64;
-            }
-            let secs = t0.elapsed().as_secs_f64();
-            if secs < best {
-                best = secs;
-                interactions = count as f64 / steps as f64;
-            }
-        }
-        let n = scene.particles.len();
         let peak = memory::peak();
-        Measurement {
-            group: case.group.clone(),
-            label: case.label.clone(),
-            particles: n,
-            threads: case.threads,
-            steps,
-            interactions_per_particle: 2.0 * interactions / n as f64,
-            particle_steps_per_s: n as f64 * steps as f64 / best,
-            ns_per_interaction: best * 1e9 / (interactions * steps as f64).max(1.0),
-            bytes_per_particle: (peak > base).then(|| (peak - base) as f64 / n as f64),
+        let n = scene.particles.len() as f64;
+        let bytes = (peak > base).then(|| (peak - base) as f64 / n);
+        (scene, ws, dt, bytes)
+    });
+    Ready {
+        pool,
+        scene,
+        ws,
+        dt,
+        bytes_per_particle,
+        best: f64::INFINITY,
+        interactions: 0.0,
+    }
+}
+
+/// Time one block of `steps` steps; keep it if it is the fastest so far.
+fn time_block(r: &mut Ready, steps: u64) {
+    let Ready {
+        pool,
+        scene,
+        ws,
+        dt,
+        best,
+        interactions,
+        ..
+    } = r;
+    pool.install(|| {
+        let t0 = Instant::now();
+        let mut count = 0u64;
+        for _ in 0..steps {
+            let s = step(scene, ws, *dt).expect("stable benchmark");
+            count +=
+                (s.pair_contacts + s.wall_contacts + s.bonds) as u64 + ws.mie.list_len() as u64;
         }
-    })
+        let secs = t0.elapsed().as_secs_f64();
+        if secs < *best {
+            *best = secs;
+            *interactions = count as f64 / steps as f64;
+        }
+    });
+}
+
+/// Measure the cases of one group: all are built and warmed up first, then
+/// timed in rounds (one block of each case per round, `BLOCKS` rounds), so
+/// that a slow spell of the shared machine hits every case alike and the
+/// ratios to the baseline stay meaningful.
+pub fn measure_group(cases: &[&Case], steps: u64) -> Vec<Measurement> {
+    let mut ready: Vec<Ready> = cases.iter().map(|c| prepare(c)).collect();
+    for _ in 0..BLOCKS {
+        for r in ready.iter_mut() {
+            time_block(r, steps);
+        }
+    }
+    cases
+        .iter()
+        .zip(ready)
+        .map(|(case, r)| {
+            let n = r.scene.particles.len();
+            Measurement {
+                group: case.group.clone(),
+                label: case.label.clone(),
+                particles: n,
+                threads: case.threads,
+                steps,
+                interactions_per_particle: 2.0 * r.interactions / n as f64,
+                particle_steps_per_s: n as f64 * steps as f64 / r.best,
+                ns_per_interaction: r.best * 1e9 / (r.interactions * steps as f64).max(1.0),
+                bytes_per_particle: r.bytes_per_particle,
+            }
+        })
+        .collect()
+}
+
+/// Measure all cases, group by group (groups in first-seen order).
+pub fn measure_all(cases: &[Case], steps: u64) -> Vec<Measurement> {
+    let mut groups: Vec<&str> = Vec::new();
+    for c in cases {
+        if !groups.contains(&c.group.as_str()) {
+            groups.push(&c.group);
+        }
+    }
+    groups
+        .iter()
+        .flat_map(|g| {
+            let members: Vec<&Case> = cases.iter().filter(|c| c.group == *g).collect();
+            measure_group(&members, steps)
+        })
+        .collect()
 }
 
 fn case(
@@ -116,7 +188,11 @@ fn case(
 
 /// The dense packing, settled for 50 steps, with a bond at every contact.
 fn bonded_packing(n: usize) -> Scene {
-    let mut s = dense_packing(n, 7);
+    bonded(dense_packing(n, 7))
+}
+
+/// `s` settled for 50 steps, then bonded at every contact (strong bonds).
+fn bonded(mut s: Scene) -> Scene {
     let dt = time_step(&s).expect("free");
     let mut ws = Workspace::default();
     for _ in 0..50 {
@@ -180,6 +256,12 @@ pub fn feature_cases() -> Vec<Case> {
         "rigid plates: 3300 clumps of 3 disks",
         1,
         move || clumped_plates(n),
+    ));
+    v.push(case(
+        g,
+        "rigid plates, bonded at every contact",
+        1,
+        move || bonded(clumped_plates(n)),
     ));
     v
 }
