@@ -28,26 +28,20 @@ fn main() -> anyhow::Result<()> {
     let ma = moving_average(&g, 500);
     let (mm, msd) = mean_sd(&ma);
     println!("{phase} attractive (after 2000): mean {m:.5} sd {sd:.5} tau {tau:.1} T_half {half:.1} steps; MA500 mean {mm:.5} sd {msd:.5}");
-    let rows = h[0].attractive.len();
-    let mut per = vec![0.0; rows];
-    for r in &h {
-        for (k, v) in r.attractive.iter().enumerate() {
-            per[k] += v / h.len() as f64;
+    // Time-averaged force per probe layer, bottom first.
+    let per_layer = |f: fn(&ProbeLayers) -> &Vec<f64>| -> Vec<String> {
+        let mut mean = vec![0.0; f(h[0]).len()];
+        for r in &h {
+            for (k, v) in f(r).iter().enumerate() {
+                mean[k] += v / h.len() as f64;
+            }
         }
-    }
+        mean.iter().map(|x| format!("{x:.4}")).collect()
+    };
     println!(
         "per-layer mean attractive Fy: {:?}",
-        per.iter().map(|x| format!("{:.4}", x)).collect::<Vec<_>>()
+        per_layer(|r| &r.attractive)
     );
-    let mut tot = vec![0.0; rows];
-    for r in &h {
-        for (k, v) in r.total.iter().enumerate() {
-            tot[k] += v / h.len() as f64;
-        }
-    }
-    println!(
-        "per-layer mean total Fy: {:?}",
-        tot.iter().map(|x| format!("{:.4}", x)).collect::<Vec<_>>()
-    );
+    println!("per-layer mean total Fy: {:?}", per_layer(|r| &r.total));
     Ok(())
 }

@@ -27,32 +27,26 @@ use clathrate::telemetry::TelemetryWriter;
 use nalgebra::Vector2;
 
 /// Elastic energy stored in the contact springs of the last step, J/m:
-/// ½ fn²/kn per contact (normal springs; shear springs ½ fs²/ks).
+/// ½ fn²/kn + ½ fs²/ks per contact.
 fn elastic_energy(s: &Scene) -> f64 {
     let p = &s.particles;
     let m = &s.materials;
+    let stored =
+        |law: LinearSpring, fn_: f64, fs: f64| 0.5 * fn_ * fn_ / law.kn + 0.5 * fs * fs / law.ks;
+    let mat = |i: u32| &m[p.material[i as usize] as usize];
     let pairs: f64 = s
         .contacts
         .pairs
         .iter()
-        .map(|c| {
-            let law = LinearSpring::between(
-                &m[p.material[c.i as usize] as usize],
-                &m[p.material[c.j as usize] as usize],
-            );
-            0.5 * c.fn_ * c.fn_ / law.kn + 0.5 * c.fs * c.fs / law.ks
-        })
+        .map(|c| stored(LinearSpring::between(mat(c.i), mat(c.j)), c.fn_, c.fs))
         .sum();
     let walls: f64 = s
         .contacts
         .walls
         .iter()
         .map(|c| {
-            let law = LinearSpring::with_wall(
-                &m[p.material[c.i as usize] as usize],
-                &s.walls.walls[c.w as usize],
-            );
-            0.5 * c.fn_ * c.fn_ / law.kn + 0.5 * c.fs * c.fs / law.ks
+            let law = LinearSpring::with_wall(mat(c.i), &s.walls.walls[c.w as usize]);
+            stored(law, c.fn_, c.fs)
         })
         .sum();
     pairs + walls
