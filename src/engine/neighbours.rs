@@ -2,11 +2,11 @@
 //! r_i + r_j + skin, reused until some particle has moved more than skin/2
 //! (or radii, particle count or walls changed), after which it is rebuilt.
 //!
-//! The touching pairs of a step are filtered from the list in list order, so
-//! they come out sorted by (i, j) and are exactly the pairs whose disks
-//! overlap — the same set whether the list is fresh or old. The skin changes
-//! speed only, never results, and a restarted run (fresh list) reproduces an
-//! uninterrupted one bit for bit.
+//! The step filters the touching pairs from the list in list order (the
+//! fused contact pass of `step.rs`), so they come out sorted by (i, j) and
+//! are exactly the pairs whose disks overlap — the same set whether the
+//! list is fresh or old. The skin changes speed only, never results, and a
+//! restarted run (fresh list) reproduces an uninterrupted one bit for bit.
 //!
 //! Cells are square with side ≥ the longest interaction distance (2 r_max +
 //! skin for contacts), so only the 3×3 block around a cell can hold a
@@ -224,35 +224,35 @@ impl CellGrid {
     }
 }
 
-/// The candidates that actually overlap now, in candidate order.
-pub fn touching(
-    candidates: &[(u32, u32)],
-    pos: &[Vector2<f64>],
-    radius: &[f64],
-    out: &mut Vec<(u32, u32)>,
-) {
-    let chunks: Vec<Vec<(u32, u32)>> = candidates
-        .par_chunks(4 * CHUNK)
-        .map(|cs| {
-            cs.iter()
-                .copied()
-                .filter(|&(i, j)| {
-                    let d = pos[j as usize] - pos[i as usize];
-                    let rs = radius[i as usize] + radius[j as usize];
-                    d.norm_squared() < rs * rs
-                })
-                .collect()
-        })
-        .collect();
-    out.clear();
-    for c in chunks {
-        out.extend_from_slice(&c);
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The candidates that actually overlap now, in candidate order.
+    fn touching(
+        candidates: &[(u32, u32)],
+        pos: &[Vector2<f64>],
+        radius: &[f64],
+        out: &mut Vec<(u32, u32)>,
+    ) {
+        let chunks: Vec<Vec<(u32, u32)>> = candidates
+            .par_chunks(4 * CHUNK)
+            .map(|cs| {
+                cs.iter()
+                    .copied()
+                    .filter(|&(i, j)| {
+                        let d = pos[j as usize] - pos[i as usize];
+                        let rs = radius[i as usize] + radius[j as usize];
+                        d.norm_squared() < rs * rs
+                    })
+                    .collect()
+            })
+            .collect();
+        out.clear();
+        for c in chunks {
+            out.extend_from_slice(&c);
+        }
+    }
 
     fn cloud(n: usize, seed: u64) -> (Vec<Vector2<f64>>, Vec<f64>) {
         let mut s = seed;
