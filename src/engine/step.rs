@@ -3,12 +3,14 @@
 //! 1. detect  — refresh the Verlet list if needed, and in one fused pass over
 //!    its candidate pairs (parallel, fixed chunks) keep the touching ones,
 //!    carry their shear-force history and apply the linear spring + Coulomb
-//!    law; then the disk–wall contacts and the bond law per bond;
-//! 3. gather  — sum contact forces onto particles and walls in contact order;
+//!    law; collect the disk–wall contacts;
+//! 2. bonds   — the bond law per bond;
+//! 3. gather  — sum contact forces onto particles and walls in contact order
+//!    (wall contacts get their forces here), then the Mie pass adds its own;
 //! 4. servo   — new wall speeds from the measured wall stresses;
 //! 5. motion  — damped central differences per free particle (parallel);
 //!    fixed particles keep their velocity (zero, or a prescribed drive);
-//!    rigid clumps move as one body and place their members;
+//!    rigid clumps move as one body and place their members; agitation;
 //! 6. advance — move walls, store the new contact history, advance the clock.
 //!
 //! Every reduction runs in a fixed order, so the result is bit-identical for
