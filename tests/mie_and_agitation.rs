@@ -4,53 +4,15 @@
 
 use clathrate::engine::agitation::mean_energy;
 use clathrate::engine::{step, time_step, Workspace};
-use clathrate::model::{
-    Agitation, Material, ParticleKind, Particles, Scene, Settings, SurfaceTension, WallSet,
-};
+use clathrate::model::{Agitation, ParticleKind, Scene};
 use nalgebra::Vector2;
 
 const R: f64 = 0.5e-6;
+/// The γ of `clathrate::bench::hydrate_disks`.
 const GAMMA: f64 = 0.039;
 
 fn hydrate_scene(points: &[(f64, f64)], box_side: f64, damping: f64) -> Scene {
-    let mut p = Particles::default();
-    for (k, &(x, y)) in points.iter().enumerate() {
-        p.push(
-            k as u32,
-            Vector2::new(x, y),
-            Vector2::zeros(),
-            0.0,
-            R,
-            900.0,
-            0,
-            ParticleKind::Hydrate,
-        );
-    }
-    let mat = Material {
-        kn: 1.0,
-        ks: 1.0,
-        friction: 0.0,
-        density: 900.0,
-    };
-    let settings = Settings {
-        damping,
-        dt_safety: 0.05,
-        ..Settings::default()
-    };
-    let mut s = Scene::new(
-        p,
-        vec![mat],
-        WallSet::rectangle(box_side, box_side, 1.0, 0.0, 0.0),
-        settings,
-        1,
-    );
-    s.surface = Some(SurfaceTension {
-        kind: ParticleKind::Hydrate,
-        gamma: GAMMA,
-        correction: 1.0,
-        cutoff: Some(6.0),
-    });
-    s
+    clathrate::bench::hydrate_disks(points, R, box_side, damping, 0.05)
 }
 
 #[test]

@@ -222,32 +222,31 @@ pub fn cutoff_error(cutoff: f64) -> f64 {
     (analytic_energy(&p, 40) - full) / full
 }
 
-/// Largest energy deviation (relative to the well depth γσ) of an undamped
-/// attracting pair over 20 000 steps at a time-step safety factor.
-pub fn dt_error(safety: f64) -> f64 {
+/// Equal hydrate disks of radius `r` (density 900 kg/m³) at `points`, in a
+/// square box of side `box_side`, attracting with the Mie law (γ = 0.039
+/// J/m², no correction, cutoff 6σ): the small scenes of the Mie tests and
+/// of the time-step error table.
+pub fn hydrate_disks(
+    points: &[(f64, f64)],
+    r: f64,
+    box_side: f64,
+    damping: f64,
+    dt_safety: f64,
+) -> Scene {
     use crate::model::SurfaceTension;
-    let r = 0.5e-6;
     let mut p = Particles::default();
-    p.push(
-        0,
-        Vector2::new(50.0 * r, 50.0 * r),
-        Vector2::zeros(),
-        0.0,
-        r,
-        900.0,
-        0,
-        ParticleKind::Hydrate,
-    );
-    p.push(
-        1,
-        Vector2::new(53.0 * r, 50.0 * r),
-        Vector2::zeros(),
-        0.0,
-        r,
-        900.0,
-        0,
-        ParticleKind::Hydrate,
-    );
+    for (k, &(x, y)) in points.iter().enumerate() {
+        p.push(
+            k as u32,
+            Vector2::new(x, y),
+            Vector2::zeros(),
+            0.0,
+            r,
+            900.0,
+            0,
+            ParticleKind::Hydrate,
+        );
+    }
     let mat = Material {
         kn: 1.0,
         ks: 1.0,
@@ -255,14 +254,14 @@ pub fn dt_error(safety: f64) -> f64 {
         density: 900.0,
     };
     let settings = Settings {
-        damping: 0.0,
-        dt_safety: safety,
+        damping,
+        dt_safety,
         ..Settings::default()
     };
     let mut s = Scene::new(
         p,
         vec![mat],
-        WallSet::rectangle(100.0 * r, 100.0 * r, 1.0, 0.0, 0.0),
+        WallSet::rectangle(box_side, box_side, 1.0, 0.0, 0.0),
         settings,
         1,
     );
@@ -272,6 +271,20 @@ pub fn dt_error(safety: f64) -> f64 {
         correction: 1.0,
         cutoff: Some(6.0),
     });
+    s
+}
+
+/// Largest energy deviation (relative to the well depth γσ) of an undamped
+/// attracting pair over 20 000 steps at a time-step safety factor.
+pub fn dt_error(safety: f64) -> f64 {
+    let r = 0.5e-6;
+    let mut s = hydrate_disks(
+        &[(50.0 * r, 50.0 * r), (53.0 * r, 50.0 * r)],
+        r,
+        100.0 * r,
+        0.0,
+        safety,
+    );
     let dt = time_step(&s).expect("free");
     let mut ws = Workspace::default();
     ws.mie.record = true;
