@@ -1,6 +1,6 @@
 //! Where the liquid surface meets the probe in a du Noüy checkpoint: probe
 //! layer heights, the highest liquid disk beside the probe and far from it.
-//! Usage: cargo run --release --example du_nouy_profile -- CACHE ID
+//! Usage: cargo run --release --example du_nouy_profile -- CACHE ID [PICTURE_DIR]
 fn main() -> anyhow::Result<()> {
     let a: Vec<String> = std::env::args().collect();
     let cache = clathrate::pipeline::Cache::new(&a[1]);
@@ -33,12 +33,46 @@ fn main() -> anyhow::Result<()> {
         v.sort_by(f64::total_cmp);
         v[(v.len() as f64 * 0.98) as usize]
     };
+    // Far from the probe, also the level where the density falls to half
+    // its bulk value (robust against vapour): bins one diameter high.
+    let bins = ((y1 + 40.0 * d) / d) as usize;
+    let mut count = vec![0usize; bins];
+    for &y in &far {
+        count[((y / d) as usize).min(bins - 1)] += 1;
+    }
+    let bulk = count.iter().take(bins / 3).max().copied().unwrap_or(0);
+    let half = count
+        .iter()
+        .rposition(|&c| 2 * c >= bulk)
+        .map_or(0.0, |k| (k as f64 + 1.0) * d);
+    let vapour = count.iter().skip((half / d) as usize + 2).sum::<usize>();
     let (near, far) = (level(near), level(far));
     let layer = |y: f64| (y - y0) / (y1 - y0) * 29.0;
     println!(
-        "probe layers 0..29 at y {y0:.3e}..{y1:.3e}; liquid top beside probe = layer {:.1}, far = layer {:.1}",
+        "probe layers 0..29 at y {y0:.3e}..{y1:.3e}; liquid top beside probe = layer {:.1}, far = layer {:.1}, far half-density level = layer {:.1}, far disks above it {vapour}",
         layer(near),
-        layer(far)
+        layer(far),
+        layer(half)
     );
+    if let Some(out) = a.get(3) {
+        // A picture of the final state: probe dark, liquid light.
+        use clathrate::figures::scene_plot::{disks_of, scene_figure, ScenePlot};
+        use plotters::style::RGBColor;
+        let disks = disks_of(p, |i| {
+            if p.fixed[i] {
+                RGBColor(60, 60, 60)
+            } else {
+                RGBColor(170, 190, 220)
+            }
+        });
+        let plot = ScenePlot {
+            title: a[2][..12].to_string(),
+            bounds: (0.0, s.walls.width(), 0.0, s.walls.height()),
+            disks,
+            dashed: vec![],
+            segments: vec![],
+        };
+        scene_figure(std::path::Path::new(out), &a[2][..12], 700, &plot)?;
+    }
     Ok(())
 }

@@ -2,7 +2,7 @@
 //! work into chunks; a scene large enough to span several chunks must give
 //! bit-identical state with 1, 2 and 3 threads.
 
-use clathrate::bench::dense_packing;
+use clathrate::bench::{dense_packing, mie_liquid};
 use clathrate::engine::{step, time_step, Workspace};
 use clathrate::model::Scene;
 
@@ -75,4 +75,33 @@ fn contact_skin_changes_speed_only() {
     }
     assert!(rebuilds[0] > rebuilds[2], "rebuilds per skin: {rebuilds:?}");
     assert!(scenes[0] == scenes[1] && scenes[1] == scenes[2]);
+}
+
+#[test]
+fn mie_kernel_paths_agree_bit_for_bit() {
+    // The Mie row kernel runs as AVX-512, AVX2 or portable SSE2 code,
+    // whichever the CPU has; all must give the same bits (with recording on,
+    // so the attraction and energy sums are compared too).
+    let mut scenes = Vec::new();
+    let mut records = Vec::new();
+    for portable in [false, true] {
+        let mut s = mie_liquid(2_000, Some(6.0), 4);
+        let dt = time_step(&s).unwrap();
+        let mut ws = Workspace::default();
+        ws.mie.portable_kernel = portable;
+        ws.mie.record = true;
+        for _ in 0..100 {
+            step(&mut s, &mut ws, dt).unwrap();
+        }
+        let att: Vec<[u64; 2]> = ws
+            .mie
+            .attraction
+            .iter()
+            .map(|a| [a.x.to_bits(), a.y.to_bits()])
+            .collect();
+        records.push((att, ws.mie.potential_energy.to_bits()));
+        scenes.push(s);
+    }
+    assert!(scenes[0] == scenes[1], "state differs between kernel paths");
+    assert!(records[0] == records[1], "recorded sums differ");
 }

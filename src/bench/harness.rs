@@ -30,6 +30,8 @@ pub struct Case {
     pub record_mie: bool,
     /// Contact Verlet skin in smallest radii (None: the default).
     pub skin: Option<f64>,
+    /// Run the portable (SSE2) Mie row kernel even where wider vectors exist.
+    pub portable_mie: bool,
 }
 
 #[derive(Clone, Debug)]
@@ -72,6 +74,7 @@ fn prepare(case: &Case) -> Ready {
         let mut ws = Workspace::default();
         ws.skip_scalars = !case.scalars;
         ws.mie.record = case.record_mie;
+        ws.mie.portable_kernel = case.portable_mie;
         if let Some(k) = case.skin {
             ws.set_contact_skin(k);
         }
@@ -183,6 +186,7 @@ fn case(
         scalars: true,
         record_mie: false,
         skin: None,
+        portable_mie: false,
     }
 }
 
@@ -321,6 +325,14 @@ pub fn mie_cases(threads: &[usize]) -> Vec<Case> {
         );
         rec.record_mie = true;
         v.push(rec);
+        let mut portable = case(
+            &format!("mie rc={c}σ (10000)"),
+            "portable SSE2 kernel (no AVX)",
+            1,
+            move || mie_liquid(10_000, Some(c), 7),
+        );
+        portable.portable_mie = true;
+        v.push(portable);
     }
     v
 }

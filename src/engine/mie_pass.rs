@@ -43,8 +43,13 @@ pub struct MieWorkspace {
     ref_fixed: Vec<Option<[u64; 3]>>,
     skin: f64,
     grid: CellGrid,
-    /// (x, y, r) of each member this step.
-    xyr: Vec<[f64; 3]>,
+    /// Real pairs in the list (rows are padded, see [`LANES`]).
+    pairs: usize,
+    /// x, y and r of each member this step, plus the far-away padding disk
+    /// at index `members.len()`.
+    xs: Vec<f64>,
+    ys: Vec<f64>,
+    rs: Vec<f64>,
     /// Per member: summed force, summed attractive force, half the pair
     /// energy of its row.
     row_out: Vec<RowSums>,
@@ -56,6 +61,9 @@ pub struct MieWorkspace {
     /// Total Mie + overlap-spring potential energy, J/m (when `record`).
     pub potential_energy: f64,
     pub rebuilds: u64,
+    /// Use the portable (SSE2) row kernel even where AVX2 / AVX-512 are
+    /// available; for tests that the paths agree bit for bit.
+    pub portable_kernel: bool,
 }
 
 /// What one disk's row adds up to.
@@ -126,18 +134,20 @@ impl MieWorkspace {
             })
             .collect();
         // Compressed rows, both directions; the fill order follows the
-        // sorted half list, so it is the same on every run.
+        // sorted half list, so it is the same on every run. Each row is
+        // padded to whole blocks of LANES with the padding disk.
         let mut degree = vec![0u32; members.len() + 1];
         for &(a, b) in &local {
             degree[a as usize + 1] += 1;
             degree[b as usize + 1] += 1;
         }
         for m in 0..members.len() {
-            degree[m + 1] += degree[m];
+            degree[m + 1] = degree[m] + degree[m + 1].next_multiple_of(LANES as u32);
         }
         let mut fill = degree.clone();
+        let pad = members.len() as u32;
         self.neighbours.clear();
-        self.neighbours.resize(2 * local.len(), 0);
+        self.neighbours.resize(degree[members.len()] as usize, pad);
         for &(a, b) in &local {
             self.neighbours[fill[a as usize] as usize] = b;
             fill[a as usize] += 1;
@@ -145,6 +155,7 @@ impl MieWorkspace {
             fill[b as usize] += 1;
         }
         self.row_start = degree;
+        self.pairs = local.len();
         self.ref_pos = pos;
         self.ref_radius = rad;
         self.ref_members = members;
@@ -155,7 +166,7 @@ impl MieWorkspace {
     /// Candidate pairs currently in the list (each counted once; for
     /// benchmarks).
     pub fn list_len(&self) -> usize {
-        self.neighbours.len() / 2
+        self.pairs
     }
 }
 
@@ -164,36 +175,47 @@ const ROWS: usize = 256;
 
 /// Pairs per block of the row kernel: the arithmetic of a block runs over
 /// fixed-size arrays (so the compiler can vectorise it) and the block is
-/// then summed in row order.
-const LANES: usize = 8;
+/// then summed in row order. Four lanes (one AVX2 register) measured
+/// fastest: 1.06e6 particle-steps/s at 6σ against 6.8e5 with eight and
+/// 7.5e5 with two (`bench_mie` example, one thread).
+const LANES: usize = 4;
 
-/// Sum the Mie forces on member `m` over its row (member indices). Each
-/// lane of a block keeps its own running sums, added up at the end of the
-/// row in lane order: the order of every addition is fixed by the row
-/// alone, and the lanes vectorise. `xyr` holds (x, y, r) per member,
-/// packed so one neighbour costs one load stream.
-#[inline]
-fn row_sums(
-    xyr: &[[f64; 3]],
-    m: usize,
-    row: &[u32],
-    gamma: f64,
-    cutoff: f64,
-    record: bool,
-) -> RowSums {
-    let [xi, yi, ri] = xyr[m];
+/// Member coordinates as columns (x, y, r), the padding disk last.
+#[derive(Clone, Copy)]
+struct Columns<'a> {
+    x: &'a [f64],
+    y: &'a [f64],
+    r: &'a [f64],
+}
+
+/// Where the padding disk sits (1 m away): its lanes are masked to an exact
+/// zero; the distance only keeps their arithmetic finite and normal.
+const FAR: f64 = 1.0;
+
+/// Sum the Mie forces on member `m` over its row (member indices, padded to
+/// whole blocks with the padding disk). Each lane of a block keeps its own
+/// running sums, added up at the end of the row in lane order: the order of
+/// every addition is fixed by the row alone, and the lanes vectorise (the
+/// coordinates are columns, so a block's loads are plain gathers).
+#[inline(always)]
+fn row_sums(c: Columns, m: usize, row: &[u32], gamma: f64, cutoff: f64, record: bool) -> RowSums {
+    let (xi, yi, ri) = (c.x[m], c.y[m], c.r[m]);
+    // Clamping an index to `last` is free in a vector and proves every
+    // load in bounds, so the block needs no per-lane checks.
+    let last = c.x.len().min(c.y.len()).min(c.r.len()) - 1;
     let gamma42 = 42.0 * gamma;
     let (mut fx, mut fy) = ([0.0; LANES], [0.0; LANES]);
     let (mut ax, mut ay, mut en) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
-    for block in row.chunks(LANES) {
-        // Lanes past the end of the row sit at infinity: no force.
+    for block in row.chunks_exact(LANES) {
         let (mut dx, mut dy) = ([0.0; LANES], [0.0; LANES]);
-        let (mut sigma, mut r2) = ([1.0; LANES], [f64::INFINITY; LANES]);
-        for (l, &j) in block.iter().enumerate() {
-            let [xj, yj, rj] = xyr[j as usize];
-            dx[l] = xj - xi;
-            dy[l] = yj - yi;
-            sigma[l] = ri + rj;
+        let (mut sigma, mut r2) = ([0.0; LANES], [0.0; LANES]);
+        let mut live = [false; LANES];
+        for l in 0..LANES {
+            let j = (block[l] as usize).min(last);
+            live[l] = j != last;
+            dx[l] = c.x[j] - xi;
+            dy[l] = c.y[j] - yi;
+            sigma[l] = ri + c.r[j];
             r2[l] = dx[l] * dx[l] + dy[l] * dy[l];
         }
         let mut f_over_r = [0.0; LANES];
@@ -201,7 +223,12 @@ fn row_sums(
         for l in 0..LANES {
             let reach = cutoff * sigma[l];
             let f = mie_force_over_r(gamma42, sigma[l], r2[l]);
-            f_over_r[l] = if r2[l] < reach * reach { f } else { 0.0 };
+            // `&`, not `&&`: no branch, so the lanes stay one vector.
+            f_over_r[l] = if live[l] & (r2[l] < reach * reach) {
+                f
+            } else {
+                0.0
+            };
             overlapping |= r2[l] < sigma[l] * sigma[l];
         }
         if overlapping {
@@ -218,9 +245,9 @@ fn row_sums(
             fy[l] -= f_over_r[l] * dy[l];
         }
         if record {
-            for l in 0..block.len() {
+            for l in 0..LANES {
                 let reach = cutoff * sigma[l];
-                if r2[l] >= reach * reach {
+                if !live[l] || r2[l] >= reach * reach {
                     continue;
                 }
                 if r2[l] >= sigma[l] * sigma[l] {
@@ -239,6 +266,67 @@ fn row_sums(
     }
 }
 
+/// Signature of the row kernel.
+type RowKernel = fn(Columns, usize, &[u32], f64, f64, bool) -> RowSums;
+
+/// The row kernel compiled for the widest vector unit this CPU has (the
+/// portable x86-64 baseline only has two-lane SSE2). Every path performs the
+/// same IEEE operations in the same order — Rust never fuses a multiply and
+/// an add on its own, and square root and division are correctly rounded at
+/// any width — so the forces are bit-identical on every path and machine;
+/// only the speed differs (`tests/thread_count_determinism.rs` compares
+/// them through [`MieWorkspace::portable_kernel`]).
+fn row_kernel(portable: bool) -> RowKernel {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if !portable {
+            if std::is_x86_feature_detected!("avx512f") {
+                return |x, m, row, g, c, rec| {
+                    // SAFETY: the CPU was just checked to have AVX-512F.
+                    unsafe { wide::row_sums_avx512(x, m, row, g, c, rec) }
+                };
+            }
+            if std::is_x86_feature_detected!("avx2") {
+                return |x, m, row, g, c, rec| {
+                    // SAFETY: the CPU was just checked to have AVX2.
+                    unsafe { wide::row_sums_avx2(x, m, row, g, c, rec) }
+                };
+            }
+        }
+    }
+    row_sums
+}
+
+/// [`row_sums`] compiled with wider vector instruction sets.
+#[cfg(target_arch = "x86_64")]
+mod wide {
+    use super::{row_sums, Columns, RowSums};
+
+    #[target_feature(enable = "avx2")]
+    pub(super) fn row_sums_avx2(
+        c: Columns,
+        m: usize,
+        row: &[u32],
+        gamma: f64,
+        cutoff: f64,
+        record: bool,
+    ) -> RowSums {
+        row_sums(c, m, row, gamma, cutoff, record)
+    }
+
+    #[target_feature(enable = "avx512f")]
+    pub(super) fn row_sums_avx512(
+        c: Columns,
+        m: usize,
+        row: &[u32],
+        gamma: f64,
+        cutoff: f64,
+        record: bool,
+    ) -> RowSums {
+        row_sums(c, m, row, gamma, cutoff, record)
+    }
+}
+
 /// Add the Mie forces of `scene` to `force`.
 pub fn accumulate(
     scene: &Scene,
@@ -253,12 +341,23 @@ pub fn accumulate(
     let record = ws.record;
     let members = &ws.ref_members;
     ws.row_out.resize(members.len(), RowSums::default());
-    ws.xyr.clear();
-    ws.xyr.extend(members.iter().map(|&i| {
-        let i = i as usize;
-        [p.pos[i].x, p.pos[i].y, p.radius[i]]
-    }));
-    let (starts, nbrs, xyr) = (&ws.row_start, &ws.neighbours, &ws.xyr);
+    let at = |i: &u32| i.to_owned() as usize;
+    ws.xs.clear();
+    ws.xs.extend(members.iter().map(|i| p.pos[at(i)].x));
+    ws.xs.push(FAR);
+    ws.ys.clear();
+    ws.ys.extend(members.iter().map(|i| p.pos[at(i)].y));
+    ws.ys.push(FAR);
+    ws.rs.clear();
+    ws.rs.extend(members.iter().map(|i| p.radius[at(i)]));
+    ws.rs.push(0.0);
+    let cols = Columns {
+        x: &ws.xs,
+        y: &ws.ys,
+        r: &ws.rs,
+    };
+    let (starts, nbrs) = (&ws.row_start, &ws.neighbours);
+    let kernel = row_kernel(ws.portable_kernel);
     ws.row_out
         .par_chunks_mut(ROWS)
         .enumerate()
@@ -266,7 +365,7 @@ pub fn accumulate(
             for (k, o) in out.iter_mut().enumerate() {
                 let m = c * ROWS + k;
                 let row = &nbrs[starts[m] as usize..starts[m + 1] as usize];
-                *o = row_sums(xyr, m, row, gamma, cutoff, record);
+                *o = kernel(cols, m, row, gamma, cutoff, record);
             }
         });
     for (&i, o) in members.iter().zip(&ws.row_out) {

@@ -8,6 +8,7 @@ use super::plot::{line_figure, write_csv, Panel, Series};
 use super::FigureContext;
 use crate::analysis::stress::contact_stress;
 use crate::bench::cutoff_error;
+use crate::experiments::du_nouy::{ProbeLayers, TOPIC as DU_NOUY_TOPIC};
 use crate::experiments::shells::{ShellsResult, TOPIC as SHELLS_TOPIC};
 use crate::pipeline::{run_pipeline, RunOptions, Scale};
 use crate::telemetry::read_records;
@@ -130,14 +131,52 @@ fn shells_variant(ctx: &FigureContext, cutoff: Option<f64>) -> Result<ShellsCurv
     })
 }
 
+/// Seeds per du Noüy point of perf-pareto (a single run scatters by
+/// several per cent, so each point is a small ensemble).
+const DU_NOUY_SEEDS: [u64; 3] = [1, 2, 3];
+
+/// The du Noüy experiment at smoke scale (always: the numerical
+/// parameters, not the sample size, are studied) with extra settings, over
+/// [`DU_NOUY_SEEDS`]: (work, mean γ of the hold phase per seed, input γ).
+/// Work counts Mie pair evaluations: particle-steps × partners in reach.
+fn du_nouy_variant(ctx: &FigureContext, sets: &[String]) -> Result<(f64, Vec<f64>, f64)> {
+    let mut gammas = Vec::new();
+    let (mut work, mut input) = (0.0, f64::NAN);
+    for seed in DU_NOUY_SEEDS {
+        let mut o = RunOptions::new(&ctx.cache, Scale::Smoke);
+        o.threads = ctx.threads;
+        o.sets = sets.to_vec();
+        o.sets.push(format!("du_nouy.seed={seed}"));
+        let r = run_pipeline(&ctx.pipelines.join("du_nouy.toml"), &o, |_| {})?;
+        let id = FigureContext::stage_id(&r, "du_nouy")?;
+        let c = ctx.cache().load(&id)?;
+        let params: serde_json::Value = serde_json::from_str(&c.provenance.params_json)?;
+        let q = &params["DuNouy"];
+        let bottom = q["bottom_layers"].as_u64().unwrap_or(0) as usize;
+        input = q["gamma"].as_f64().unwrap_or(f64::NAN);
+        let partners = q["cutoff"]
+            .as_f64()
+            .map_or(c.scene.particles.len() as f64, |k| partners_within(k) as f64);
+        let recs: Vec<ProbeLayers> = read_records(&ctx.cache().telemetry(&id)?, DU_NOUY_TOPIC)?;
+        let hold: Vec<f64> = recs
+            .iter()
+            .filter(|r| r.phase == "hold")
+            .map(|r| r.surface_energy(bottom).0)
+            .collect();
+        gammas.push(hold.iter().sum::<f64>() / hold.len().max(1) as f64);
+        work += c.scene.step as f64 * c.scene.particles.len() as f64 * partners;
+    }
+    Ok((work / DU_NOUY_SEEDS.len() as f64, gammas, input))
+}
+
 /// log₁₀ of a relative error in percent (floored at 10⁻⁶ %).
 fn log_percent(e: f64) -> f64 {
     (100.0 * e.abs()).max(1e-6).log10()
 }
 
 /// perf-pareto: error against work for the compressed packing (time-step
-/// safety factor, mass scaling) and the close-packed shells (Mie cutoff,
-/// probe step count). Work is counted, not timed, so the figure is
+/// safety factor, mass scaling), the close-packed shells (Mie cutoff,
+/// probe step count) and the du Noüy experiment (cutoff, time step). Work is counted, not timed, so the figure is
 /// byte-reproducible; wall time = work / the particle-steps per second that
 /// `make bench` measures. The compress sweep always runs the smoke-size
 /// oedometer sample (the parameters, not the sample size, are studied).
@@ -292,8 +331,78 @@ pub fn pareto(ctx: &FigureContext, id: &str) -> Result<()> {
         ..Default::default()
     };
     pc.fit_y(0.15);
-    line_figure(&ctx.out, id, &[pa, pb, pc])?;
-    // CSV: family 0 = compress (errors: porosity, σyy), 1 = shells (energy).
+    // (d) du Noüy: seed-mean γ against the input, over cutoff and dt.
+    let mut dn_rows: Vec<SweepPoint> = Vec::new();
+    let mut dn_series = Vec::new();
+    let mut dn_notes = Vec::new();
+    let variants: [(&str, Vec<(f64, f64)>, RGBColor); 2] = [
+        (
+            "cutoff (labels, σ) at dt 0.2",
+            vec![(2.5, 0.2), (3.0, 0.2), (4.0, 0.2), (6.0, 0.2)],
+            c_blue,
+        ),
+        (
+            "time-step safety factor (labels) at 6σ",
+            vec![(6.0, 0.1), (6.0, 0.4)],
+            c_red,
+        ),
+    ];
+    for (k, (name, pts, colour)) in variants.into_iter().enumerate() {
+        let mut xy = Vec::new();
+        for (cutoff, dt) in pts {
+            let sets = vec![
+                format!("du_nouy.cutoff={cutoff}"),
+                format!("du_nouy.dt_safety={dt}"),
+            ];
+            let (work, gammas, input) = du_nouy_variant(ctx, &sets)?;
+            let mean = gammas.iter().sum::<f64>() / gammas.len() as f64;
+            let err = (mean - input) / input;
+            xy.push((work, log_percent(err)));
+            dn_notes.push((
+                work * 1.08,
+                log_percent(err) + if k == 0 { 0.08 } else { -0.18 },
+                if k == 0 {
+                    format!("{cutoff}")
+                } else {
+                    format!("{dt}")
+                },
+            ));
+            // Each seed's own error, so the scatter shows next to the mean.
+            let seeds: Vec<(f64, f64)> = gammas
+                .iter()
+                .map(|g| (work, log_percent((g - input) / input)))
+                .collect();
+            dn_series.push(Series::markers("", seeds, c_grey));
+            let mut errors = vec![err];
+            errors.extend(gammas.iter().map(|g| (g - input) / input));
+            dn_rows.push(SweepPoint {
+                params: [dt, 1.0, cutoff, 0.0],
+                work,
+                errors,
+            });
+        }
+        dn_series.push(Series::markers(name, xy, colour));
+    }
+    let (dlo, dhi) = dn_rows.iter().fold((f64::MAX, f64::MIN), |(a, b), p| {
+        (a.min(p.work), b.max(p.work))
+    });
+    let mut pd = Panel {
+        title: format!(
+            "(d) du Noüy (smoke scale): mean γ of {} seeds vs the input (grey: each seed)",
+            DU_NOUY_SEEDS.len()
+        ),
+        x_label: "work: particle-steps × Mie partners in reach (∝ wall time), log".into(),
+        y_label: "log₁₀ |γ error| (%)".into(),
+        x_range: (dlo / 2.0, dhi * 3.0),
+        series: dn_series,
+        notes: dn_notes,
+        log_x: true,
+        ..Default::default()
+    };
+    pd.fit_y(0.15);
+    line_figure(&ctx.out, id, &[pa, pb, pc, pd])?;
+    // CSV: family 0 = compress (errors: porosity, σyy), 1 = shells (energy),
+    // 2 = du Noüy (below).
     let mut csv: Vec<Vec<f64>> = Vec::new();
     for p in by_dt.iter().chain(&by_mass) {
         let mut r = vec![0.0];
@@ -309,6 +418,17 @@ pub fn pareto(ctx: &FigureContext, id: &str) -> Result<()> {
         r.push(p.errors[0]);
         r.push(f64::NAN);
         csv.push(r);
+    }
+    // Family 2 = du Noüy: the seed mean's error, then each seed's.
+    for p in &dn_rows {
+        for e in &p.errors {
+            let mut r = vec![2.0];
+            r.extend(p.params);
+            r.push(p.work);
+            r.push(*e);
+            r.push(f64::NAN);
+            csv.push(r);
+        }
     }
     write_csv(
         &ctx.out,
