@@ -42,3 +42,30 @@ fn smoke_run_measures_a_downward_pull_of_the_right_size() {
         .iter()
         .all(|q| q.x > 0.0 && q.x < w && q.y > 0.0 && q.y < h));
 }
+
+#[test]
+fn measured_surface_energy_is_proportional_to_the_correction() {
+    // Forces, stiffnesses and the agitation target all scale with
+    // γ·correction and the time step with its inverse square root, so the
+    // trajectory is the same and the probe forces scale exactly: the
+    // premise of calibrating the correction (pipeline/du_nouy.toml).
+    let run_with = |correction: f64| -> Vec<f64> {
+        let p: DuNouyParams = toml::from_str(&format!(
+            "disks = 200\nprobe_rows = 12\nbottom_layers = 3\nkinetic_energy = 0.7\ncorrection = {correction}\nequilibrate_steps = 60\npull_steps = 40\nhold_steps = 60"
+        ))
+        .unwrap();
+        let mut tel = TelemetryWriter::new("du_nouy").unwrap();
+        run(&p, &mut tel).unwrap();
+        let recs: Vec<ProbeLayers> = read_records(&tel.finish().unwrap(), TOPIC).unwrap();
+        recs.iter().map(|r| r.surface_energy(3).0).collect()
+    };
+    let (a, b) = (run_with(0.8), run_with(0.4));
+    assert_eq!(a.len(), b.len());
+    let scale = a.iter().map(|g| g.abs()).fold(0.0, f64::max);
+    for (k, (x, y)) in a.iter().zip(&b).enumerate() {
+        assert!(
+            (0.5 * x - y).abs() <= 1e-9 * scale,
+            "record {k}: {x} at 0.8 vs {y} at 0.4"
+        );
+    }
+}

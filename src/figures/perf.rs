@@ -156,7 +156,9 @@ fn du_nouy_variant(ctx: &FigureContext, sets: &[String]) -> Result<(f64, Vec<f64
         input = q["gamma"].as_f64().unwrap_or(f64::NAN);
         let partners = q["cutoff"]
             .as_f64()
-            .map_or(c.scene.particles.len() as f64, |k| partners_within(k) as f64);
+            .map_or(c.scene.particles.len() as f64, |k| {
+                partners_within(k) as f64
+            });
         let recs: Vec<ProbeLayers> = read_records(&ctx.cache().telemetry(&id)?, DU_NOUY_TOPIC)?;
         let hold: Vec<f64> = recs
             .iter()
@@ -334,6 +336,7 @@ pub fn pareto(ctx: &FigureContext, id: &str) -> Result<()> {
     // (d) du Noüy: seed-mean γ against the input, over cutoff and dt.
     let mut dn_rows: Vec<SweepPoint> = Vec::new();
     let mut dn_series = Vec::new();
+    let mut dn_seeds = Vec::new();
     let mut dn_notes = Vec::new();
     let variants: [(&str, Vec<(f64, f64)>, RGBColor); 2] = [
         (
@@ -368,11 +371,11 @@ pub fn pareto(ctx: &FigureContext, id: &str) -> Result<()> {
                 },
             ));
             // Each seed's own error, so the scatter shows next to the mean.
-            let seeds: Vec<(f64, f64)> = gammas
-                .iter()
-                .map(|g| (work, log_percent((g - input) / input)))
-                .collect();
-            dn_series.push(Series::markers("", seeds, c_grey));
+            dn_seeds.extend(
+                gammas
+                    .iter()
+                    .map(|g| (work, log_percent((g - input) / input))),
+            );
             let mut errors = vec![err];
             errors.extend(gammas.iter().map(|g| (g - input) / input));
             dn_rows.push(SweepPoint {
@@ -383,6 +386,7 @@ pub fn pareto(ctx: &FigureContext, id: &str) -> Result<()> {
         }
         dn_series.push(Series::markers(name, xy, colour));
     }
+    dn_series.insert(0, Series::markers("each seed", dn_seeds, c_grey));
     let (dlo, dhi) = dn_rows.iter().fold((f64::MAX, f64::MIN), |(a, b), p| {
         (a.min(p.work), b.max(p.work))
     });
