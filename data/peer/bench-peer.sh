@@ -35,7 +35,7 @@ lammps() {
     awk '/^Loop time of/ {t=$4; n=$9; m=$12} END {if (t > 0) printf "%.3e", m*n/t; else printf "failed"}' "$work/log.lammps"
 }
 ours() {
-    "$bin" bench --tsv --threads 1 --steps "$steps" "$@" | awk -F'\t' '$2 !~ /^\+/ {print $1 "\t" $5}'
+    "$bin" bench --tsv --threads 1 --steps "$steps" "$@" | awk -F'\t' '$2 !~ /^(\+|portable)/ {print $1 "\t" $5}'
 }
 
 mapfile -t granular < <(ours --only granular --sizes 10000,40000)

@@ -337,6 +337,7 @@ pub fn pareto(ctx: &FigureContext, id: &str) -> Result<()> {
     let mut dn_rows: Vec<SweepPoint> = Vec::new();
     let mut dn_series = Vec::new();
     let mut dn_seeds = Vec::new();
+    let mut dn_unstable: Vec<String> = Vec::new();
     let mut dn_notes = Vec::new();
     let variants: [(&str, Vec<(f64, f64)>, RGBColor); 2] = [
         (
@@ -346,7 +347,7 @@ pub fn pareto(ctx: &FigureContext, id: &str) -> Result<()> {
         ),
         (
             "time-step safety factor (labels) at 6σ",
-            vec![(6.0, 0.1), (6.0, 0.4)],
+            vec![(6.0, 0.1), (6.0, 0.3), (6.0, 0.4)],
             c_red,
         ),
     ];
@@ -357,7 +358,16 @@ pub fn pareto(ctx: &FigureContext, id: &str) -> Result<()> {
                 format!("du_nouy.cutoff={cutoff}"),
                 format!("du_nouy.dt_safety={dt}"),
             ];
-            let (work, gammas, input) = du_nouy_variant(ctx, &sets)?;
+            let (work, gammas, input) = match du_nouy_variant(ctx, &sets) {
+                Ok(v) => v,
+                // A run the engine refuses as unstable is a result here:
+                // it is listed in the title, not plotted.
+                Err(e) if format!("{e:#}").contains("unstable") => {
+                    dn_unstable.push(format!("dt {dt} at {cutoff}σ"));
+                    continue;
+                }
+                Err(e) => return Err(e),
+            };
             let mean = gammas.iter().sum::<f64>() / gammas.len() as f64;
             let err = (mean - input) / input;
             xy.push((work, log_percent(err)));
@@ -392,8 +402,13 @@ pub fn pareto(ctx: &FigureContext, id: &str) -> Result<()> {
     });
     let mut pd = Panel {
         title: format!(
-            "(d) du Noüy (smoke scale): mean γ of {} seeds vs the input (grey: each seed)",
-            DU_NOUY_SEEDS.len()
+            "(d) du Noüy (smoke): γ of {} seeds (grey; blue/red: mean) vs input{}",
+            DU_NOUY_SEEDS.len(),
+            if dn_unstable.is_empty() {
+                String::new()
+            } else {
+                format!("; refused unstable: {}", dn_unstable.join(", "))
+            }
         ),
         x_label: "work: particle-steps × Mie partners in reach (∝ wall time), log".into(),
         y_label: "log₁₀ |γ error| (%)".into(),
