@@ -10,6 +10,7 @@ use std::path::{Path, PathBuf};
 const HASHED: &[&str] = &[
     "src/model",
     "src/engine",
+    "src/experiments",
     "src/stages",
     "src/telemetry",
     "src/pipeline/checkpoint.rs",

@@ -341,16 +341,15 @@ pub fn accumulate(
     let record = ws.record;
     let members = &ws.ref_members;
     ws.row_out.resize(members.len(), RowSums::default());
-    let at = |i: &u32| i.to_owned() as usize;
-    ws.xs.clear();
-    ws.xs.extend(members.iter().map(|i| p.pos[at(i)].x));
-    ws.xs.push(FAR);
-    ws.ys.clear();
-    ws.ys.extend(members.iter().map(|i| p.pos[at(i)].y));
-    ws.ys.push(FAR);
-    ws.rs.clear();
-    ws.rs.extend(members.iter().map(|i| p.radius[at(i)]));
-    ws.rs.push(0.0);
+    // Columns of the members, then the padding disk (see FAR).
+    let fill = |col: &mut Vec<f64>, value: &dyn Fn(usize) -> f64, pad: f64| {
+        col.clear();
+        col.extend(members.iter().map(|&i| value(i as usize)));
+        col.push(pad);
+    };
+    fill(&mut ws.xs, &|i| p.pos[i].x, FAR);
+    fill(&mut ws.ys, &|i| p.pos[i].y, FAR);
+    fill(&mut ws.rs, &|i| p.radius[i], 0.0);
     let cols = Columns {
         x: &ws.xs,
         y: &ws.ys,

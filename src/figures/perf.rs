@@ -339,7 +339,8 @@ pub fn pareto(ctx: &FigureContext, id: &str) -> Result<()> {
     let mut dn_seeds = Vec::new();
     let mut dn_unstable: Vec<String> = Vec::new();
     let mut dn_notes = Vec::new();
-    let variants: [(&str, Vec<(f64, f64)>, RGBColor); 2] = [
+    // (series name, (cutoff σ, dt_safety) per point, colour)
+    let variants = [
         (
             "cutoff (labels, σ) at dt 0.2",
             vec![(2.5, 0.2), (3.0, 0.2), (4.0, 0.2), (6.0, 0.2)],
