@@ -321,6 +321,12 @@ fn surface_tension_parameters_are_checked_before_stepping() {
         ("pipeline/du_nouy.toml", "du_nouy.r_min=0", "r_min"),
         ("pipeline/du_nouy.toml", "du_nouy.gamma=nan", "gamma"),
         ("pipeline/du_nouy.toml", "du_nouy.cutoff=0.9", "cutoff"),
+        // A probe faster than the liquid's thermal speed.
+        (
+            "pipeline/du_nouy.toml",
+            "du_nouy.pull_steps=100",
+            "pull_steps",
+        ),
     ] {
         let e = refused(d.path(), &["run", pipeline, "--set", set]);
         assert!(e.contains(&format!("`{key}`")), "{set}: {e}");

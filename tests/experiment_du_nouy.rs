@@ -10,7 +10,7 @@ use clathrate::telemetry::{read_records, TelemetryWriter};
 #[test]
 fn smoke_run_measures_a_downward_pull_of_the_right_size() {
     let p: DuNouyParams = toml::from_str(
-        "disks = 300\nprobe_rows = 16\nbottom_layers = 4\nkinetic_energy = 0.35\nequilibrate_steps = 1500\npull_steps = 400\nhold_steps = 3000",
+        "disks = 300\nprobe_rows = 16\nbottom_layers = 4\nequilibrate_steps = 1500\npull_steps = 1600\nhold_steps = 3000",
     )
     .unwrap();
     p.validate().unwrap();
@@ -51,7 +51,7 @@ fn measured_surface_energy_is_proportional_to_the_correction() {
     // premise of calibrating the correction (pipeline/du_nouy.toml).
     let run_with = |correction: f64| -> Vec<f64> {
         let p: DuNouyParams = toml::from_str(&format!(
-            "disks = 200\nprobe_rows = 12\nbottom_layers = 3\nkinetic_energy = 0.7\ncorrection = {correction}\nequilibrate_steps = 60\npull_steps = 40\nhold_steps = 60"
+            "disks = 200\nprobe_rows = 12\nbottom_layers = 3\nkinetic_energy = 0.7\ncorrection = {correction}\nequilibrate_steps = 60\npull_steps = 40\npull_distance = 0.02\nhold_steps = 60"
         ))
         .unwrap();
         let mut tel = TelemetryWriter::new("du_nouy").unwrap();

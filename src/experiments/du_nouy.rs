@@ -38,7 +38,7 @@ fn d_correction() -> f64 {
     0.8
 }
 fn d_disks() -> u32 {
-    1000
+    1400
 }
 fn d_rmin() -> f64 {
     0.5e-9
@@ -53,10 +53,10 @@ fn d_columns() -> u32 {
     3
 }
 fn d_rows() -> u32 {
-    30
+    40
 }
 fn d_energy() -> f64 {
-    0.35
+    0.7
 }
 fn d_kick() -> f64 {
     0.02
@@ -68,13 +68,13 @@ fn d_eq() -> u64 {
     4000
 }
 fn d_pull_steps() -> u64 {
-    1000
+    4000
 }
 fn d_pull() -> f64 {
-    0.5
+    0.7
 }
 fn d_hold() -> u64 {
-    30000
+    20000
 }
 fn d_seed() -> u64 {
     1
@@ -352,6 +352,23 @@ pub fn run(p: &DuNouyParams, tel: &mut TelemetryWriter) -> Result<Scene> {
     let probe_h = s.particles.pos[s.particles.len() - 1].y - s.particles.pos[first].y;
     let v_pull = p.pull_distance * probe_h / (p.pull_steps as f64 * dt);
     let ag = s.agitation.clone().expect("set by build");
+    // A rigid probe faster than the liquid's own disks throws them off at
+    // up to twice its speed (seen: a disk at 5× the thermal speed hitting
+    // the lid beyond its radius at dt_safety 0.1). The phases are counted
+    // in steps, so a smaller time step means a faster probe.
+    let rm = p.mean_radius();
+    let v_thermal = (2.0 * ag.target_energy / (p.density * std::f64::consts::PI * rm * rm)).sqrt();
+    if v_pull.abs() > v_thermal {
+        let need = (p.pull_distance.abs() * probe_h / (v_thermal * dt)).ceil();
+        bail!(
+            "`pull_steps` = {} moves the probe at {:.0} m/s, faster than the liquid's \
+             thermal speed {:.0} m/s (at dt_safety {}): raise `pull_steps` to ≥ {need}",
+            p.pull_steps,
+            v_pull.abs(),
+            v_thermal,
+            p.dt_safety
+        );
+    }
     let mut ws = Workspace::default();
     ws.mie.record = true;
     let total = p.equilibrate_steps + p.pull_steps + p.hold_steps;
