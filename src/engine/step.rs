@@ -5,9 +5,8 @@
 //!    carry their shear-force history and apply the linear spring + Coulomb
 //!    law; collect the disk–wall contacts;
 //! 2. bonds   — the bond law per bond;
-//! 3. gather  — sum the pair forces per particle along its candidate row
-//!    (parallel, in contact order), then bonds and wall contacts (which get
-//!    their forces here), then the Mie pass adds its own;
+//! 3. gather  — sum contact forces onto particles and walls in contact order
+//!    (wall contacts get their forces here), then the Mie pass adds its own;
 //! 4. servo   — new wall speeds from the measured wall stresses;
 //! 5. motion  — damped central differences per free particle (parallel);
 //!    fixed particles keep their velocity (zero, or a prescribed drive);
@@ -40,10 +39,6 @@ pub struct Workspace {
     /// Output of the fused contact pass, one buffer per candidate chunk
     /// (kept between steps so the pass allocates nothing once warm).
     pair_out: Vec<Vec<PairOut>>,
-    /// Per candidate: its index in its chunk's `pair_out`, or `NO_CONTACT`.
-    cand_out: Vec<u32>,
-    /// Per particle, the candidates it belongs to (see [`GatherRows`]).
-    rows: GatherRows,
     /// Contact law of each material pair (row-major).
     laws: Vec<LinearSpring>,
     pairs: Vec<PairContact>,
@@ -251,52 +246,6 @@ struct PairOut {
 /// Candidate pairs per task of the fused contact pass.
 const PAIR_CHUNK: usize = 8192;
 
-/// `cand_out` of a candidate that is not a contact this step.
-const NO_CONTACT: u32 = u32::MAX;
-
-/// Per particle, the Verlet candidates it belongs to, in candidate order:
-/// slot 2k means "first disk of candidate k", 2k + 1 "second disk". Summing
-/// a particle's contact forces along its row adds them in exactly the order
-/// the contact list would (candidates are sorted by (i, j), so the pairs
-/// (a, x) with a < x come before x's own pairs): the parallel gather is
-/// bit-identical to a serial one in contact order, for any thread count and
-/// any skin. Rebuilt with the Verlet list.
-#[derive(Default)]
-struct GatherRows {
-    start: Vec<u32>,
-    slot: Vec<u32>,
-    /// `NeighbourList::rebuilds` when built (None: never).
-    built_at: Option<u64>,
-}
-
-impl GatherRows {
-    fn refresh(&mut self, n: usize, list: &NeighbourList) {
-        if self.built_at == Some(list.rebuilds) && self.start.len() == n + 1 {
-            return;
-        }
-        self.start.clear();
-        self.start.resize(n + 1, 0);
-        for &(i, j) in &list.pairs {
-            self.start[i as usize + 1] += 1;
-            self.start[j as usize + 1] += 1;
-        }
-        for x in 0..n {
-            self.start[x + 1] += self.start[x];
-        }
-        let mut fill = self.start.clone();
-        self.slot.clear();
-        self.slot.resize(self.start[n] as usize, 0);
-        for (k, &(i, j)) in list.pairs.iter().enumerate() {
-            let k = k as u32;
-            self.slot[fill[i as usize] as usize] = 2 * k;
-            fill[i as usize] += 1;
-            self.slot[fill[j as usize] as usize] = 2 * k + 1;
-            fill[j as usize] += 1;
-        }
-        self.built_at = Some(list.rebuilds);
-    }
-}
-
 /// Phase 1: the contacts of this step, carrying their shear-force history,
 /// with their forces (pairs) and the disk–wall contacts (forces in gather).
 fn detect(scene: &Scene, ws: &mut Workspace, dt: f64) {
@@ -391,8 +340,6 @@ fn pair_contacts(scene: &Scene, ws: &mut Workspace, dt: f64) {
     if ws.pair_out.len() < chunks {
         ws.pair_out.resize_with(chunks, Vec::new);
     }
-    ws.cand_out.clear();
-    ws.cand_out.resize(cands.len(), NO_CONTACT);
     let (old, bonds, laws) = (&scene.contacts.pairs, &scene.bonds, &ws.laws);
     let surface = scene.surface.as_ref().map(|st| st.kind);
     let has_clumps = !scene.clumps.is_empty();
@@ -400,13 +347,12 @@ fn pair_contacts(scene: &Scene, ws: &mut Workspace, dt: f64) {
     cands
         .par_chunks(PAIR_CHUNK)
         .zip(ws.pair_out[..chunks].par_iter_mut())
-        .zip(ws.cand_out.par_chunks_mut(PAIR_CHUNK))
-        .for_each(|((cs, out), index)| {
+        .for_each(|(cs, out)| {
             out.clear();
             let first = key_of(cs[0]);
             let mut k_old = old.partition_point(|c| c.key() < first);
             let mut k_bond = bonds.partition_point(|b| b.key() < first);
-            for (&(i, j), index) in cs.iter().zip(index.iter_mut()) {
+            for &(i, j) in cs {
                 let (iu, ju) = (i as usize, j as usize);
                 let d = p.pos[ju] - p.pos[iu];
                 let rs = p.radius[iu] + p.radius[ju];
@@ -434,7 +380,6 @@ fn pair_contacts(scene: &Scene, ws: &mut Workspace, dt: f64) {
                 } = PairKinematics::of(p, iu, ju);
                 let law = laws[p.material[iu] as usize * nm + p.material[ju] as usize];
                 let (fn_, fsh) = law.forces(overlap, vt, dt, fs_old);
-                *index = out.len() as u32;
                 out.push(PairOut {
                     contact: PairContact { i, j, fs: fsh, fn_ },
                     force: -fn_ * n + fsh * t,
@@ -470,10 +415,8 @@ fn bond_forces_pass(scene: &mut Scene, ws: &mut Workspace, dt: f64, stats: &mut 
     }
 }
 
-/// Phase 3: sum forces — pair contacts per particle in parallel (in contact
-/// order, see [`GatherRows`]), then bonds and wall contacts in list order;
-/// collect the contact list and the statistics; returns the summed contact
-/// stiffness on each wall (for the servo gain).
+/// Phase 3: sum forces in contact order, wall contacts included; returns
+/// the summed contact stiffness on each wall (for the servo gain).
 fn gather(
     scene: &mut Scene,
     ws: &mut Workspace,
@@ -489,38 +432,14 @@ fn gather(
     ws.torque.resize(n, 0.0);
     let (mut fn_sum, mut worst_ratio, mut worst) = (0.0, 0.0_f64, None);
     let chunks = ws.neighbours.pairs.len().div_ceil(PAIR_CHUNK);
-    // Pair forces, per particle along its row (parallel, see GatherRows).
-    ws.rows.refresh(n, &ws.neighbours);
-    let (rows, cand_out, pair_out) = (&ws.rows, &ws.cand_out, &ws.pair_out);
-    ws.force
-        .par_chunks_mut(CHUNK)
-        .zip(ws.torque.par_chunks_mut(CHUNK))
-        .enumerate()
-        .for_each(|(c, (force, torque))| {
-            for (k, (f, t)) in force.iter_mut().zip(torque.iter_mut()).enumerate() {
-                let x = c * CHUNK + k;
-                let row = &rows.slot[rows.start[x] as usize..rows.start[x + 1] as usize];
-                for &s in row {
-                    let cand = (s >> 1) as usize;
-                    let local = cand_out[cand];
-                    if local == NO_CONTACT {
-                        continue;
-                    }
-                    let o = &pair_out[cand / PAIR_CHUNK][local as usize];
-                    if s & 1 == 0 {
-                        *f += o.force;
-                        *t += o.torque_i;
-                    } else {
-                        *f -= o.force;
-                        *t += o.torque_j;
-                    }
-                }
-            }
-        });
     ws.pairs.clear();
     for o in ws.pair_out[..chunks].iter().flatten() {
         let c = o.contact;
         let (i, j) = (c.i as usize, c.j as usize);
+        ws.force[i] += o.force;
+        ws.force[j] -= o.force;
+        ws.torque[i] += o.torque_i;
+        ws.torque[j] += o.torque_j;
         fn_sum += c.fn_;
         if o.overlap_ratio > worst_ratio {
             worst_ratio = o.overlap_ratio;
