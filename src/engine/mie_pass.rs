@@ -176,8 +176,8 @@ const ROWS: usize = 256;
 /// Pairs per block of the row kernel: the arithmetic of a block runs over
 /// fixed-size arrays (so the compiler can vectorise it) and the block is
 /// then summed in row order. Four lanes (one AVX2 register) measured
-/// fastest: 1.06e6 particle-steps/s at 6σ against 6.8e5 with eight and
-/// 7.5e5 with two (`bench_mie` example, one thread).
+/// fastest: 8.4e5 particle-steps/s at 6σ against 6.4e5 with eight and
+/// 7.5e5 with two (`bench_mie` example, one thread, same minute).
 const LANES: usize = 4;
 
 /// Member coordinates as columns (x, y, r), the padding disk last.
