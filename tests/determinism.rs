@@ -1,6 +1,8 @@
 //! Byte-identical results: the same smoke pipeline from empty caches gives
-//! the same checkpoint ids, telemetry bytes and figure bytes — on rerun, with
-//! 1 and 2 threads, and when compress restarts from the cached prepare.
+//! the same checkpoint ids, telemetry bytes and figure bytes — on a rerun
+//! with another thread count (1 and 2), and when compress restarts from the
+//! cached prepare. (A rerun with the same thread count is compared, faster,
+//! in `mie_and_agitation.rs`.)
 
 mod common;
 
@@ -30,22 +32,19 @@ fn figures_run(threads: &str) -> (Files, Files) {
 }
 
 #[test]
-fn rerun_and_thread_count_give_identical_bytes() {
+fn rerun_with_another_thread_count_gives_identical_bytes() {
     let a = figures_run("1");
-    let b = figures_run("1");
     let c = figures_run("2");
     assert!(
         a.0.len() >= 6,
         "expected checkpoints, telemetry and run records"
     );
     assert!(a.1.iter().any(|(n, _)| n == "c-compress.png"));
-    for (x, y) in [(&a, &b), (&a, &c)] {
-        let names = |v: &Files| v.iter().map(|f| f.0.clone()).collect::<Vec<_>>();
-        assert_eq!(names(&x.0), names(&y.0), "cache file names differ");
-        assert_eq!(names(&x.1), names(&y.1), "figure file names differ");
-        for (f, g) in x.0.iter().zip(&y.0).chain(x.1.iter().zip(&y.1)) {
-            assert!(f.1 == g.1, "{} differs between runs", f.0);
-        }
+    let names = |v: &Files| v.iter().map(|f| f.0.clone()).collect::<Vec<_>>();
+    assert_eq!(names(&a.0), names(&c.0), "cache file names differ");
+    assert_eq!(names(&a.1), names(&c.1), "figure file names differ");
+    for (f, g) in a.0.iter().zip(&c.0).chain(a.1.iter().zip(&c.1)) {
+        assert!(f.1 == g.1, "{} differs between 1 and 2 threads", f.0);
     }
 }
 

@@ -6,6 +6,7 @@ use super::shells::HYDRATE;
 use super::FigureContext;
 use crate::analysis::statistics::{autocorrelation, exp_fit_half_life, mean_sd, moving_average};
 use crate::experiments::du_nouy::{ProbeLayers, TOPIC};
+use crate::pipeline::Scale;
 use crate::telemetry::read_records;
 use anyhow::{anyhow, Result};
 use plotters::coord::Shift;
@@ -21,7 +22,12 @@ struct Run {
 }
 
 fn load(ctx: &FigureContext) -> Result<Run> {
-    let id = FigureContext::stage_id(&ctx.pipeline(PIPELINE)?, "du_nouy")?;
+    load_with(ctx, &[])
+}
+
+/// The du Noüy run at the context's scale with extra `--set`s.
+fn load_with(ctx: &FigureContext, sets: &[String]) -> Result<Run> {
+    let id = FigureContext::stage_id(&ctx.pipeline_with(PIPELINE, sets)?, "du_nouy")?;
     let c = ctx.cache().load(&id)?;
     let params: serde_json::Value = serde_json::from_str(&c.provenance.params_json)?;
     Ok(Run {
@@ -264,6 +270,24 @@ pub fn moving_averages(ctx: &FigureContext, id: &str) -> Result<()> {
     )
 }
 
+/// Seeds of the ensemble panel of p2-f15: 17–32 at full scale (part of the
+/// check set of the calibrated correction, see pipeline/du_nouy.toml),
+/// two at smoke scale (the tests regenerate the smoke figures).
+fn ensemble_seeds(ctx: &FigureContext) -> Vec<u64> {
+    match ctx.scale {
+        Scale::Full => (17..=32).collect(),
+        Scale::Smoke => (17..=18).collect(),
+    }
+}
+
+/// Mean γ (attractive force, whole hold phase) of the pipeline run with
+/// `seed`, at the context's scale.
+fn seed_mean(ctx: &FigureContext, seed: u64) -> Result<f64> {
+    let run = load_with(ctx, &[format!("du_nouy.seed={seed}")])?;
+    let g: Vec<f64> = series(&run).iter().map(|q| q.1).collect();
+    Ok(mean_sd(&g).0)
+}
+
 pub fn statistics(ctx: &FigureContext, id: &str) -> Result<()> {
     let run = load(ctx)?;
     let g: Vec<f64> = series(&run).iter().map(|q| q.1).collect();
@@ -336,15 +360,57 @@ pub fn statistics(ctx: &FigureContext, id: &str) -> Result<()> {
         ..Default::default()
     };
     b.fit_y(0.05);
-    line_figure(&ctx.out, id, &[a, b])?;
+    // (c) the ensemble: one run scatters by ≈ 10 % (how far the wetting
+    // film climbs), so the mean the thesis compares is an ensemble's.
+    let seeds = ensemble_seeds(ctx);
+    let means: Vec<(f64, f64)> = seeds
+        .iter()
+        .map(|&s| Ok((s as f64, seed_mean(ctx, s)?)))
+        .collect::<Result<_>>()?;
+    let vals: Vec<f64> = means.iter().map(|m| m.1).collect();
+    let (e_mean, e_sd) = mean_sd(&vals);
+    let se = e_sd / (vals.len() as f64).sqrt();
+    let (s0, s1) = (seeds[0] as f64, seeds[seeds.len() - 1] as f64);
+    let mut c = Panel {
+        title: format!(
+            "(c) {} seeds: mean = {e_mean:.5} ± {se:.5} J/m² (s.e.), {:+.1} % vs input; sd {e_sd:.5}",
+            vals.len(),
+            100.0 * (e_mean - run.gamma) / run.gamma
+        ),
+        x_label: "seed".into(),
+        y_label: "mean surface energy of the run (J/m²)".into(),
+        x_range: (s0 - 1.0, s1 + 1.0),
+        series: vec![
+            Series::markers("one run", means.clone(), HYDRATE),
+            Series::line(
+                "ensemble mean",
+                vec![(s0, e_mean), (s1, e_mean)],
+                RGBColor(120, 120, 120),
+            ),
+            Series::line(
+                "input γ",
+                vec![(s0, run.gamma), (s1, run.gamma)],
+                RGBColor(190, 50, 40),
+            ),
+        ],
+        ..Default::default()
+    };
+    c.fit_y(0.1);
+    line_figure(&ctx.out, id, &[a, b, c])?;
     let mut rows: Vec<Vec<f64>> = density.iter().map(|&(x, d)| vec![0.0, x, d]).collect();
     rows.extend(ac_pts.iter().map(|&(k, v)| vec![1.0, k, v]));
     rows.push(vec![2.0, mean, sd]);
     rows.push(vec![3.0, tau, half]);
+    rows.extend(means.iter().map(|&(s, m)| vec![4.0, s, m]));
+    rows.push(vec![5.0, e_mean, se]);
     write_csv(
         &ctx.out,
         id,
-        &["part(0=hist,1=acf,2=mean_sd,3=tau_half)", "x", "y"],
+        &[
+            "part(0=hist,1=acf,2=mean_sd,3=tau_half,4=seed_mean,5=ensemble_mean_se)",
+            "x",
+            "y",
+        ],
         &rows,
     )
 }
