@@ -40,6 +40,50 @@ fn one_two_and_three_threads_agree_bit_for_bit() {
     }
 }
 
+/// The dense packing with its particles stored in a scattered order
+/// (index k holds lattice disk k·7919 mod n), so that a chunk of sorted
+/// contacts touches indices all over the scene: the parallel gather then
+/// filters per contact instead of owning whole chunks.
+fn scattered_run(threads: usize) -> Vec<u8> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let mut s = dense_packing(12_000, 5);
+        let q = s.particles.clone();
+        let n = q.len();
+        let mut p = clathrate::model::Particles::default();
+        for k in 0..n {
+            let i = (k * 7919) % n;
+            p.push(
+                q.id[i],
+                q.pos[i],
+                q.vel[i],
+                q.omega[i],
+                q.radius[i],
+                q.density[i],
+                q.material[i],
+                q.kind[i],
+            );
+        }
+        s.particles = p;
+        let dt = time_step(&s).unwrap();
+        let mut ws = Workspace::default();
+        for _ in 0..40 {
+            step(&mut s, &mut ws, dt).unwrap();
+        }
+        bincode::serde::encode_to_vec(&s, bincode::config::standard()).unwrap()
+    })
+}
+
+#[test]
+fn scattered_particle_order_agrees_across_threads() {
+    let a = scattered_run(1);
+    assert!(a == scattered_run(2), "state differs with 2 threads");
+    assert!(a == scattered_run(3), "state differs with 3 threads");
+}
+
 #[test]
 fn verlet_list_reuse_does_not_change_results() {
     // A fresh workspace rebuilds the neighbour list every step; a kept one

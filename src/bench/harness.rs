@@ -32,6 +32,8 @@ pub struct Case {
     pub skin: Option<f64>,
     /// Run the portable (SSE2) Mie row kernel even where wider vectors exist.
     pub portable_mie: bool,
+    /// Sum the contact forces on one thread (the parallel gather's baseline).
+    pub serial_gather: bool,
 }
 
 #[derive(Clone, Debug)]
@@ -75,6 +77,7 @@ fn prepare(case: &Case) -> Ready {
         ws.skip_scalars = !case.scalars;
         ws.mie.record = case.record_mie;
         ws.mie.portable_kernel = case.portable_mie;
+        ws.serial_gather = case.serial_gather;
         if let Some(k) = case.skin {
             ws.set_contact_skin(k);
         }
@@ -187,6 +190,7 @@ fn case(
         record_mie: false,
         skin: None,
         portable_mie: false,
+        serial_gather: false,
     }
 }
 
@@ -219,6 +223,16 @@ pub fn granular_cases(sizes: &[usize], threads: &[usize]) -> Vec<Case> {
                 t,
                 move || dense_packing(n, 7),
             ));
+            if t > 1 {
+                let mut serial = case(
+                    &format!("granular {n}"),
+                    "dense packing, contact forces gathered on one thread",
+                    t,
+                    move || dense_packing(n, 7),
+                );
+                serial.serial_gather = true;
+                v.push(serial);
+            }
         }
     }
     v

@@ -5,8 +5,9 @@
 //!    carry their shear-force history and apply the linear spring + Coulomb
 //!    law; collect the disk–wall contacts;
 //! 2. bonds   — the bond law per bond;
-//! 3. gather  — sum contact forces onto particles and walls in contact order
-//!    (wall contacts get their forces here), then the Mie pass adds its own;
+//! 3. gather  — sum contact forces onto particles and walls, each particle's
+//!    in contact order (pairs in parallel over particle ranges; wall
+//!    contacts get their forces here), then the Mie pass adds its own;
 //! 4. servo   — new wall speeds from the measured wall stresses;
 //! 5. motion  — damped central differences per free particle (parallel);
 //!    fixed particles keep their velocity (zero, or a prescribed drive);
@@ -39,6 +40,8 @@ pub struct Workspace {
     /// Output of the fused contact pass, one buffer per candidate chunk
     /// (kept between steps so the pass allocates nothing once warm).
     pair_out: Vec<Vec<PairOut>>,
+    /// Particle indices each `pair_out` chunk touches (for the gather).
+    pair_span: Vec<Span>,
     /// Contact law of each material pair (row-major).
     laws: Vec<LinearSpring>,
     pairs: Vec<PairContact>,
@@ -55,6 +58,9 @@ pub struct Workspace {
     /// per disk) from `StepStats` — for runs that record no telemetry and
     /// test no convergence; both read 0 then.
     pub skip_scalars: bool,
+    /// Sum the contact forces onto the particles on one thread (the same
+    /// bits as the parallel gather; for benchmarks and tests).
+    pub serial_gather: bool,
 }
 
 impl Workspace {
@@ -339,6 +345,7 @@ fn pair_contacts(scene: &Scene, ws: &mut Workspace, dt: f64) {
     let chunks = cands.len().div_ceil(PAIR_CHUNK);
     if ws.pair_out.len() < chunks {
         ws.pair_out.resize_with(chunks, Vec::new);
+        ws.pair_span.resize(chunks, Span::EMPTY);
     }
     let (old, bonds, laws) = (&scene.contacts.pairs, &scene.bonds, &ws.laws);
     let surface = scene.surface.as_ref().map(|st| st.kind);
@@ -347,7 +354,8 @@ fn pair_contacts(scene: &Scene, ws: &mut Workspace, dt: f64) {
     cands
         .par_chunks(PAIR_CHUNK)
         .zip(ws.pair_out[..chunks].par_iter_mut())
-        .for_each(|(cs, out)| {
+        .zip(ws.pair_span[..chunks].par_iter_mut())
+        .for_each(|((cs, out), span)| {
             out.clear();
             let first = key_of(cs[0]);
             let mut k_old = old.partition_point(|c| c.key() < first);
@@ -387,6 +395,95 @@ fn pair_contacts(scene: &Scene, ws: &mut Workspace, dt: f64) {
                     torque_j: (p.radius[ju] - 0.5 * overlap) * fsh,
                     overlap_ratio: overlap / p.radius[iu].min(p.radius[ju]),
                 });
+            }
+            *span = out
+                .iter()
+                .fold(Span::EMPTY, |s, o| s.with(o.contact.i).with(o.contact.j));
+        });
+}
+
+/// Half-open range of particle indices; empty when `lo >= hi`.
+#[derive(Clone, Copy, Debug)]
+struct Span {
+    lo: u32,
+    hi: u32,
+}
+
+impl Span {
+    const EMPTY: Span = Span {
+        lo: u32::MAX,
+        hi: 0,
+    };
+
+    fn with(self, i: u32) -> Span {
+        Span {
+            lo: self.lo.min(i),
+            hi: self.hi.max(i + 1),
+        }
+    }
+}
+
+/// Particles per task of the parallel pair gather, at least, so that small
+/// scenes keep the single pass (not tuned; `make bench` measures the
+/// parallel gather against the serial one at 10 000 and 40 000 disks).
+const GATHER_RANGE: usize = 4096;
+
+/// Add the touching pairs' forces and torques onto the particles, each
+/// particle receiving its contributions in contact order — exactly the
+/// additions of a serial loop over the contacts, so the sums are
+/// bit-identical for any number of tasks. Each task owns a contiguous range
+/// of particles and walks only the chunks whose span meets it (few, when
+/// particles are spatially ordered: a chunk of sorted pairs then touches a
+/// narrow band of indices), adding to its own particles alone.
+fn scatter_pair_forces(
+    outs: &[Vec<PairOut>],
+    spans: &[Span],
+    force: &mut [Vector2<f64>],
+    torque: &mut [f64],
+    serial: bool,
+) {
+    let n = force.len();
+    let tasks = if serial {
+        1
+    } else {
+        rayon::current_num_threads().min(n / GATHER_RANGE).max(1)
+    };
+    let len = n.div_ceil(tasks).max(1);
+    force
+        .par_chunks_mut(len)
+        .zip(torque.par_chunks_mut(len))
+        .enumerate()
+        .for_each(|(t, (f, tq))| {
+            let a = (t * len) as u32;
+            let b = a + f.len() as u32;
+            for (out, s) in outs.iter().zip(spans) {
+                if s.hi <= a || s.lo >= b {
+                    continue;
+                }
+                if s.lo >= a && s.hi <= b {
+                    // The whole chunk is this task's: no per-contact test.
+                    for o in out {
+                        let (i, j) = ((o.contact.i - a) as usize, (o.contact.j - a) as usize);
+                        f[i] += o.force;
+                        f[j] -= o.force;
+                        tq[i] += o.torque_i;
+                        tq[j] += o.torque_j;
+                    }
+                    continue;
+                }
+                for o in out {
+                    let (i, j) = (o.contact.i, o.contact.j);
+                    if (a..b).contains(&i) {
+                        let k = (i - a) as usize;
+                        f[k] += o.force;
+                        tq[k] += o.torque_i;
+                    }
+                    if (a..b).contains(&j) {
+                        let k = (j - a) as usize;
+                        f[k] -= o.force;
+                        tq[k] += o.torque_j;
+                    }
+                }
             }
         });
 }
@@ -432,21 +529,26 @@ fn gather(
     ws.torque.resize(n, 0.0);
     let (mut fn_sum, mut worst_ratio, mut worst) = (0.0, 0.0_f64, None);
     let chunks = ws.neighbours.pairs.len().div_ceil(PAIR_CHUNK);
-    ws.pairs.clear();
-    for o in ws.pair_out[..chunks].iter().flatten() {
-        let c = o.contact;
-        let (i, j) = (c.i as usize, c.j as usize);
-        ws.force[i] += o.force;
-        ws.force[j] -= o.force;
-        ws.torque[i] += o.torque_i;
-        ws.torque[j] += o.torque_j;
-        fn_sum += c.fn_;
-        if o.overlap_ratio > worst_ratio {
-            worst_ratio = o.overlap_ratio;
-            worst = Some((i, Some(j)));
-        }
-        ws.pairs.push(c);
-    }
+    let outs = &ws.pair_out[..chunks];
+    let (pairs, force, torque) = (&mut ws.pairs, &mut ws.force, &mut ws.torque);
+    let serial = ws.serial_gather;
+    // The forces in parallel over particle ranges; beside them, in contact
+    // order, the new contact list and the sums that do not touch particles.
+    rayon::join(
+        || scatter_pair_forces(outs, &ws.pair_span[..chunks], force, torque, serial),
+        || {
+            pairs.clear();
+            for o in outs.iter().flatten() {
+                let c = o.contact;
+                fn_sum += c.fn_;
+                if o.overlap_ratio > worst_ratio {
+                    worst_ratio = o.overlap_ratio;
+                    worst = Some((c.i as usize, Some(c.j as usize)));
+                }
+                pairs.push(c);
+            }
+        },
+    );
     for (b, f) in scene.bonds.iter().zip(&ws.bond_force) {
         let (i, j) = (b.i as usize, b.j as usize);
         ws.force[i] += f;
