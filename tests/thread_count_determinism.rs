@@ -6,12 +6,17 @@ use clathrate::bench::{dense_packing, mie_liquid};
 use clathrate::engine::{step, time_step, Workspace};
 use clathrate::model::Scene;
 
-fn run(threads: usize) -> (Scene, Vec<u64>) {
-    let pool = rayon::ThreadPoolBuilder::new()
+/// `f` run in a pool of `threads` threads.
+fn with_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
-        .unwrap();
-    pool.install(|| {
+        .unwrap()
+        .install(f)
+}
+
+fn run(threads: usize) -> (Scene, Vec<u64>) {
+    with_threads(threads, || {
         let mut s = dense_packing(12_000, 3);
         let dt = time_step(&s).unwrap();
         let mut ws = Workspace::default();
@@ -45,11 +50,7 @@ fn one_two_and_three_threads_agree_bit_for_bit() {
 /// contacts touches indices all over the scene: the parallel gather then
 /// filters per contact instead of owning whole chunks.
 fn scattered_run(threads: usize) -> Vec<u8> {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap();
-    pool.install(|| {
+    with_threads(threads, || {
         let mut s = dense_packing(12_000, 5);
         let q = s.particles.clone();
         let n = q.len();
