@@ -357,6 +357,7 @@ fn pair_contacts(scene: &Scene, ws: &mut Workspace, dt: f64) {
         .zip(ws.pair_span[..chunks].par_iter_mut())
         .for_each(|((cs, out), span)| {
             out.clear();
+            *span = Span::EMPTY;
             let first = key_of(cs[0]);
             let mut k_old = old.partition_point(|c| c.key() < first);
             let mut k_bond = bonds.partition_point(|b| b.key() < first);
@@ -388,6 +389,7 @@ fn pair_contacts(scene: &Scene, ws: &mut Workspace, dt: f64) {
                 } = PairKinematics::of(p, iu, ju);
                 let law = laws[p.material[iu] as usize * nm + p.material[ju] as usize];
                 let (fn_, fsh) = law.forces(overlap, vt, dt, fs_old);
+                *span = span.with(i).with(j);
                 out.push(PairOut {
                     contact: PairContact { i, j, fs: fsh, fn_ },
                     force: -fn_ * n + fsh * t,
@@ -396,9 +398,6 @@ fn pair_contacts(scene: &Scene, ws: &mut Workspace, dt: f64) {
                     overlap_ratio: overlap / p.radius[iu].min(p.radius[ju]),
                 });
             }
-            *span = out
-                .iter()
-                .fold(Span::EMPTY, |s, o| s.with(o.contact.i).with(o.contact.j));
         });
 }
 
