@@ -2,6 +2,7 @@
 
 pub mod hydrate_stability;
 pub mod mohr_coulomb;
+pub mod state_digest;
 pub mod statistics;
 pub mod stress;
 pub mod summary;

@@ -1,0 +1,52 @@
+//! Golden digests of the simulated state (`analysis::state_digest`: positions,
+//! velocities, spins, radii, contact history, bonds, clumps, walls with servo
+//! state, clock — not the checkpoint format, not provenance) at the end of
+//! every stage of every smoke pipeline. They were stored before the engine
+//! was reshaped for matter that changes (issue 10) and prove that the
+//! refactor changed no bit of the physics. Checkpoint ids and cache keys may
+//! change with the format and the key scheme; these may not, unless the
+//! physics is changed on purpose — then rerun with
+//! `CLATHRATE_BLESS_GOLDEN=1 cargo test --release --test golden_digests`
+//! and say why in the commit.
+
+mod common;
+
+use clathrate::analysis::state_digest::state_digest;
+
+const GOLDEN: &str = "tests/golden/state_digests.txt";
+const PIPELINES: &[&str] = &[
+    "oedometer",
+    "plates",
+    "shells",
+    "random_ensemble",
+    "du_nouy",
+];
+
+fn digests() -> Vec<String> {
+    let mut lines = Vec::new();
+    for name in PIPELINES {
+        let dir = tempfile::tempdir().unwrap();
+        let path = common::root().join(format!("pipeline/{name}.toml"));
+        for r in common::run(&path, dir.path(), Some(2), &[], None) {
+            let c = common::load(dir.path(), &r.id);
+            lines.push(format!("{name} {} {}", r.label, state_digest(&c.scene)));
+        }
+    }
+    lines
+}
+
+#[test]
+fn simulated_state_of_every_smoke_pipeline_matches_the_stored_digests() {
+    let now = digests();
+    let path = common::root().join(GOLDEN);
+    if std::env::var_os("CLATHRATE_BLESS_GOLDEN").is_some() {
+        std::fs::write(&path, now.join("\n") + "\n").unwrap();
+        return;
+    }
+    let stored = std::fs::read_to_string(&path).expect("golden digests file");
+    let stored: Vec<&str> = stored.lines().collect();
+    assert_eq!(stored.len(), now.len(), "stage count changed: {now:#?}");
+    for (s, n) in stored.iter().zip(&now) {
+        assert_eq!(*s, n.as_str(), "simulated state changed");
+    }
+}
