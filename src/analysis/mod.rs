@@ -1,7 +1,9 @@
 //! Derived quantities of a scene: stress tensors, coordination, summaries.
 
+pub mod hydrate_shape;
 pub mod hydrate_stability;
 pub mod mohr_coulomb;
+pub mod pores;
 pub mod state_digest;
 pub mod statistics;
 pub mod stress;

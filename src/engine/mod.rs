@@ -5,11 +5,13 @@ pub mod agitation;
 pub mod bond_contact;
 pub mod clump_motion;
 pub mod contact_linear;
+pub mod growth;
 pub mod integrate;
 pub mod mie_7_6;
 pub mod mie_pass;
 pub mod neighbours;
 pub mod servo;
+pub mod splitting;
 pub mod step;
 pub mod timestep;
 

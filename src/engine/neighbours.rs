@@ -1,6 +1,7 @@
 //! Neighbour search: a cell list builds a Verlet list of pairs within
-//! r_i + r_j + skin, reused until some particle has moved more than skin/2
-//! (or radii, particle count or walls changed), after which it is rebuilt.
+//! r_i + r_j + skin, reused until some particle's displacement plus radius
+//! growth exceeds skin/2 (or the particle count or walls changed), after
+//! which it is rebuilt.
 //!
 //! The step filters the touching pairs from the list in list order (the
 //! fused contact pass of `step.rs`), so they come out sorted by (i, j) and
@@ -72,6 +73,11 @@ impl NeighbourList {
         self.rebuilds += 1;
     }
 
+    /// The list stays valid while every particle has moved by d and grown
+    /// by g (radius now minus radius at the build, if positive) with
+    /// d + g ≤ skin/2: a pair listed within r_i + r_j + skin then covers
+    /// every pair touching now. Shrinking needs no rebuild; a new particle
+    /// count (insert, split, remove) or wall count does.
     fn needs_rebuild(
         &self,
         pos: &[Vector2<f64>],
@@ -79,7 +85,7 @@ impl NeighbourList {
         walls: &[(usize, f64, f64)],
     ) -> bool {
         if pos.len() != self.ref_pos.len()
-            || radius != self.ref_radius.as_slice()
+            || radius.len() != self.ref_radius.len()
             || walls.len() != self.ref_walls.len()
         {
             return true;
@@ -92,10 +98,20 @@ impl NeighbourList {
         {
             return true;
         }
-        let limit = half * half;
         pos.par_chunks(CHUNK)
             .zip(self.ref_pos.par_chunks(CHUNK))
-            .any(|(a, b)| a.iter().zip(b).any(|(p, q)| (p - q).norm_squared() > limit))
+            .zip(radius.par_chunks(CHUNK))
+            .zip(self.ref_radius.par_chunks(CHUNK))
+            .any(|(((a, b), r), r0)| {
+                a.iter()
+                    .zip(b)
+                    .zip(r.iter().zip(r0))
+                    .any(|((p, q), (r, r0))| {
+                        // d + g > h  ⇔  g > h  or  d² > (h − g)²  (no square root).
+                        let grown = (r - r0).max(0.0);
+                        grown > half || (p - q).norm_squared() > (half - grown) * (half - grown)
+                    })
+            })
     }
 }
 
@@ -302,6 +318,32 @@ mod tests {
         }
         assert!(
             list.rebuilds > 1 && list.rebuilds < 30,
+            "rebuilds: {}",
+            list.rebuilds
+        );
+    }
+
+    #[test]
+    fn verlet_list_stays_exact_while_radii_grow_and_rebuilds_on_budget() {
+        let (mut pos, mut rad) = cloud(3000, 777);
+        let mut list = NeighbourList::default();
+        let mut got = Vec::new();
+        let mut s = 5u64;
+        for _ in 0..40 {
+            list.update(&pos, &rad, &[]);
+            touching(&list.pairs, &pos, &rad, &mut got);
+            assert_eq!(got, brute(&pos, &rad));
+            for (p, r) in pos.iter_mut().zip(rad.iter_mut()) {
+                s = s.wrapping_mul(6364136223846793005).wrapping_add(1);
+                let a = (s >> 11) as f64 / (1u64 << 53) as f64 * std::f64::consts::TAU;
+                *p += 0.0001 * Vector2::new(a.cos(), a.sin());
+                // Every radius grows a little each step (hydrate growth).
+                *r *= 1.002;
+            }
+        }
+        // Rebuilt on the budget, not on every radius change.
+        assert!(
+            list.rebuilds > 1 && list.rebuilds < 20,
             "rebuilds: {}",
             list.rebuilds
         );

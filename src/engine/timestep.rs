@@ -17,12 +17,6 @@ use crate::model::Scene;
 /// free particle (nothing to integrate).
 pub fn critical_dt(scene: &Scene) -> Option<f64> {
     let p = &scene.particles;
-    let wall_k = scene
-        .walls
-        .walls
-        .iter()
-        .map(|w| w.kn.max(w.ks))
-        .fold(0.0_f64, f64::max);
     let mie = scene.surface.as_ref().map(|st| {
         let r_min = (0..p.len())
             .filter(|&i| p.kind[i] == st.kind)
@@ -38,7 +32,9 @@ pub fn critical_dt(scene: &Scene) -> Option<f64> {
         .filter(|&i| !p.fixed[i])
         .map(|i| {
             let m = &scene.materials[p.material[i] as usize];
-            let mut k = m.kn.max(m.ks).max(wall_k);
+            // A wall spring acts in series with the particle's, so it is
+            // never stiffer than the particle's own: it does not enter.
+            let mut k = m.kn.max(m.ks);
             if let Some((st, k_sigma, r_min)) = mie {
                 if p.kind[i] == st.kind {
                     k = k.max(k_sigma / (p.radius[i] + r_min));

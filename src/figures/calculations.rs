@@ -297,22 +297,7 @@ pub fn close_packed_separation(ctx: &FigureContext, id: &str) -> Result<()> {
     write_csv(&ctx.out, id, &["x_m", "y_m", "r_m"], &rows)
 }
 
-/// Radius of n equal circles packed in a unit circle (densest known
-/// packings, Graham et al. 1998 / Packomania): rings for n = 2..6 and
-/// 1 + 7 for n = 8, hexagonal with a centre for n = 7; n = 9, 10 tabulated.
-pub fn child_radius_ratio(n: u32) -> f64 {
-    use std::f64::consts::PI;
-    let ring = |k: f64| (PI / k).sin() / (1.0 + (PI / k).sin());
-    match n {
-        1 => 1.0,
-        2..=6 => ring(n as f64),
-        7 => 1.0 / 3.0,
-        8 => ring(7.0),
-        9 => 0.276_768_653_914_155,
-        10 => 0.262_258_924_190_165,
-        _ => f64::NAN,
-    }
-}
+pub use crate::model::topology::child_radius_ratio;
 
 pub fn splitting(ctx: &FigureContext, id: &str) -> Result<()> {
     // (a) parent disk and its three children, tangent to it and to each other.

@@ -7,6 +7,7 @@ mod calculations;
 mod calibration;
 mod compression;
 mod du_nouy;
+mod hydrate_growth;
 mod mie_potential;
 mod perf;
 mod plates;
@@ -149,6 +150,21 @@ pub const FIGURES: &[Figure] = &[
         id: "p2-f15",
         caption: "(a) histogram with normal fit, mean and sd; (b) autocorrelation with exponential fit and half-life",
         make: du_nouy::statistics,
+    },
+    Figure {
+        id: "p1-f4",
+        caption: "Hydrate grown in coarse sediment: force directions in the hydrate disks (pipeline pore_growth)",
+        make: hydrate_growth::coarse,
+    },
+    Figure {
+        id: "p1-f5",
+        caption: "Hydrate grown in 5x finer sediment, same relative geometry and hydrate area",
+        make: hydrate_growth::fine,
+    },
+    Figure {
+        id: "p2-f16",
+        caption: "Sand and silt after hydrate growth at one scale bar (a, b) and pore details (c, d), with roundness and grain-displacement measures",
+        make: hydrate_growth::sand_and_silt,
     },
     Figure {
         id: "perf-mie-cutoff",

@@ -10,6 +10,7 @@ mod clumps;
 mod contacts;
 mod particles;
 mod surface;
+pub mod topology;
 pub mod walls;
 
 pub use bonds::{Bond, BondFailure};

@@ -5,6 +5,7 @@
 pub mod bond;
 pub mod compress;
 pub mod cycle;
+pub mod grow;
 pub mod plates;
 pub mod prepare;
 pub mod shear;
@@ -16,6 +17,7 @@ use serde::Serialize;
 
 pub use bond::BondParams;
 pub use compress::CompressParams;
+pub use grow::GrowParams;
 pub use plates::PlatesParams;
 pub use prepare::PrepareParams;
 pub use shear::ShearParams;
@@ -31,6 +33,7 @@ pub const STAGE_KINDS: &[&str] = &[
     "plates",
     "compress",
     "bond",
+    "grow",
     "shear",
     "shells",
     "random_ensemble",
@@ -44,6 +47,7 @@ pub enum StageParams {
     Plates(PlatesParams),
     Compress(CompressParams),
     Bond(BondParams),
+    Grow(GrowParams),
     Shear(ShearParams),
     Shells(ShellsParams),
     RandomEnsemble(RandomEnsembleParams),
@@ -60,6 +64,7 @@ impl StageParams {
             "plates" => StageParams::Plates(v.try_into()?),
             "compress" => StageParams::Compress(v.try_into()?),
             "bond" => StageParams::Bond(v.try_into()?),
+            "grow" => StageParams::Grow(v.try_into()?),
             "shear" => StageParams::Shear(v.try_into()?),
             "shells" => StageParams::Shells(v.try_into()?),
             "random_ensemble" => StageParams::RandomEnsemble(v.try_into()?),
@@ -77,6 +82,7 @@ impl StageParams {
             StageParams::Plates(_) => "plates",
             StageParams::Compress(_) => "compress",
             StageParams::Bond(_) => "bond",
+            StageParams::Grow(_) => "grow",
             StageParams::Shear(_) => "shear",
             StageParams::Shells(_) => "shells",
             StageParams::RandomEnsemble(_) => "random_ensemble",
@@ -91,6 +97,7 @@ impl StageParams {
             StageParams::Plates(p) => p.validate(),
             StageParams::Compress(p) => p.validate(),
             StageParams::Bond(p) => p.validate(),
+            StageParams::Grow(p) => p.validate(),
             StageParams::Shear(p) => p.validate(),
             StageParams::Shells(p) => p.validate(),
             StageParams::RandomEnsemble(p) => p.validate(),
@@ -105,6 +112,7 @@ impl StageParams {
             StageParams::Compress(_)
                 | StageParams::Plates(_)
                 | StageParams::Bond(_)
+                | StageParams::Grow(_)
                 | StageParams::Shear(_)
         )
     }
@@ -126,6 +134,7 @@ impl StageParams {
             (StageParams::Plates(p), Some(s)) => plates::run(s, p, tel),
             (StageParams::Compress(p), Some(s)) => compress::run(s, p, tel),
             (StageParams::Bond(p), Some(s)) => bond::run(s, p, tel),
+            (StageParams::Grow(p), Some(s)) => grow::run(s, p, tel),
             (StageParams::Shear(p), Some(s)) => shear::run(s, p, tel),
             (StageParams::Shells(p), _) => shells::run(p, tel),
             (StageParams::RandomEnsemble(p), _) => random_ensemble::run(p, tel),

@@ -1,0 +1,163 @@
+//! Shape of a hydrate cluster and how far it moved the grains around it:
+//! the numbers behind the thesis' finding that hydrate stays round and
+//! pushes grains apart in fine sediment, but fills the pore corners and
+//! leaves the grains in coarse sediment (p1 §2.2.1, p2 §3.4).
+
+use crate::model::{ParticleKind, Scene};
+use nalgebra::{Matrix2, Vector2};
+use std::collections::BTreeMap;
+use std::f64::consts::PI;
+
+/// Second-moment description of the disks of one kind, taken as one body.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ClusterShape {
+    pub disks: usize,
+    /// Σ π r², m².
+    pub area: f64,
+    pub centroid: Vector2<f64>,
+    /// Radius of gyration about the centroid (each disk with its own
+    /// r²/2), m.
+    pub gyration_radius: f64,
+    /// Compactness C = A / (2π R_g²): 1 for a solid round body, smaller for
+    /// a body that reaches out (into pore corners, along throats) or has
+    /// holes (a row of ten touching disks: 0.149).
+    pub compactness: f64,
+    /// √(λ₁/λ₂) of the second-moment tensor: 1 for a round body.
+    pub aspect_ratio: f64,
+    /// Angle of the major axis from +x, rad in (−π/2, π/2].
+    pub major_angle: f64,
+}
+
+pub fn cluster_shape(scene: &Scene, kind: ParticleKind) -> Option<ClusterShape> {
+    let p = &scene.particles;
+    let idx: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] == kind).collect();
+    if idx.is_empty() {
+        return None;
+    }
+    let area: f64 = idx.iter().map(|&i| PI * p.radius[i] * p.radius[i]).sum();
+    let centroid = idx
+        .iter()
+        .map(|&i| PI * p.radius[i] * p.radius[i] * p.pos[i])
+        .sum::<Vector2<f64>>()
+        / area;
+    let mut m = Matrix2::zeros();
+    for &i in &idx {
+        let a = PI * p.radius[i] * p.radius[i];
+        let d = p.pos[i] - centroid;
+        // A disk's own second moment is a r²/4 about each axis.
+        m += a * (d * d.transpose() + Matrix2::identity() * p.radius[i] * p.radius[i] / 4.0);
+    }
+    m /= area;
+    let rg2 = m.trace();
+    let (a, b, c) = (m[(0, 0)], m[(1, 1)], m[(0, 1)]);
+    let mean = 0.5 * (a + b);
+    let diff = (0.25 * (a - b) * (a - b) + c * c).sqrt();
+    let (l1, l2) = (mean + diff, (mean - diff).max(1e-300));
+    Some(ClusterShape {
+        disks: idx.len(),
+        area,
+        centroid,
+        gyration_radius: rg2.sqrt(),
+        compactness: area / (2.0 * PI * rg2),
+        aspect_ratio: (l1 / l2).sqrt(),
+        major_angle: 0.5 * (2.0 * c).atan2(a - b),
+    })
+}
+
+/// Mean displacement between `before` and `after` of the grains (disks not
+/// of `kind`, matched by id) whose centre in `before` lies within `within`
+/// of `centre`, in mean grain radii; and how many there were.
+pub fn grain_displacement(
+    before: &Scene,
+    after: &Scene,
+    kind: ParticleKind,
+    centre: Vector2<f64>,
+    within: f64,
+) -> (f64, usize) {
+    let a = &after.particles;
+    let now: BTreeMap<u32, Vector2<f64>> = (0..a.len())
+        .filter(|&i| a.kind[i] != kind)
+        .map(|i| (a.id[i], a.pos[i]))
+        .collect();
+    let b = &before.particles;
+    let (mut sum, mut rsum, mut n) = (0.0, 0.0, 0usize);
+    for i in 0..b.len() {
+        if b.kind[i] == kind || (b.pos[i] - centre).norm() > within {
+            continue;
+        }
+        if let Some(q) = now.get(&b.id[i]) {
+            sum += (q - b.pos[i]).norm();
+            rsum += b.radius[i];
+            n += 1;
+        }
+    }
+    if n == 0 {
+        (0.0, 0)
+    } else {
+        (sum / rsum, n)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{Material, Particles, Settings, WallSet};
+
+    fn scene_of(disks: &[(f64, f64, f64)]) -> Scene {
+        let mut p = Particles::default();
+        for (k, &(x, y, r)) in disks.iter().enumerate() {
+            p.push(
+                k as u32,
+                Vector2::new(x, y),
+                Vector2::zeros(),
+                0.0,
+                r,
+                1.0,
+                0,
+                ParticleKind::Hydrate,
+            );
+        }
+        let m = Material {
+            kn: 1.0,
+            ks: 1.0,
+            friction: 0.0,
+            density: 1.0,
+        };
+        Scene::new(
+            p,
+            vec![m],
+            WallSet::rectangle(100.0, 100.0, 1.0, 1.0, 0.0),
+            Settings::default(),
+            1,
+        )
+    }
+
+    #[test]
+    fn one_disk_is_round_and_fully_compact() {
+        let s = cluster_shape(&scene_of(&[(5.0, 5.0, 2.0)]), ParticleKind::Hydrate).unwrap();
+        assert!((s.compactness - 1.0).abs() < 1e-12);
+        assert!((s.aspect_ratio - 1.0).abs() < 1e-12);
+        assert!((s.centroid - Vector2::new(5.0, 5.0)).norm() < 1e-12);
+    }
+
+    #[test]
+    fn a_row_of_disks_is_elongated_along_its_axis() {
+        // Ten touching unit disks along a line at 30°.
+        let a = 30f64.to_radians();
+        let d: Vec<_> = (0..10)
+            .map(|k| {
+                (
+                    20.0 + 2.0 * k as f64 * a.cos(),
+                    20.0 + 2.0 * k as f64 * a.sin(),
+                    1.0,
+                )
+            })
+            .collect();
+        let s = cluster_shape(&scene_of(&d), ParticleKind::Hydrate).unwrap();
+        assert!((s.major_angle - a).abs() < 1e-9, "{s:?}");
+        // Moments: along Σ(2k − 9)²/10 + 1/4 = 33.25, across 1/4.
+        assert!((s.aspect_ratio - (33.25f64 / 0.25).sqrt()).abs() < 1e-9);
+        // C = 10π / (2π · 33.5).
+        assert!((s.compactness - 10.0 / 67.0).abs() < 1e-12);
+    }
+}
