@@ -98,6 +98,60 @@ pub fn grain_displacement(
     }
 }
 
+/// Pressure inside a surface-tensed cluster, Pa: the virial of the disks
+/// of `kind` within `radius` of `centre` (Irving–Kirkwood, 2D),
+/// P = (1/2A) [Σ m |v − v̄|² + Σ_pairs (x_i − x_j) · F_ij],
+/// A = π radius², with F_ij the Mie 7-6 / overlap-spring force on i from j
+/// for pairs whose midpoint is inside, and v̄ the cluster's mean velocity.
+/// For a round cluster of radius R at rest this is the Laplace pressure
+/// γ/R (2D) — what `tests/grow.rs` measures.
+pub fn interior_pressure(
+    scene: &Scene,
+    kind: ParticleKind,
+    centre: Vector2<f64>,
+    radius: f64,
+) -> f64 {
+    use crate::engine::mie_7_6::pair_force;
+    let p = &scene.particles;
+    let Some(st) = &scene.surface else {
+        return 0.0;
+    };
+    let gamma = st.effective_gamma();
+    let cutoff = st.cutoff.unwrap_or(f64::INFINITY);
+    let members: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] == kind).collect();
+    let (mut mv, mut m) = (Vector2::zeros(), 0.0);
+    for &i in &members {
+        mv += p.mass(i) * p.vel[i];
+        m += p.mass(i);
+    }
+    let vbar = if m > 0.0 { mv / m } else { Vector2::zeros() };
+    let inside = |q: Vector2<f64>| (q - centre).norm() <= radius;
+    let mut kinetic = 0.0;
+    for &i in &members {
+        if inside(p.pos[i]) {
+            kinetic += p.mass(i) * (p.vel[i] - vbar).norm_squared();
+        }
+    }
+    let mut virial = 0.0;
+    for (a, &i) in members.iter().enumerate() {
+        for &j in &members[a + 1..] {
+            if !inside(0.5 * (p.pos[i] + p.pos[j])) {
+                continue;
+            }
+            let d = p.pos[i] - p.pos[j];
+            let r = d.norm();
+            let sigma = p.radius[i] + p.radius[j];
+            if r >= cutoff * sigma {
+                continue;
+            }
+            // pair_force > 0 repels: F_ij = f (x_i − x_j)/r, so r_ij · F_ij = f r.
+            let f = pair_force(gamma, sigma, r).0;
+            virial += f * r;
+        }
+    }
+    (kinetic + virial) / (2.0 * std::f64::consts::PI * radius * radius)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

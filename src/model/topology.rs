@@ -200,3 +200,145 @@ impl Scene {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{Material, PairContact, Particles, Settings, WallContact, WallSet};
+
+    fn scene(n: usize) -> Scene {
+        let mut p = Particles::default();
+        for k in 0..n {
+            let pos = Vector2::new(1.0 + 2.0 * k as f64, 1.0);
+            p.push(
+                k as u32 * 10,
+                pos,
+                Vector2::new(0.5, -0.25),
+                0.3,
+                1.0,
+                900.0,
+                0,
+                ParticleKind::Hydrate,
+            );
+        }
+        let m = Material {
+            kn: 1.0,
+            ks: 1.0,
+            friction: 0.0,
+            density: 900.0,
+        };
+        Scene::new(
+            p,
+            vec![m],
+            WallSet::rectangle(100.0, 100.0, 1.0, 1.0, 0.0),
+            Settings::default(),
+            1,
+        )
+    }
+
+    #[test]
+    fn a_split_keeps_the_children_inside_the_parent_and_apart() {
+        let mut s = scene(3);
+        s.contacts.pairs = vec![
+            PairContact {
+                i: 0,
+                j: 1,
+                fs: 1.0,
+                fn_: 1.0,
+            },
+            PairContact {
+                i: 1,
+                j: 2,
+                fs: 2.0,
+                fn_: 2.0,
+            },
+        ];
+        s.contacts.walls = vec![WallContact {
+            i: 1,
+            w: 2,
+            fs: 0.0,
+            fn_: 1.0,
+        }];
+        let before: Vec<u32> = s.particles.id.clone();
+        let (c, r) = (s.particles.pos[1], s.particles.radius[1]);
+        let kids = s.split_disk(1, 0.7).unwrap();
+        assert_eq!(kids, [1, 3, 4]);
+        let p = &s.particles;
+        let rc = child_radius_ratio(3) * r;
+        for &k in &kids {
+            assert!(
+                (p.pos[k] - c).norm() + p.radius[k] <= r * (1.0 + 1e-12),
+                "inside the parent"
+            );
+            assert_eq!(p.vel[k], Vector2::new(0.5, -0.25));
+            assert_eq!(p.omega[k], 0.3);
+            assert!((p.radius[k] - rc).abs() < 1e-15);
+        }
+        for a in 0..3 {
+            for b in a + 1..3 {
+                let d = (p.pos[kids[a]] - p.pos[kids[b]]).norm();
+                assert!(
+                    d >= 2.0 * rc * (1.0 - 1e-12),
+                    "children apart: {d} vs {}",
+                    2.0 * rc
+                );
+            }
+        }
+        // Area lost: exactly 1 − 3 ρ² of the parent (p2-f5: 35.4 %).
+        let lost = 1.0 - 3.0 * rc * rc / (r * r);
+        assert!((lost - (1.0 - 3.0 * child_radius_ratio(3).powi(2))).abs() < 1e-12);
+        assert!((lost - 0.353_9).abs() < 1e-4);
+        // New ids, above every id the scene held; none reused.
+        for &k in &kids {
+            assert!(!before.contains(&p.id[k]));
+            assert!(p.id[k] > *before.iter().max().unwrap());
+        }
+        // The parent's contacts are gone, the others untouched.
+        assert!(s.contacts.pairs.is_empty());
+        assert!(s.contacts.walls.is_empty());
+        // Splitting again never hands out an id twice.
+        s.split_disk(0, 0.1).unwrap();
+        let mut ids = s.particles.id.clone();
+        ids.sort();
+        ids.dedup();
+        assert_eq!(ids.len(), s.particles.len());
+    }
+
+    #[test]
+    fn removal_compacts_in_order_and_remaps_contacts() {
+        let mut s = scene(5);
+        s.contacts.pairs = vec![
+            PairContact {
+                i: 0,
+                j: 3,
+                fs: 1.0,
+                fn_: 1.0,
+            },
+            PairContact {
+                i: 1,
+                j: 2,
+                fs: 2.0,
+                fn_: 2.0,
+            },
+            PairContact {
+                i: 3,
+                j: 4,
+                fs: 3.0,
+                fn_: 3.0,
+            },
+        ];
+        s.remove_particles(&[2, 0]).unwrap();
+        assert_eq!(s.particles.id, vec![10, 30, 40]);
+        assert_eq!(s.contacts.pairs.len(), 1);
+        assert_eq!(
+            (
+                s.contacts.pairs[0].i,
+                s.contacts.pairs[0].j,
+                s.contacts.pairs[0].fs
+            ),
+            (1, 2, 3.0)
+        );
+        assert!(s.remove_particles(&[1, 1]).is_err());
+        assert!(s.remove_particles(&[7]).is_err());
+    }
+}

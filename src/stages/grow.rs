@@ -90,7 +90,7 @@ fn d_density() -> f64 {
     920.0
 }
 fn d_energy() -> f64 {
-    0.7
+    0.2
 }
 fn d_kick() -> f64 {
     0.02
@@ -122,7 +122,8 @@ fn d_every() -> u64 {
 #[serde(deny_unknown_fields)]
 pub struct GrowParams {
     /// Hydrate area rate per box area, 1/s: the hydrate area grows by
-    /// `area_rate` × (box area at the start) per second, unless the Δr
+    /// `area_rate` × (the box area, as it is at that step) per second —
+    /// a function of the state, so a resumed run continues exactly — unless the Δr
     /// limits cut it (early growth, few disks). Required.
     pub area_rate: f64,
     /// Stop when hydrate area / box area reaches this (0 < f < 1). Required.
@@ -187,8 +188,12 @@ pub struct GrowParams {
     /// crystal slides along grains as a liquid would; the thesis gives none).
     #[serde(default)]
     pub friction: f64,
-    /// Agitation: target mean kinetic energy in well depths γ_eff · 2 r_max.
-    /// Default 0.7 (the du Noüy fluid).
+    /// Agitation: target mean kinetic energy in well depths γ_eff · 2 r̄,
+    /// r̄ = 0.732 r_max the mean disk radius between split and regrowth.
+    /// Default 0.2. The du Noüy fluid's 0.7 evaporates a free growing
+    /// cluster of these polydisperse disks (compactness 0.01–0.06 at three
+    /// radii, `examples/free_cluster`, against 0.72–0.82 at 0.2; du Noüy's
+    /// equal disks were held in a box), so the hydrate runs cooler.
     #[serde(default = "d_energy")]
     pub kinetic_energy: f64,
     /// Agitation kick probability per step and disk. Default 0.02.
@@ -305,6 +310,12 @@ impl GrowParams {
         self.gamma * self.correction
     }
 }
+
+/// Mean radius of a growing hydrate disk in units of its maximum: disks
+/// live between a fresh child (0.4641) and the split (1). The agitation's
+/// well depth γ_eff · 2r is taken at this radius, so the hydrate is the
+/// du Noüy fluid at its mean disk size.
+pub const MEAN_RADIUS_RATIO: f64 = 0.5 * (1.0 + 0.464_101_615_137_754_6);
 
 /// One record of the growth channel.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -423,7 +434,7 @@ fn install_hydrate(scene: &mut Scene, p: &GrowParams) -> Result<(u32, f64)> {
     });
     scene.agitation = Some(Agitation {
         kind: ParticleKind::Hydrate,
-        target_energy: p.kinetic_energy * g_eff * 2.0 * r_max,
+        target_energy: p.kinetic_energy * g_eff * 2.0 * MEAN_RADIUS_RATIO * r_max,
         kick_probability: p.kick_probability,
         damping: p.hydrate_damping,
         seed: p.seed,
@@ -599,6 +610,7 @@ pub fn run(input: &Scene, p: &GrowParams, tel: &mut TelemetryWriter) -> Result<S
         fract: p.fract,
         gamma_eff: p.gamma_eff(),
     };
+    let mut law = law;
     let mut ws = Workspace::default();
     let mut counts = GrowthCounts::default();
     let mut splits = 0u64;
@@ -607,6 +619,7 @@ pub fn run(input: &Scene, p: &GrowParams, tel: &mut TelemetryWriter) -> Result<S
     while steps < p.max_steps {
         steps += 1;
         let dt = time_step(&scene).context("grow: no free particle to integrate")?;
+        law.area_rate = p.area_rate * scene.box_area();
         counts.add(&growth::grow(&mut scene, &law, dt));
         let stats = step(&mut scene, &mut ws, dt)?;
         for (i, j, mode) in &stats.bond_breaks {

@@ -1,0 +1,232 @@
+//! The grow stage: restart equality, the energy bound of eq. 15, a free
+//! cluster that grows round, and bad input refused before stepping.
+//! (Byte-identical reruns with 1 and 2 threads are covered by
+//! `determinism.rs`, whose smoke figures run the `pore_growth` pipeline.)
+
+mod common;
+
+use clathrate::analysis::hydrate_shape::{cluster_shape, interior_pressure};
+use clathrate::analysis::state_digest::state_digest;
+use clathrate::engine::growth::{self, Growth};
+use clathrate::engine::mie_7_6::pair_potential;
+use clathrate::engine::{step, time_step, Workspace};
+use clathrate::model::{ParticleKind, Particles, Scene, Settings, WallSet};
+use clathrate::stages::{grow, GrowParams, StageParams};
+use clathrate::telemetry::TelemetryWriter;
+
+fn params(pairs: &[(&str, toml::Value)]) -> GrowParams {
+    let mut t = toml::Table::new();
+    for (k, v) in pairs {
+        t.insert(k.to_string(), v.clone());
+    }
+    match StageParams::parse("grow", t).expect("grow params parse") {
+        StageParams::Grow(p) => p,
+        _ => unreachable!(),
+    }
+}
+
+fn f(x: f64) -> toml::Value {
+    toml::Value::Float(x)
+}
+
+fn run(scene: &Scene, p: &GrowParams) -> anyhow::Result<Scene> {
+    p.validate()?;
+    let mut tel = TelemetryWriter::new("grow")?;
+    grow::run(scene, p, &mut tel)
+}
+
+/// The compressed sand sample of the smoke `pore_growth` pipeline.
+fn compressed_sand() -> Scene {
+    let dir = tempfile::tempdir().unwrap();
+    let path = common::root().join("pipeline/pore_growth.toml");
+    let r = common::run(&path, dir.path(), None, &[], Some("compress"));
+    common::load(dir.path(), &r.last().unwrap().id).scene
+}
+
+fn sand_growth(target: f64, nuclei: i64) -> GrowParams {
+    params(&[
+        ("area_rate", f(100.0)),
+        ("target_area_fraction", f(target)),
+        ("walls", toml::Value::String("servo".into())),
+        ("stress", f(2.0e4)),
+        ("nuclei", toml::Value::Integer(nuclei)),
+    ])
+}
+
+#[test]
+fn grow_restarted_from_a_mid_growth_checkpoint_equals_the_one_go_run() {
+    let sand = compressed_sand();
+    let whole = run(&sand, &sand_growth(1.6e-3, 1)).unwrap();
+    let half = run(&sand, &sand_growth(0.8e-3, 1)).unwrap();
+    // The checkpoint the cache would write: canonical floats.
+    let mut half = half;
+    half.canonicalize();
+    let rest = run(&half, &sand_growth(1.6e-3, 0)).unwrap();
+    assert!(half.step < whole.step && rest.step == whole.step);
+    assert_eq!(state_digest(&rest), state_digest(&whole));
+    // And the hydrate did grow and split on the way.
+    let hydrate = |s: &Scene| {
+        s.particles
+            .kind
+            .iter()
+            .filter(|k| **k == ParticleKind::Hydrate)
+            .count()
+    };
+    assert!(hydrate(&whole) > 30, "{} hydrate disks", hydrate(&whole));
+}
+
+/// A scene with no grains: rigid walls far away, a free cluster in zero gravity.
+fn empty_box(side: f64) -> Scene {
+    Scene::new(
+        Particles::default(),
+        vec![],
+        WallSet::rectangle(side, side, 1e9, 0.0, 0.0),
+        Settings {
+            max_overlap_ratio: 1.0,
+            ..Settings::default()
+        },
+        1,
+    )
+}
+
+fn free_growth(r_max: f64, side: f64, radius: f64, first: bool) -> GrowParams {
+    let frac = 0.85 * std::f64::consts::PI * (radius * r_max).powi(2) / (side * side);
+    params(&[
+        ("area_rate", f(200.0)),
+        ("target_area_fraction", f(frac)),
+        ("max_radius", f(r_max)),
+        ("walls", toml::Value::String("rigid".into())),
+        ("nuclei", toml::Value::Integer(if first { 1 } else { 0 })),
+        ("telemetry_every", toml::Value::Integer(1000)),
+    ])
+}
+
+#[test]
+fn growth_adds_at_most_fract_of_the_separation_energy_per_step() {
+    let (r_max, side) = (1e-6, 120e-6);
+    let s = run(&empty_box(side), &free_growth(r_max, side, 8.0, true)).unwrap();
+    let st = s.surface.clone().unwrap();
+    let (g, cutoff) = (st.effective_gamma(), st.cutoff.unwrap());
+    let mut grown = s.clone();
+    let dt = time_step(&s).unwrap();
+    // A rate far above the limits, so every increment is a limit.
+    let law = Growth {
+        kind: ParticleKind::Hydrate,
+        area_rate: 1.0,
+        fract: 0.2,
+        gamma_eff: g,
+    };
+    let c = growth::grow(&mut grown, &law, dt);
+    assert_eq!(c.by_rate, 0);
+    assert!(c.by_energy + c.by_motion > 50);
+    let (p, q) = (&s.particles, &grown.particles);
+    let mut worst = 0.0_f64;
+    for i in 0..p.len() {
+        for j in i + 1..p.len() {
+            let r = (p.pos[j] - p.pos[i]).norm();
+            let (s0, s1) = (p.radius[i] + p.radius[j], q.radius[i] + q.radius[j]);
+            if r >= cutoff * s1 {
+                continue;
+            }
+            let added = pair_potential(g, s1, r) - pair_potential(g, s0, r);
+            // Separation energy of the pair: the well depth γσ.
+            worst = worst.max(added / (g * s0));
+        }
+    }
+    assert!(
+        worst <= 0.2,
+        "largest energy added to a pair: {worst} E_sep"
+    );
+    // The motion limit binds here (Δr_t ≈ 2 % of Δr_E at dt_safety 0.2).
+    assert!(c.by_motion > c.by_energy);
+}
+
+#[test]
+fn a_free_cluster_grows_round_at_three_radii() {
+    let (r_max, side) = (1e-6, 120e-6);
+    let mut s = empty_box(side);
+    let mut report = Vec::new();
+    for (k, radius) in [6.0, 9.0, 13.0].into_iter().enumerate() {
+        s = run(&s, &free_growth(r_max, side, radius, k == 0)).unwrap();
+        // Hold without growth, then measure.
+        let mut ws = Workspace::default();
+        let (mut p_sum, mut n) = (0.0, 0);
+        for t in 0..4000 {
+            let dt = time_step(&s).unwrap();
+            step(&mut s, &mut ws, dt).unwrap();
+            if t >= 1000 && t % 20 == 0 {
+                let sh = cluster_shape(&s, ParticleKind::Hydrate).unwrap();
+                let r = (sh.area / std::f64::consts::PI).sqrt();
+                p_sum += interior_pressure(&s, ParticleKind::Hydrate, sh.centroid, 0.5 * r);
+                n += 1;
+            }
+        }
+        let sh = cluster_shape(&s, ParticleKind::Hydrate).unwrap();
+        let r = (sh.area / 0.85 / std::f64::consts::PI).sqrt();
+        let g = s.surface.as_ref().unwrap().effective_gamma();
+        report.push((
+            radius,
+            sh.disks,
+            sh.aspect_ratio,
+            sh.compactness,
+            p_sum / n as f64 * r / g,
+        ));
+    }
+    eprintln!("R/r_max, disks, aspect ratio, compactness, P_in R / γ_eff: {report:?}");
+    for &(radius, _, aspect, compact, _) in &report {
+        // Bounds around the measured aspect ratios 1.31–1.43 and
+        // compactness 0.80 (seed 1): round and condensed, not a gas (0.7
+        // well depths of agitation gives compactness 0.01–0.06). The
+        // interior virial pressure P_in R / γ_eff printed above is not the
+        // Laplace value 1 (measured −0.2 … −0.34): see README, limitations.
+        assert!(aspect < 1.9, "R = {radius}: aspect ratio {aspect}");
+        assert!(compact > 0.6, "R = {radius}: compactness {compact}");
+    }
+}
+
+#[test]
+fn bad_grow_input_is_refused_with_the_key_named() {
+    let msg = |p: &GrowParams, s: &Scene| format!("{:#}", run(s, p).unwrap_err());
+    let side = 120e-6;
+    let base = |extra: &[(&str, toml::Value)]| {
+        let mut v = vec![
+            ("area_rate", f(200.0)),
+            ("target_area_fraction", f(0.01)),
+            ("max_radius", f(1e-6)),
+        ];
+        v.extend(extra.iter().cloned());
+        params(&v)
+    };
+    let empty = empty_box(side);
+    let m = msg(
+        &base(&[("near", toml::Value::Array(vec![f(1.5), f(0.5)]))]),
+        &empty,
+    );
+    assert!(
+        m.contains("near[0]") && m.contains("outside the box"),
+        "{m}"
+    );
+    let m = msg(&base(&[("area_rate", f(1e9))]), &empty);
+    assert!(m.contains("area_rate") && m.contains("Δr limits"), "{m}");
+    let m = msg(&base(&[("nuclei", toml::Value::Integer(0))]), &empty);
+    assert!(m.contains("nuclei") && m.contains("has none"), "{m}");
+    let m = msg(
+        &base(&[("walls", toml::Value::String("servo".into()))]),
+        &empty,
+    );
+    assert!(m.contains("stress"), "{m}");
+    let m = msg(
+        &params(&[("area_rate", f(200.0)), ("target_area_fraction", f(0.01))]),
+        &empty,
+    );
+    assert!(m.contains("max_radius"), "{m}");
+    let m = msg(&base(&[("target_area_fraction", f(1.5))]), &empty);
+    assert!(m.contains("target_area_fraction"), "{m}");
+    // An unknown key is a parse error naming it.
+    let mut t = toml::Table::new();
+    t.insert("area_rate".into(), f(1.0));
+    t.insert("target_area_fraction".into(), f(0.01));
+    t.insert("grwoth".into(), f(1.0));
+    let e = format!("{:#}", StageParams::parse("grow", t).unwrap_err());
+    assert!(e.contains("grwoth"), "{e}");
+}
