@@ -5,7 +5,8 @@
 use clathrate::analysis::hydrate_shape::{cluster_shape, interior_pressure};
 use clathrate::engine::{step, time_step, Workspace};
 use clathrate::model::{ParticleKind, Particles, Scene, Settings, WallSet};
-use clathrate::stages::{grow, GrowParams, StageParams};
+use clathrate::registry::StageParams;
+use clathrate::stages::{grow, GrowParams};
 use clathrate::telemetry::TelemetryWriter;
 
 fn main() -> anyhow::Result<()> {

@@ -8,10 +8,12 @@
 
 pub mod analysis;
 pub mod bench;
+pub mod check;
 pub mod engine;
 pub mod experiments;
 pub mod figures;
 pub mod model;
 pub mod pipeline;
+pub mod registry;
 pub mod stages;
 pub mod telemetry;

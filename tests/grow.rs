@@ -11,7 +11,8 @@ use clathrate::engine::growth::{self, Growth};
 use clathrate::engine::mie_7_6::pair_potential;
 use clathrate::engine::{step, time_step, Workspace};
 use clathrate::model::{ParticleKind, Particles, Scene, Settings, WallSet};
-use clathrate::stages::{grow, GrowParams, StageParams};
+use clathrate::registry::StageParams;
+use clathrate::stages::{grow, GrowParams};
 use clathrate::telemetry::TelemetryWriter;
 
 fn params(pairs: &[(&str, toml::Value)]) -> GrowParams {

@@ -15,13 +15,12 @@
 //! The walls do not attract (contact only), so the liquid meets them with a
 //! convex shape.
 
-use super::shells::{check_correction, check_cutoff};
+use crate::check;
 use crate::engine::{agitation::mean_energy, step, time_step, Workspace};
 use crate::model::{
     Agitation, Material, ParticleKind, Particles, RngState, Scene, Settings, SurfaceTension,
     WallSet,
 };
-use crate::stages::check;
 use crate::telemetry::TelemetryWriter;
 use anyhow::{bail, Context, Result};
 use nalgebra::Vector2;
@@ -170,7 +169,7 @@ impl ProbeLayers {
 impl DuNouyParams {
     pub fn validate(&self) -> Result<()> {
         check::positive("gamma", self.gamma)?;
-        check_correction(self.correction)?;
+        check::correction(self.correction)?;
         if self.disks < 10 {
             bail!("`disks` = {} must be ≥ 10", self.disks);
         }
@@ -179,7 +178,7 @@ impl DuNouyParams {
             bail!("`size_ratio` = {} must be ≥ 1", self.size_ratio);
         }
         check::positive("density", self.density)?;
-        check_cutoff(self.cutoff)?;
+        check::cutoff(self.cutoff)?;
         if self.probe_columns == 0 || self.probe_rows < 2 {
             bail!("the probe needs ≥ 1 column and ≥ 2 rows");
         }

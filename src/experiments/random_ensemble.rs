@@ -12,10 +12,9 @@
 //! extraction energy is normalised by the surface a disk losing six
 //! neighbours creates, E / (6 γ d_probe) (eqs. 8–9, fig. 2).
 
-use super::shells::{check_correction, check_cutoff};
+use crate::check;
 use crate::engine::{step, Workspace};
 use crate::model::{Material, ParticleKind, Scene, SurfaceTension};
-use crate::stages::check;
 use crate::stages::prepare::{self, PrepareParams, WallParams};
 use crate::telemetry::TelemetryWriter;
 use anyhow::{bail, Context, Result};
@@ -125,7 +124,7 @@ pub struct ProbeTrace {
 impl RandomEnsembleParams {
     pub fn validate(&self) -> Result<()> {
         check::positive("gamma", self.gamma)?;
-        check_correction(self.correction)?;
+        check::correction(self.correction)?;
         check::positive("r_min", self.r_min)?;
         if !(self.size_ratio >= 1.0 && self.size_ratio.is_finite()) {
             bail!("`size_ratio` = {} must be ≥ 1", self.size_ratio);
@@ -140,7 +139,7 @@ impl RandomEnsembleParams {
             bail!("`seeds` must not be empty");
         }
         for &c in &self.cutoffs {
-            check_cutoff(as_cutoff(c))?;
+            check::cutoff(as_cutoff(c))?;
         }
         for &s in &self.probe_scales {
             check::positive("probe_scales", s)?;

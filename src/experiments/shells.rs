@@ -10,11 +10,11 @@
 //! E = Σ −F·Δx is summed (eq. 18, a left Riemann sum). The analytic value is
 //! Σ −w(r_j) over the ensemble for infinite separation.
 
+use crate::check;
 use crate::engine::mie_7_6::pair_potential;
 use crate::engine::{step, Workspace};
 use crate::experiments::lattice::{half_plane_shells, site};
 use crate::model::{Material, ParticleKind, Particles, Scene, Settings, SurfaceTension, WallSet};
-use crate::stages::check;
 use crate::telemetry::TelemetryWriter;
 use anyhow::{bail, Result};
 use nalgebra::Vector2;
@@ -92,7 +92,7 @@ pub struct ShellsResult {
 impl ShellsParams {
     pub fn validate(&self) -> Result<()> {
         check::positive("gamma", self.gamma)?;
-        check_correction(self.correction)?;
+        check::correction(self.correction)?;
         check::positive("diameter", self.diameter)?;
         if self.max_shells == 0 || self.max_shells > 40 {
             bail!("`max_shells` = {} is out of range [1, 40]", self.max_shells);
@@ -104,7 +104,7 @@ impl ShellsParams {
             );
         }
         check::positive("separation", self.separation)?;
-        check_cutoff(self.cutoff)?;
+        check::cutoff(self.cutoff)?;
         if self.figure_shells == 0 || self.figure_shells > self.max_shells {
             bail!(
                 "`figure_shells` = {} must be in [1, max_shells]",
@@ -122,25 +122,6 @@ impl ShellsParams {
             cutoff: self.cutoff,
         }
     }
-}
-
-/// Named checks shared by the experiments.
-pub fn check_correction(c: f64) -> Result<()> {
-    check::finite("correction", c)?;
-    if !(c > 0.0 && c <= 2.0) {
-        bail!("`correction` = {c} is out of range (0, 2]");
-    }
-    Ok(())
-}
-
-pub fn check_cutoff(c: Option<f64>) -> Result<()> {
-    if let Some(c) = c {
-        check::finite("cutoff", c)?;
-        if c < 1.0 {
-            bail!("`cutoff` = {c} σ must be ≥ 1 σ");
-        }
-    }
-    Ok(())
 }
 
 /// Fixed ensemble of `shells` shells plus the probe (index 0, fixed; driven

@@ -22,7 +22,7 @@ use crate::engine::{step, time_step, Workspace};
 use crate::model::walls::{BOTTOM, LEFT, RIGHT, TOP};
 use crate::model::{ParticleKind, Scene};
 use crate::pipeline::PipelineSpec;
-use crate::stages::StageParams;
+use crate::registry::StageParams;
 use anyhow::{bail, Context, Result};
 use nalgebra::Vector2;
 use plotters::style::{RGBColor, BLACK};

@@ -8,13 +8,14 @@ use super::cache::Cache;
 use super::checkpoint::{Checkpoint, Provenance};
 use super::spec::{Override, PipelineSpec, Scale};
 use super::{sha256_hex, CODE_FINGERPRINT};
-use crate::stages::StageParams;
+use crate::registry::StageParams;
 use crate::telemetry::TelemetryWriter;
 use anyhow::{anyhow, bail, Context, Result};
 use std::path::{Path, PathBuf};
 
-/// Version of the cache-key scheme itself.
-const KEY_SCHEME: &[u8] = b"clathrate-cache-key-v1";
+/// Version of the cache-key scheme itself (v2: the params bytes are the
+/// stage's own struct, not the registry enum with its variant index).
+const KEY_SCHEME: &[u8] = b"clathrate-cache-key-v2";
 
 #[derive(Clone, Debug)]
 pub struct RunOptions {

@@ -14,7 +14,7 @@
 //! width = 0.002
 //! ```
 
-use crate::stages::StageParams;
+use crate::registry::StageParams;
 use anyhow::{anyhow, bail, Context, Result};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -187,13 +187,13 @@ impl PipelineSpec {
         let mut stages = Vec::new();
         for (index, s) in raw.stages.iter().enumerate() {
             let kind = s.kind.clone().unwrap_or_else(|| s.name.clone());
-            if !crate::stages::STAGE_KINDS.contains(&kind.as_str()) {
+            if !crate::registry::STAGE_KINDS.contains(&kind.as_str()) {
                 let line = locate_key(&text, index, if s.kind.is_some() { "kind" } else { "name" });
                 bail!(
                     "{shown}{}: stage `{}` has unknown kind `{kind}` (known: {})",
                     line.map(|l| format!(":{l}")).unwrap_or_default(),
                     s.name,
-                    crate::stages::STAGE_KINDS.join(", ")
+                    crate::registry::STAGE_KINDS.join(", ")
                 );
             }
             let mut table = s.params.clone();

@@ -5,7 +5,7 @@
 //! force carried over — so installing bonds does not jolt the sample.
 //! Stiffness defaults to the contact's (springs in series).
 
-use super::check;
+use crate::check;
 use crate::engine::contact_linear::LinearSpring;
 use crate::engine::neighbours::CellGrid;
 use crate::model::{Bond, Scene};

@@ -7,8 +7,8 @@
 //! The servo stays installed in the output scene, so a later stage (growth,
 //! shear) keeps holding the stress.
 
-use super::check;
 use super::cycle::cycle;
+use crate::check;
 use crate::engine::time_step;
 use crate::model::{walls, Scene, Servo};
 use crate::telemetry::TelemetryWriter;
@@ -88,10 +88,12 @@ pub struct CompressParams {
     /// Consecutive converged steps required.
     #[serde(default = "d_hold")]
     pub hold_steps: u64,
-    /// Override the scene's local damping α for this stage.
+    /// Local damping α for this stage only (default: the scene's, 0.7 from
+    /// `prepare`); the output keeps the input's.
     #[serde(default)]
     pub damping: Option<f64>,
-    /// Override the scene's time step safety factor.
+    /// Time-step safety factor for this stage only (default: the scene's,
+    /// 0.2); the output keeps the input's.
     #[serde(default)]
     pub dt_safety: Option<f64>,
     /// Density (mass) scaling for this stage: every particle's density is
@@ -180,6 +182,10 @@ impl CompressParams {
 
 pub fn run(input: &Scene, p: &CompressParams, tel: &mut TelemetryWriter) -> Result<Scene> {
     let mut scene = input.clone();
+    // `damping` and `dt_safety` are this stage's knobs: the output keeps
+    // the input's settings, so a later stage (shear, grow) is not changed
+    // by a `--set compress.dt_safety=…`.
+    let settings = scene.settings.clone();
     if let Some(d) = p.damping {
         scene.settings.damping = d;
     }
@@ -260,7 +266,9 @@ pub fn run(input: &Scene, p: &CompressParams, tel: &mut TelemetryWriter) -> Resu
             }),
         )?;
     }
-    // Back to the true masses (exactly: the originals are restored).
+    // Back to the true masses (exactly: the originals are restored) and to
+    // the input's integration settings.
     scene.particles.density = densities;
+    scene.settings = settings;
     Ok(scene)
 }

@@ -24,14 +24,13 @@
 //! surface tension and the agitation (properties of the matter, which a
 //! later shear or decay stage keeps).
 
-use super::check;
 use super::cycle::record;
 use crate::analysis::pores::largest_pore_near;
+use crate::check;
 use crate::engine::growth::{self, Growth, GrowthCounts};
 use crate::engine::mie_7_6::OVERLAP_STIFFNESS_FACTOR;
 use crate::engine::splitting::{max_radii, split_oversized};
 use crate::engine::{step, time_step, Workspace};
-use crate::experiments::shells::{check_correction, check_cutoff};
 use crate::model::topology::NewParticle;
 use crate::model::walls::{RIGHT, TOP};
 use crate::model::{Agitation, Material, ParticleKind, Scene, Servo, SurfaceTension};
@@ -255,8 +254,8 @@ impl GrowParams {
             );
         }
         check::positive("gamma", self.gamma)?;
-        check_correction(self.correction)?;
-        check_cutoff(self.cutoff)?;
+        check::correction(self.correction)?;
+        check::cutoff(self.cutoff)?;
         if !(self.fract > 0.0 && self.fract <= 1.0) {
             bail!("`fract` = {} is out of range (0, 1]", self.fract);
         }

@@ -5,7 +5,7 @@
 //! uniformly within ±`orientation_range` degrees of horizontal from the
 //! scene's ChaCha stream. The sample is left at rest for `compress`.
 
-use super::check;
+use crate::check;
 use crate::model::{ContactStore, Particles, Scene};
 use crate::telemetry::TelemetryWriter;
 use anyhow::{bail, Result};

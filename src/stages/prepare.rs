@@ -9,8 +9,8 @@
 //! geometrically in `expansion_stages` steps back to full size, each followed
 //! by `steps_per_expansion` damped steps with velocities zeroed first.
 
-use super::check;
 use super::cycle::cycle;
+use crate::check;
 use crate::engine::time_step;
 use crate::model::{
     ContactStore, Material, ParticleKind, Particles, RngState, Scene, Settings, WallSet,

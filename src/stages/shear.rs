@@ -10,8 +10,8 @@
 //! the inertial number I = γ̇ d̄ √(ρ/σ_n), γ̇ = v / H, must stay below
 //! `max_inertial_number` (default 1e-3), else the stage refuses to run.
 
-use super::check;
 use super::cycle::cycle;
+use crate::check;
 use crate::engine::time_step;
 use crate::model::walls::{BOTTOM, LEFT, RIGHT, TOP};
 use crate::model::{ContactStore, Scene, Servo};

@@ -1,0 +1,116 @@
+//! The stage registry: one line per stage kind. Adding a stage is one file
+//! (its params struct with `validate`, and its `run`) plus one line here;
+//! the macro makes the typed `StageParams` enum and its dispatch.
+//!
+//! The cache key hashes the stage kind (a string) and the bincode of the
+//! stage's own params — not the enum's variant index, which would change
+//! when a line is added above it.
+
+use crate::experiments::du_nouy::{self, DuNouyParams};
+use crate::experiments::random_ensemble::{self, RandomEnsembleParams};
+use crate::experiments::shells::{self, ShellsParams};
+use crate::model::Scene;
+use crate::stages::{bond, compress, grow, plates, prepare, shear};
+use crate::stages::{
+    BondParams, CompressParams, GrowParams, PlatesParams, PrepareParams, ShearParams,
+};
+use crate::telemetry::TelemetryWriter;
+use anyhow::{bail, Result};
+use serde::Serialize;
+
+/// The input scene of a stage that continues from a checkpoint.
+fn input<'a>(s: Option<&'a Scene>, kind: &str) -> Result<&'a Scene> {
+    match s {
+        Some(s) => Ok(s),
+        None => bail!("stage `{kind}` needs an input checkpoint"),
+    }
+}
+
+fn bytes<T: Serialize>(p: &T) -> Vec<u8> {
+    bincode::serde::encode_to_vec(p, bincode::config::standard()).expect("params encode")
+}
+
+macro_rules! registry {
+    ($($variant:ident($ty:ty) = $name:literal, input: $needs:literal, run: $run:expr;)*) => {
+        /// Stage kinds this build knows, in pipeline order, then the
+        /// paper-p2 experiments.
+        pub const STAGE_KINDS: &[&str] = &[$($name),*];
+
+        /// Typed, validated parameters of one stage run.
+        #[derive(Clone, Debug, PartialEq, Serialize)]
+        pub enum StageParams {
+            $($variant($ty)),*
+        }
+
+        impl StageParams {
+            /// Typed parameters from a merged TOML table. Unknown keys and
+            /// wrong types are errors (serde `deny_unknown_fields`).
+            pub fn parse(kind: &str, table: toml::Table) -> Result<Self> {
+                let v = toml::Value::Table(table);
+                Ok(match kind {
+                    $($name => StageParams::$variant(v.try_into()?),)*
+                    other => bail!(
+                        "unknown stage kind `{other}` (known: {})",
+                        STAGE_KINDS.join(", ")
+                    ),
+                })
+            }
+
+            pub fn kind(&self) -> &'static str {
+                match self {
+                    $(StageParams::$variant(_) => $name),*
+                }
+            }
+
+            /// Range checks, before any stepping. Errors name the key and value.
+            pub fn validate(&self) -> Result<()> {
+                match self {
+                    $(StageParams::$variant(p) => p.validate()),*
+                }
+            }
+
+            /// Whether the stage continues from an input checkpoint.
+            pub fn needs_input(&self) -> bool {
+                match self {
+                    $(StageParams::$variant(_) => $needs),*
+                }
+            }
+
+            /// Exact, canonical encoding of the stage's own params (floats
+            /// bit-exact), the bytes that go into the cache key.
+            pub fn canonical_bytes(&self) -> Vec<u8> {
+                match self {
+                    $(StageParams::$variant(p) => bytes(p)),*
+                }
+            }
+
+            pub fn run(&self, scene: Option<&Scene>, tel: &mut TelemetryWriter) -> Result<Scene> {
+                match self {
+                    $(StageParams::$variant(p) => {
+                        let run: fn(&$ty, Option<&Scene>, &mut TelemetryWriter) -> Result<Scene> = $run;
+                        run(p, scene, tel)
+                    }),*
+                }
+            }
+        }
+    };
+}
+
+registry! {
+    Prepare(PrepareParams) = "prepare", input: false, run: |p, _, t| prepare::run(p, t);
+    Plates(PlatesParams) = "plates", input: true, run: |p, s, t| plates::run(input(s, "plates")?, p, t);
+    Compress(CompressParams) = "compress", input: true, run: |p, s, t| compress::run(input(s, "compress")?, p, t);
+    Bond(BondParams) = "bond", input: true, run: |p, s, t| bond::run(input(s, "bond")?, p, t);
+    Grow(GrowParams) = "grow", input: true, run: |p, s, t| grow::run(input(s, "grow")?, p, t);
+    Shear(ShearParams) = "shear", input: true, run: |p, s, t| shear::run(input(s, "shear")?, p, t);
+    Shells(ShellsParams) = "shells", input: false, run: |p, _, t| shells::run(p, t);
+    RandomEnsemble(RandomEnsembleParams) = "random_ensemble", input: false, run: |p, _, t| random_ensemble::run(p, t);
+    DuNouy(DuNouyParams) = "du_nouy", input: false, run: |p, _, t| du_nouy::run(p, t);
+}
+
+impl StageParams {
+    /// Human-readable canonical form stored in provenance.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string(self).expect("params to json")
+    }
+}
