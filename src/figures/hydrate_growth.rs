@@ -149,11 +149,11 @@ fn draw(
     let mut segments = Vec::new();
     if arrows {
         let f = forces(s)?;
-        for i in 0..p.len() {
-            if p.kind[i] != ParticleKind::Hydrate || !inside(i) || f[i].norm() == 0.0 {
+        for (i, fi) in f.iter().enumerate() {
+            if p.kind[i] != ParticleKind::Hydrate || !inside(i) || fi.norm() == 0.0 {
                 continue;
             }
-            let d = f[i] / f[i].norm() * p.radius[i];
+            let d = fi / fi.norm() * p.radius[i];
             segments.push(Segment {
                 a: (p.pos[i].x, p.pos[i].y),
                 b: (p.pos[i].x + d.x, p.pos[i].y + d.y),

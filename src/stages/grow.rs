@@ -441,13 +441,16 @@ fn install_hydrate(scene: &mut Scene, p: &GrowParams) -> Result<(u32, f64)> {
     Ok((index as u32, r_max))
 }
 
-/// Place the nuclei; returns (id, position, radius, pore radius) of each.
-fn nucleate(
-    scene: &mut Scene,
-    p: &GrowParams,
-    material: u32,
-    r_max: f64,
-) -> Result<Vec<(u32, Vector2<f64>, f64, f64)>> {
+/// A placed nucleus: id, position, radius and the radius of its pore.
+struct Nucleus {
+    id: u32,
+    pos: Vector2<f64>,
+    radius: f64,
+    pore: f64,
+}
+
+/// Place the nuclei.
+fn nucleate(scene: &mut Scene, p: &GrowParams, material: u32, r_max: f64) -> Result<Vec<Nucleus>> {
     let parts = &scene.particles;
     let grain_max = (0..parts.len())
         .filter(|&i| parts.kind[i] != ParticleKind::Hydrate)
@@ -457,7 +460,7 @@ fn nucleate(
     // or next to); without grains, the point itself.
     let search = if grain_max > 0.0 { grain_max } else { 0.0 };
     let r_seed = p.seed_radius * r_max;
-    let mut placed: Vec<(u32, Vector2<f64>, f64, f64)> = Vec::new();
+    let mut placed: Vec<Nucleus> = Vec::new();
     let attempts = 100 * p.nuclei as u64;
     let mut k = 0u64;
     while (placed.len() as u32) < p.nuclei {
@@ -485,9 +488,7 @@ fn nucleate(
             let c = crate::analysis::pores::clearance(s, target, |_| false);
             (target, c)
         };
-        let taken = placed
-            .iter()
-            .any(|&(_, x, _, r)| (x - q).norm() < r.max(pore));
+        let taken = placed.iter().any(|n| (n.pos - q).norm() < n.pore.max(pore));
         if pore <= r_seed || taken {
             if p.nuclei == 1 {
                 bail!(
@@ -508,7 +509,12 @@ fn nucleate(
             material,
             kind: ParticleKind::Hydrate,
         })?;
-        placed.push((scene.particles.id[i], q, r_seed, pore));
+        placed.push(Nucleus {
+            id: scene.particles.id[i],
+            pos: q,
+            radius: r_seed,
+            pore,
+        });
     }
     Ok(placed)
 }
@@ -543,11 +549,11 @@ pub fn run(input: &Scene, p: &GrowParams, tel: &mut TelemetryWriter) -> Result<S
             bail!("`nuclei` = 0 continues existing hydrate, but the input scene has none");
         }
     } else {
-        for (id, q, r, pore) in nucleate(&mut scene, p, material, r_max)? {
+        for n in nucleate(&mut scene, p, material, r_max)? {
             tel.event(
                 scene.step,
                 "nucleation",
-                serde_json::json!({"id": id, "x": q.x, "y": q.y, "radius": r, "pore_radius": pore}),
+                serde_json::json!({"id": n.id, "x": n.pos.x, "y": n.pos.y, "radius": n.radius, "pore_radius": n.pore}),
             )?;
         }
     }
