@@ -64,37 +64,56 @@ pub fn cluster_shape(scene: &Scene, kind: ParticleKind) -> Option<ClusterShape> 
     })
 }
 
-/// Mean displacement between `before` and `after` of the grains (disks not
-/// of `kind`, matched by id) whose centre in `before` lies within `within`
-/// of `centre`, in mean grain radii; and how many there were.
-pub fn grain_displacement(
+/// How the grains (disks not of `kind`, matched by id) whose centre in
+/// `before` lies within `within` of `centre` moved between `before` and
+/// `after`, in mean grain radii of that set.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct GrainMotion {
+    /// Mean |Δx| / r̄.
+    pub displacement: f64,
+    /// Mean outward (away from `centre`) component of Δx / r̄: positive
+    /// when the grains were pushed apart.
+    pub radial: f64,
+    pub grains: usize,
+}
+
+pub fn grain_motion(
     before: &Scene,
     after: &Scene,
     kind: ParticleKind,
     centre: Vector2<f64>,
     within: f64,
-) -> (f64, usize) {
+) -> GrainMotion {
     let a = &after.particles;
     let now: BTreeMap<u32, Vector2<f64>> = (0..a.len())
         .filter(|&i| a.kind[i] != kind)
         .map(|i| (a.id[i], a.pos[i]))
         .collect();
     let b = &before.particles;
-    let (mut sum, mut rsum, mut n) = (0.0, 0.0, 0usize);
+    let (mut sum, mut out, mut rsum, mut n) = (0.0, 0.0, 0.0, 0usize);
     for i in 0..b.len() {
-        if b.kind[i] == kind || (b.pos[i] - centre).norm() > within {
+        let arm = b.pos[i] - centre;
+        if b.kind[i] == kind || arm.norm() > within {
             continue;
         }
         if let Some(q) = now.get(&b.id[i]) {
-            sum += (q - b.pos[i]).norm();
+            let d = q - b.pos[i];
+            sum += d.norm();
+            if arm.norm() > 0.0 {
+                out += d.dot(&arm) / arm.norm();
+            }
             rsum += b.radius[i];
             n += 1;
         }
     }
     if n == 0 {
-        (0.0, 0)
-    } else {
-        (sum / rsum, n)
+        return GrainMotion::default();
+    }
+    // Σ|Δx| / Σr = mean |Δx| / mean r.
+    GrainMotion {
+        displacement: sum / rsum,
+        radial: out / rsum,
+        grains: n,
     }
 }
 
@@ -213,5 +232,29 @@ mod tests {
         assert!((s.aspect_ratio - (33.25f64 / 0.25).sqrt()).abs() < 1e-9);
         // C = 10π / (2π · 33.5).
         assert!((s.compactness - 10.0 / 67.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn grains_pushed_outward_read_as_positive_radial_motion() {
+        let ring: Vec<(f64, f64, f64)> = (0..6)
+            .map(|k| {
+                let a = k as f64 * std::f64::consts::TAU / 6.0;
+                (50.0 + 10.0 * a.cos(), 50.0 + 10.0 * a.sin(), 2.0)
+            })
+            .collect();
+        let mut before = scene_of(&ring);
+        for k in before.particles.kind.iter_mut() {
+            *k = ParticleKind::Sediment;
+        }
+        let mut after = before.clone();
+        let c = Vector2::new(50.0, 50.0);
+        for q in after.particles.pos.iter_mut() {
+            *q = c + (*q - c) * 1.05; // every grain 0.5 further out
+        }
+        let m = grain_motion(&before, &after, ParticleKind::Hydrate, c, 20.0);
+        assert_eq!(m.grains, 6);
+        assert!((m.radial - 0.25).abs() < 1e-12 && (m.displacement - 0.25).abs() < 1e-12);
+        let inward = grain_motion(&after, &before, ParticleKind::Hydrate, c, 20.0);
+        assert!((inward.radial + 0.25).abs() < 1e-12);
     }
 }

@@ -17,7 +17,7 @@ use super::plot::write_csv;
 use super::scene_plot::{disks_of, scene_figure, ScenePlot, Segment};
 use super::shells::HYDRATE;
 use super::FigureContext;
-use crate::analysis::hydrate_shape::{cluster_shape, grain_displacement, ClusterShape};
+use crate::analysis::hydrate_shape::{cluster_shape, grain_motion, ClusterShape, GrainMotion};
 use crate::engine::{step, time_step, Workspace};
 use crate::model::walls::{BOTTOM, LEFT, RIGHT, TOP};
 use crate::model::{ParticleKind, Scene};
@@ -29,21 +29,34 @@ use plotters::style::{RGBColor, BLACK};
 
 const PIPELINE: &str = "pore_growth.toml";
 
-/// A grown sample: the compressed input, the grown output, its measures.
-struct Grown {
+/// A grown sample: the grown state and its measures.
+pub struct Grown {
     /// Length factor against the pipeline's (sand) sample.
-    factor: f64,
-    after: Scene,
-    shape: ClusterShape,
-    /// Mean grain displacement near the nucleus, grain radii, and the grains.
-    displacement: (f64, usize),
-    r_mean: f64,
+    pub factor: f64,
+    pub after: Scene,
+    pub shape: ClusterShape,
+    /// How the grains near the nucleus moved during growth.
+    pub motion: GrainMotion,
+    /// Mean grain radius, m.
+    pub r_mean: f64,
 }
 
-/// Run (or reuse) the pipeline with every length scaled by `factor`.
 fn grown(ctx: &FigureContext, factor: f64) -> Result<Grown> {
+    grown_with(ctx, factor, None)
+}
+
+/// Run (or reuse) the pipeline with every length scaled by `factor`, and
+/// with `seed` for both the packing and the growth draws if given.
+pub fn grown_with(ctx: &FigureContext, factor: f64, seed: Option<u64>) -> Result<Grown> {
     let spec = PipelineSpec::load(&ctx.pipelines.join(PIPELINE), ctx.scale, &[])?;
     let mut sets = Vec::new();
+    if let Some(seed) = seed {
+        for s in &spec.stages {
+            if matches!(s.params, StageParams::Prepare(_) | StageParams::Grow(_)) {
+                sets.push(format!("{}.seed={seed}", s.label));
+            }
+        }
+    }
     for s in &spec.stages {
         match &s.params {
             StageParams::Prepare(p) if factor != 1.0 => {
@@ -88,7 +101,7 @@ fn grown(ctx: &FigureContext, factor: f64) -> Result<Grown> {
         bail!("the compressed sample has no grains");
     }
     let r_mean = grains.iter().map(|&i| p.radius[i]).sum::<f64>() / grains.len() as f64;
-    let displacement = grain_displacement(
+    let motion = grain_motion(
         &before,
         &after,
         ParticleKind::Hydrate,
@@ -99,7 +112,7 @@ fn grown(ctx: &FigureContext, factor: f64) -> Result<Grown> {
         factor,
         after,
         shape,
-        displacement,
+        motion,
         r_mean,
     })
 }
@@ -178,7 +191,7 @@ fn draw(
         dashed: vec![],
         segments,
     };
-    scene_figure(&ctx.out, id, 800, &plot)
+    scene_figure(&ctx.out, id, 900, &plot)
 }
 
 fn box_of(s: &Scene) -> (f64, f64, f64, f64) {
@@ -205,12 +218,13 @@ fn measure_row(g: &Grown) -> Vec<f64> {
         g.shape.area / g.after.box_area(),
         g.shape.compactness,
         g.shape.aspect_ratio,
-        g.displacement.0,
-        g.displacement.1 as f64,
+        g.motion.displacement,
+        g.motion.radial,
+        g.motion.grains as f64,
     ]
 }
 
-const MEASURES: [&str; 8] = [
+const MEASURES: [&str; 9] = [
     "length_factor",
     "mean_grain_diameter_m",
     "hydrate_disks",
@@ -218,16 +232,17 @@ const MEASURES: [&str; 8] = [
     "compactness",
     "aspect_ratio",
     "grain_displacement_radii",
+    "grain_outward_radii",
     "grains_measured",
 ];
 
 fn summary(name: &str, g: &Grown) -> String {
     format!(
-        "{name} (d̄ = {:.1} µm): C = {:.2}, R = {:.2}, grains moved {:.3} r̄",
+        "{name} {:.0} µm: C {:.2}, R {:.2}, grains out {:.3} r̄",
         2e6 * g.r_mean,
         g.shape.compactness,
         g.shape.aspect_ratio,
-        g.displacement.0
+        g.motion.radial
     )
 }
 

@@ -7,7 +7,7 @@ mod calculations;
 mod calibration;
 mod compression;
 mod du_nouy;
-mod hydrate_growth;
+pub mod hydrate_growth;
 mod mie_potential;
 mod perf;
 mod plates;
