@@ -71,7 +71,10 @@ fn main() -> anyhow::Result<()> {
             }
         }
         let r = (shape.area / std::f64::consts::PI / 0.85).sqrt();
-        let g = scene.surface.as_ref().unwrap().effective_gamma();
+        let g = scene
+            .surface_tension(ParticleKind::Hydrate)
+            .unwrap()
+            .effective_gamma();
         let pin = psum / n as f64;
         println!(
             "{rr:7.1} {:6} {:7.3} {:12.3} {:10.1} {:17.1} {:16.3}",

@@ -139,6 +139,22 @@ fn inspect(what: &str, json: bool, cache: &Cache) -> Result<()> {
             "code         {} v{}",
             c.provenance.code_fingerprint, c.provenance.code_version
         );
+        match c.derived_fields() {
+            [] => println!("format       {}", c.format_version),
+            f => println!(
+                "format       {} (read by the legacy reader; {} derived)",
+                c.format_version,
+                f.join(", ")
+            ),
+        }
+        let laws: Vec<String> = c
+            .scene
+            .interactions
+            .entries
+            .iter()
+            .map(|e| format!("{}-{} {}", e.a.name(), e.b.name(), e.law.name()))
+            .collect();
+        println!("laws         {}", laws.join("; "));
         println!("step/time    {} / {:.6e} s", s.step, s.time);
         println!("particles    {} {:?}", s.particles, s.per_kind);
         println!("box          {:.6e} × {:.6e} m", s.box_width, s.box_height);

@@ -84,13 +84,22 @@ macro_rules! registry {
                 }
             }
 
+            /// Run the stage. The input's and the output's interaction
+            /// tables are checked (every pair of kinds present has a law):
+            /// a missing law is a named error, before any stepping and
+            /// before anything is written.
             pub fn run(&self, scene: Option<&Scene>, tel: &mut TelemetryWriter) -> Result<Scene> {
-                match self {
+                if let Some(s) = scene {
+                    s.check_interactions()?;
+                }
+                let out = match self {
                     $(StageParams::$variant(p) => {
                         let run: fn(&$ty, Option<&Scene>, &mut TelemetryWriter) -> Result<Scene> = $run;
-                        run(p, scene, tel)
+                        run(p, scene, tel)?
                     }),*
-                }
+                };
+                out.check_interactions()?;
+                Ok(out)
             }
         }
     };

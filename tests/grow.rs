@@ -106,7 +106,7 @@ fn free_growth(r_max: f64, side: f64, radius: f64, first: bool) -> GrowParams {
 fn growth_adds_at_most_fract_of_the_separation_energy_per_step() {
     let (r_max, side) = (1e-6, 120e-6);
     let s = run(&empty_box(side), &free_growth(r_max, side, 8.0, true)).unwrap();
-    let st = s.surface.clone().unwrap();
+    let st = s.surface_tension(ParticleKind::Hydrate).unwrap();
     let (g, cutoff) = (st.effective_gamma(), st.cutoff.unwrap());
     let mut grown = s.clone();
     let dt = time_step(&s).unwrap();
@@ -164,7 +164,10 @@ fn a_free_cluster_grows_round_at_three_radii() {
         }
         let sh = cluster_shape(&s, ParticleKind::Hydrate).unwrap();
         let r = (sh.area / 0.85 / std::f64::consts::PI).sqrt();
-        let g = s.surface.as_ref().unwrap().effective_gamma();
+        let g = s
+            .surface_tension(ParticleKind::Hydrate)
+            .unwrap()
+            .effective_gamma();
         report.push((
             radius,
             sh.disks,
@@ -223,6 +226,19 @@ fn bad_grow_input_is_refused_with_the_key_named() {
     assert!(m.contains("max_radius"), "{m}");
     let m = msg(&base(&[("target_area_fraction", f(1.5))]), &empty);
     assert!(m.contains("target_area_fraction"), "{m}");
+    // Hydrate in a scene whose table has no law for (sediment, hydrate):
+    // refused before any stepping, the pair named.
+    let mut s = compressed_sand();
+    s.particles.kind[0] = ParticleKind::Hydrate;
+    let mut compress = toml::Table::new();
+    compress.insert("stress".into(), f(2.0e4));
+    let c = StageParams::parse("compress", compress).unwrap();
+    let mut tel = TelemetryWriter::new("compress").unwrap();
+    let e = format!("{:#}", c.run(Some(&s), &mut tel).unwrap_err());
+    assert!(
+        e.contains("no interaction law for the pair (sediment, hydrate)"),
+        "{e}"
+    );
     // An unknown key is a parse error naming it.
     let mut t = toml::Table::new();
     t.insert("area_rate".into(), f(1.0));

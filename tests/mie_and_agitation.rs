@@ -60,7 +60,9 @@ fn no_force_beyond_the_cutoff() {
     let mut ws = Workspace::default();
     step(&mut s, &mut ws, dt).unwrap();
     assert_eq!(ws.force(0), Vector2::zeros());
-    s.surface.as_mut().unwrap().cutoff = None;
+    let mut st = s.surface_tensions()[0].clone();
+    st.cutoff = None;
+    s.set_surface_tension(st);
     let mut ws = Workspace::default();
     step(&mut s, &mut ws, dt).unwrap();
     assert!(
@@ -82,7 +84,7 @@ fn agitated_box(n_side: usize) -> Scene {
     }
     let side = (8.0 + 2.0 * n_side as f64) * R;
     let mut s = hydrate_scene(&pts, side, 0.0);
-    s.agitation = Some(Agitation {
+    s.set_agitation(Agitation {
         kind: ParticleKind::Hydrate,
         target_energy: 0.05 * GAMMA * 2.0 * R,
         kick_probability: 0.05,
@@ -95,7 +97,7 @@ fn agitated_box(n_side: usize) -> Scene {
 #[test]
 fn agitation_holds_the_target_kinetic_energy() {
     let mut s = agitated_box(12);
-    let ag = s.agitation.clone().unwrap();
+    let ag = s.agitation[0].clone();
     let dt = time_step(&s).unwrap();
     let mut ws = Workspace::default();
     let mut sum = 0.0;

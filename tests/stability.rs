@@ -311,7 +311,7 @@ fn grains_with_hydrate(stiff_ratio: f64) -> Scene {
         Settings::default(),
         3,
     );
-    s.surface = Some(SurfaceTension {
+    s.set_surface_tension(SurfaceTension {
         kind: ParticleKind::Hydrate,
         gamma: 0.078,
         correction: 0.8,

@@ -17,7 +17,8 @@
 
 use clathrate::engine::{step, Workspace};
 use clathrate::model::{
-    ContactStore, Material, ParticleKind, Particles, RngState, Scene, Settings, WallSet,
+    ContactStore, InteractionTable, Material, ParticleKind, Particles, RngState, Scene, Settings,
+    WallSet,
 };
 use nalgebra::Vector2;
 use std::f64::consts::PI;
@@ -67,10 +68,11 @@ fn scene(alpha: f64) -> Scene {
         time: 0.0,
         step: 0,
         rng: RngState::from_seed_u64(0),
-        surface: None,
-        agitation: None,
+        interactions: InteractionTable::linear_between(&[ParticleKind::Sediment]),
+        agitation: Vec::new(),
         clumps: Vec::new(),
         bonds: Vec::new(),
+        next_id: 2,
     }
 }
 

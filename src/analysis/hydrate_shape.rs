@@ -132,7 +132,7 @@ pub fn interior_pressure(
 ) -> f64 {
     use crate::engine::mie_7_6::pair_force;
     let p = &scene.particles;
-    let Some(st) = &scene.surface else {
+    let Some(st) = scene.surface_tension(kind) else {
         return 0.0;
     };
     let gamma = st.effective_gamma();

@@ -247,7 +247,7 @@ pub fn feature_cases() -> Vec<Case> {
         case(g, "dense packing", 1, move || dense_packing(n, 7)),
         case(g, "+ surface tension set, no hydrate disk", 1, move || {
             let mut s = dense_packing(n, 7);
-            s.surface = Some(SurfaceTension {
+            s.set_surface_tension(SurfaceTension {
                 kind: ParticleKind::Hydrate,
                 gamma: 0.039,
                 correction: 0.8,

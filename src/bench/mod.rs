@@ -162,13 +162,13 @@ pub fn mie_liquid(n: usize, cutoff: Option<f64>, seed: u64) -> Scene {
         settings,
         seed,
     );
-    s.surface = Some(SurfaceTension {
+    s.set_surface_tension(SurfaceTension {
         kind: ParticleKind::Hydrate,
         gamma,
         correction: 0.8,
         cutoff,
     });
-    s.agitation = Some(Agitation {
+    s.set_agitation(Agitation {
         kind: ParticleKind::Hydrate,
         target_energy: 0.3 * gamma * 0.8 * 2.0 * r,
         kick_probability: 0.02,
@@ -265,7 +265,7 @@ pub fn hydrate_disks(
         settings,
         1,
     );
-    s.surface = Some(SurfaceTension {
+    s.set_surface_tension(SurfaceTension {
         kind: ParticleKind::Hydrate,
         gamma: 0.039,
         correction: 1.0,

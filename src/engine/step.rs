@@ -51,6 +51,8 @@ pub struct Workspace {
     /// Scratch of the Mie pass (public so experiments can read the
     /// attractive forces it records).
     pub mie: MieWorkspace,
+    /// Scratch of the Mie passes of further surface-tensed kinds.
+    mie_more: Vec<MieWorkspace>,
     /// Force on the first particle of each bond, and the bonds that broke.
     bond_force: Vec<Vector2<f64>>,
     broken: Vec<usize>,
@@ -190,12 +192,21 @@ pub fn step(scene: &mut Scene, ws: &mut Workspace, dt: f64) -> Result<StepStats,
         bond_forces_pass(scene, ws, dt, &mut stats);
     }
     let wall_k = gather(scene, ws, dt, &mut stats)?;
-    if let Some(st) = &scene.surface {
-        mie_pass::accumulate(scene, st, &mut ws.mie, &mut ws.force);
+    // One Mie pass per surface-tensed kind (the first kind's scratch is
+    // `ws.mie`, which experiments read).
+    for (k, st) in scene.surface_tensions().iter().enumerate() {
+        if k == 0 {
+            mie_pass::accumulate(scene, st, &mut ws.mie, &mut ws.force);
+        } else {
+            if ws.mie_more.len() < k {
+                ws.mie_more.resize_with(k, MieWorkspace::default);
+            }
+            mie_pass::accumulate(scene, st, &mut ws.mie_more[k - 1], &mut ws.force);
+        }
     }
     servo(scene, &stats, &wall_k, dt);
     motion(scene, ws, dt, &mut stats)?;
-    if let Some(ag) = scene.agitation.clone() {
+    for ag in scene.agitation.clone() {
         agitate(scene, &ag);
     }
     for wall in scene.walls.walls.iter_mut() {
@@ -348,7 +359,13 @@ fn pair_contacts(scene: &Scene, ws: &mut Workspace, dt: f64) {
         ws.pair_span.resize(chunks, Span::EMPTY);
     }
     let (old, bonds, laws) = (&scene.contacts.pairs, &scene.bonds, &ws.laws);
-    let surface = scene.surface.as_ref().map(|st| st.kind);
+    // Pairs of kinds whose law is not the linear contact (Mie 7-6, none)
+    // are not this pass's; when every pair present is, skip the lookup.
+    let linear = scene.interactions.linear_matrix();
+    let kinds = scene.kinds_present();
+    let all_linear = kinds
+        .iter()
+        .all(|a| kinds.iter().all(|b| linear[a.index()][b.index()]));
     let has_clumps = !scene.clumps.is_empty();
     let key_of = |(i, j): (u32, u32)| ((i as u64) << 32) | j as u64;
     cands
@@ -380,7 +397,7 @@ fn pair_contacts(scene: &Scene, ws: &mut Workspace, dt: f64) {
                         continue;
                     }
                 }
-                if surface.is_some_and(|kd| p.kind[iu] == kd && p.kind[ju] == kd) {
+                if !all_linear && !linear[p.kind[iu].index()][p.kind[ju].index()] {
                     continue;
                 }
                 let fs_old = carried_shear(old, &mut k_old, key, |c| (c.key(), c.fs));
@@ -650,7 +667,10 @@ fn motion(
 ) -> Result<(), Instability> {
     let alpha = scene.settings.damping;
     // Agitated disks carry their own (slight) damping.
-    let agitated = scene.agitation.as_ref().map(|a| (a.kind, a.damping));
+    let mut own_damping = [None; 3];
+    for a in &scene.agitation {
+        own_damping[a.kind.index()] = Some(a.damping);
+    }
     let g = scene.settings.gravity;
     let skip_scalars = ws.skip_scalars;
     let (force, torque) = (&ws.force, &ws.torque);
@@ -684,10 +704,7 @@ fn motion(
                 let m = density[i] * std::f64::consts::PI * r * r;
                 let inertia = 0.5 * m * r * r;
                 let f = force[i] + m * g;
-                let a = match agitated {
-                    Some((kd, a)) if kind[i] == kd => a,
-                    _ => alpha,
-                };
+                let a = own_damping[kind[i].index()].unwrap_or(alpha);
                 let (v, w) = advance(vs[k], om[k], f, torque[i], m, inertia, a, dt);
                 vs[k] = v;
                 om[k] = w;

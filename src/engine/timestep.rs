@@ -17,17 +17,18 @@ use crate::model::Scene;
 /// free particle (nothing to integrate).
 pub fn critical_dt(scene: &Scene) -> Option<f64> {
     let p = &scene.particles;
-    let mie = scene.surface.as_ref().map(|st| {
+    // Per surface-tensed kind: its overlap-spring constant and smallest disk.
+    let mut mie = [None; 3];
+    for st in scene.surface_tensions() {
         let r_min = (0..p.len())
             .filter(|&i| p.kind[i] == st.kind)
             .map(|i| p.radius[i])
             .fold(f64::INFINITY, f64::min);
-        (
-            st,
+        mie[st.kind.index()] = Some((
             OVERLAP_STIFFNESS_FACTOR * 42.0 * st.effective_gamma(),
             r_min,
-        )
-    });
+        ));
+    }
     (0..p.len())
         .filter(|&i| !p.fixed[i])
         .map(|i| {
@@ -35,10 +36,8 @@ pub fn critical_dt(scene: &Scene) -> Option<f64> {
             // A wall spring acts in series with the particle's, so it is
             // never stiffer than the particle's own: it does not enter.
             let mut k = m.kn.max(m.ks);
-            if let Some((st, k_sigma, r_min)) = mie {
-                if p.kind[i] == st.kind {
-                    k = k.max(k_sigma / (p.radius[i] + r_min));
-                }
+            if let Some((k_sigma, r_min)) = mie[p.kind[i].index()] {
+                k = k.max(k_sigma / (p.radius[i] + r_min));
             }
             (p.mass(i) / k).sqrt()
         })

@@ -317,13 +317,13 @@ pub fn build(p: &DuNouyParams) -> Result<(Scene, usize)> {
         settings,
         p.seed,
     );
-    s.surface = Some(SurfaceTension {
+    s.set_surface_tension(SurfaceTension {
         kind: ParticleKind::Hydrate,
         gamma: p.gamma,
         correction: p.correction,
         cutoff: p.cutoff,
     });
-    s.agitation = Some(Agitation {
+    s.set_agitation(Agitation {
         kind: ParticleKind::Hydrate,
         target_energy: p.kinetic_energy * g_eff * 2.0 * rm,
         kick_probability: p.kick_probability,
@@ -350,7 +350,7 @@ pub fn run(p: &DuNouyParams, tel: &mut TelemetryWriter) -> Result<Scene> {
     let dt = time_step(&s).context("no free disk")?;
     let probe_h = s.particles.pos[s.particles.len() - 1].y - s.particles.pos[first].y;
     let v_pull = p.pull_distance * probe_h / (p.pull_steps as f64 * dt);
-    let ag = s.agitation.clone().expect("set by build");
+    let ag = s.agitation[0].clone();
     // A rigid probe faster than the liquid's own disks throws them off at
     // up to twice its speed (seen: a disk at 5× the thermal speed hitting
     // the lid beyond its radius at dt_safety 0.1). The phases are counted

@@ -276,7 +276,7 @@ pub fn ensemble(
             c.y - far
         };
     }
-    s.surface = Some(SurfaceTension {
+    s.set_surface_tension(SurfaceTension {
         kind: ParticleKind::Hydrate,
         gamma: p.gamma,
         correction: p.correction,

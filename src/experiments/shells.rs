@@ -175,7 +175,7 @@ fn ensemble(p: &ShellsParams, shells: u32, probe: Vector2<f64>) -> Scene {
         },
         0,
     );
-    s.surface = Some(p.surface());
+    s.set_surface_tension(p.surface());
     s
 }
 

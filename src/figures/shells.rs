@@ -21,7 +21,7 @@ pub const HYDRATE: RGBColor = RGBColor(40, 70, 150);
 /// scene sets one) — for drawing force directions.
 pub fn mie_forces(s: &Scene) -> Vec<Vector2<f64>> {
     let p = &s.particles;
-    let st = s.surface.as_ref().expect("a surface-tensed scene");
+    let st = &s.surface_tensions()[0];
     let g = st.effective_gamma();
     let mut f = vec![Vector2::zeros(); p.len()];
     for i in 0..p.len() {

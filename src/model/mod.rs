@@ -8,6 +8,7 @@
 mod bonds;
 mod clumps;
 mod contacts;
+pub mod interactions;
 mod particles;
 mod surface;
 pub mod topology;
@@ -16,6 +17,7 @@ pub mod walls;
 pub use bonds::{Bond, BondFailure};
 pub use clumps::Clump;
 pub use contacts::{ContactStore, PairContact, WallContact};
+pub use interactions::{InteractionTable, PairLaw};
 pub use particles::{ParticleKind, Particles};
 pub use surface::{Agitation, SurfaceTension};
 pub use walls::{Axis, Servo, Side, Wall, WallSet};
@@ -97,18 +99,24 @@ pub struct Scene {
     /// Steps taken since the first stage.
     pub step: u64,
     pub rng: RngState,
-    /// Mie 7-6 attraction between hydrate disks; `None` = no Mie pass.
-    pub surface: Option<SurfaceTension>,
-    /// Random agitation (emulated temperature); `None` = none.
-    pub agitation: Option<Agitation>,
+    /// The law between each pair of particle kinds (format 2; format 1
+    /// had one optional surface tension instead).
+    pub interactions: InteractionTable,
+    /// Random agitation (emulated temperature) per kind, sorted by kind;
+    /// empty = none.
+    pub agitation: Vec<Agitation>,
     /// Rigid clumps (clay plates); empty = none.
     pub clumps: Vec<Clump>,
     /// Intact contact bonds, sorted by (i, j); empty = no bond pass.
     pub bonds: Vec<Bond>,
+    /// The id the next inserted particle gets: above every id the scene has
+    /// ever held, so ids are never reused, also after a removal.
+    pub next_id: u32,
 }
 
 impl Scene {
-    /// A scene at rest at time zero, without surface tension or agitation.
+    /// A scene at rest at time zero, without surface tension or agitation;
+    /// every pair of the kinds present meets by linear contact.
     pub fn new(
         particles: Particles,
         materials: Vec<Material>,
@@ -116,7 +124,13 @@ impl Scene {
         settings: Settings,
         seed: u64,
     ) -> Self {
+        let mut kinds = particles.kind.clone();
+        kinds.sort();
+        kinds.dedup();
+        let next_id = particles.next_id();
         Scene {
+            interactions: InteractionTable::linear_between(&kinds),
+            next_id,
             particles,
             materials,
             walls,
@@ -125,8 +139,7 @@ impl Scene {
             time: 0.0,
             step: 0,
             rng: RngState::from_seed_u64(seed),
-            surface: None,
-            agitation: None,
+            agitation: Vec::new(),
             clumps: Vec::new(),
             bonds: Vec::new(),
         }
@@ -142,6 +155,46 @@ impl Scene {
             }
             self.clumps.push(c);
         }
+    }
+
+    /// The kinds present, in kind order.
+    pub fn kinds_present(&self) -> Vec<ParticleKind> {
+        interactions::KINDS
+            .into_iter()
+            .filter(|k| self.particles.kind.contains(k))
+            .collect()
+    }
+
+    /// Every pair of kinds present has a law (see `InteractionTable::check`).
+    pub fn check_interactions(&self) -> anyhow::Result<()> {
+        self.interactions.check(&self.kinds_present())
+    }
+
+    /// The Mie 7-6 surface tension of `kind`, if its own pairs have one.
+    pub fn surface_tension(&self, kind: ParticleKind) -> Option<SurfaceTension> {
+        self.surface_tensions().into_iter().find(|s| s.kind == kind)
+    }
+
+    /// Every surface-tensed kind (Mie 7-6 between its own disks).
+    pub fn surface_tensions(&self) -> Vec<SurfaceTension> {
+        self.interactions.surface_tensions()
+    }
+
+    /// Make the disks of `st.kind` attract each other by the Mie 7-6 law.
+    pub fn set_surface_tension(&mut self, st: SurfaceTension) {
+        self.interactions.set(st.kind, st.kind, st.law());
+    }
+
+    /// The agitation of `kind`, if any.
+    pub fn agitation_of(&self, kind: ParticleKind) -> Option<&Agitation> {
+        self.agitation.iter().find(|a| a.kind == kind)
+    }
+
+    /// Set (or replace) the agitation of its kind.
+    pub fn set_agitation(&mut self, ag: Agitation) {
+        self.agitation.retain(|a| a.kind != ag.kind);
+        self.agitation.push(ag);
+        self.agitation.sort_by_key(|a| a.kind);
     }
 
     /// Area enclosed by the box walls, m² (per metre depth: m³).

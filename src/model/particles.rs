@@ -14,6 +14,16 @@ pub enum ParticleKind {
 }
 
 impl ParticleKind {
+    /// Position in `model::interactions::KINDS` (and in per-kind arrays).
+    #[inline]
+    pub fn index(self) -> usize {
+        match self {
+            ParticleKind::Sediment => 0,
+            ParticleKind::Hydrate => 1,
+            ParticleKind::Methane => 2,
+        }
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             ParticleKind::Sediment => "sediment",

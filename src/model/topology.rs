@@ -44,13 +44,13 @@ pub struct NewParticle {
 }
 
 impl Scene {
-    /// The next id: one past the largest id the scene holds. Ids are handed
-    /// out in increasing order, so an id retired by a split (always below a
-    /// child's) never comes back. Limitation: removing the particle that
-    /// holds the largest id would let that id return — format 1 keeps no
-    /// high-water mark; decay (the first stage that removes) must add one.
-    pub fn next_particle_id(&self) -> u32 {
-        self.particles.next_id()
+    /// Hand out the next id: `Scene::next_id`, the high-water mark kept in
+    /// the checkpoint, so an id retired by a split or a removal never
+    /// comes back.
+    fn take_id(&mut self) -> u32 {
+        let id = self.next_id.max(self.particles.next_id());
+        self.next_id = id + 1;
+        id
     }
 
     /// Append a particle; returns its index.
@@ -68,7 +68,7 @@ impl Scene {
                 self.materials.len()
             );
         }
-        let id = self.next_particle_id();
+        let id = self.take_id();
         self.particles.push(
             id, n.pos, n.vel, n.omega, n.radius, n.density, n.material, n.kind,
         );
@@ -115,7 +115,7 @@ impl Scene {
         self.contacts.pairs.retain(|k| k.i != iu && k.j != iu);
         self.contacts.walls.retain(|k| k.i != iu);
         self.bonds.retain(|b| b.i != iu && b.j != iu);
-        let id0 = self.next_particle_id();
+        let id0 = self.take_id();
         let p = &mut self.particles;
         p.id[i] = id0;
         p.pos[i] = at(0);
@@ -133,7 +133,8 @@ impl Scene {
     }
 
     /// Remove the particles at `indices` (any order, no duplicates); the
-    /// rest keep their order and ids, and contacts, bonds and clump member
+    /// rest keep their order and ids (the removed ids are never handed out
+    /// again: `next_id` stays), and contacts, bonds and clump member
     /// lists are remapped to the new indices. Contacts and bonds of a
     /// removed particle go with it. Clump members cannot be removed.
     pub fn remove_particles(&mut self, indices: &[usize]) -> Result<()> {
@@ -330,14 +331,12 @@ mod tests {
         s.remove_particles(&[2, 0]).unwrap();
         assert_eq!(s.particles.id, vec![10, 30, 40]);
         assert_eq!(s.contacts.pairs.len(), 1);
-        assert_eq!(
-            (
-                s.contacts.pairs[0].i,
-                s.contacts.pairs[0].j,
-                s.contacts.pairs[0].fs
-            ),
-            (1, 2, 3.0)
-        );
+        let c = s.contacts.pairs[0];
+        assert_eq!((c.i, c.j, c.fs), (1, 2, 3.0));
+        // Remove the largest id (40): it is never handed out again.
+        s.remove_particles(&[2]).unwrap();
+        let i = s.split_disk(0, 0.0).unwrap()[0];
+        assert!(s.particles.id[i] > 40);
         assert!(s.remove_particles(&[1, 1]).is_err());
         assert!(s.remove_particles(&[7]).is_err());
     }

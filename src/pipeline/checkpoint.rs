@@ -5,8 +5,10 @@ use crate::model::Scene;
 use anyhow::{bail, Context, Result};
 use serde::{Deserialize, Serialize};
 
-/// Bumped whenever the encoded layout changes.
-pub const FORMAT_VERSION: u32 = 1;
+/// Bumped whenever the encoded layout changes. 2: the scene carries the
+/// interaction table, per-kind agitation and the id high-water mark
+/// (format 1 is still read, `pipeline::legacy`).
+pub const FORMAT_VERSION: u32 = 2;
 /// Recorded in every checkpoint: how the bytes were made.
 pub const ENCODING: &str = "bincode 2.0.1 serde, config::standard (varint, little endian)";
 
@@ -30,6 +32,16 @@ pub struct Checkpoint {
     pub scene: Scene,
 }
 
+/// Format 1's layout: the same header, the scene of `legacy::SceneV1`.
+#[derive(Deserialize)]
+struct CheckpointV1 {
+    #[allow(dead_code)]
+    format_version: u32,
+    encoding: String,
+    provenance: Provenance,
+    scene: super::legacy::SceneV1,
+}
+
 impl Checkpoint {
     pub fn new(provenance: Provenance, mut scene: Scene) -> Self {
         scene.canonicalize();
@@ -45,20 +57,43 @@ impl Checkpoint {
         bincode::serde::encode_to_vec(self, bincode::config::standard()).expect("checkpoint encode")
     }
 
+    /// Decode checkpoint bytes of this format or of format 1 (upgraded by
+    /// the legacy reader; `format_version` then still says 1).
     pub fn decode(bytes: &[u8]) -> Result<Self> {
-        let (c, used): (Checkpoint, usize) =
-            bincode::serde::decode_from_slice(bytes, bincode::config::standard())
-                .context("checkpoint bytes do not decode")?;
+        let cfg = bincode::config::standard();
+        let (version, _): (u32, usize) = bincode::serde::decode_from_slice(bytes, cfg)
+            .context("checkpoint bytes do not decode (no format version)")?;
+        let (c, used) = match version {
+            FORMAT_VERSION => bincode::serde::decode_from_slice::<Checkpoint, _>(bytes, cfg)
+                .context("checkpoint bytes do not decode")?,
+            1 => {
+                let (v1, used): (CheckpointV1, usize) =
+                    bincode::serde::decode_from_slice(bytes, cfg)
+                        .context("format-1 checkpoint bytes do not decode")?;
+                let c = Checkpoint {
+                    format_version: 1,
+                    encoding: v1.encoding,
+                    provenance: v1.provenance,
+                    scene: v1.scene.upgrade(),
+                };
+                (c, used)
+            }
+            v => bail!("checkpoint format version {v} is not supported (this build reads 1 and {FORMAT_VERSION})"),
+        };
         if used != bytes.len() {
             bail!("checkpoint has {} trailing bytes", bytes.len() - used);
         }
-        if c.format_version != FORMAT_VERSION {
-            bail!(
-                "checkpoint format version {} is not the supported {FORMAT_VERSION}",
-                c.format_version
-            );
-        }
         Ok(c)
+    }
+
+    /// Fields of today's model this checkpoint's format did not store (they
+    /// were derived when it was read).
+    pub fn derived_fields(&self) -> &'static [&'static str] {
+        if self.format_version == 1 {
+            super::legacy::DERIVED_IN_FORMAT_1
+        } else {
+            &[]
+        }
     }
 
     /// The content id of encoded bytes.

@@ -28,6 +28,35 @@ fn flatten(prefix: &str, v: &serde_json::Value, out: &mut BTreeMap<String, Strin
 /// Lines describing every difference; empty when the checkpoints are equal.
 pub fn diff(a: &Checkpoint, b: &Checkpoint) -> Vec<String> {
     let mut out = Vec::new();
+    if a.format_version != b.format_version {
+        let lacks = |c: &Checkpoint| match c.derived_fields() {
+            [] => String::new(),
+            f => format!(
+                "; format {} lacks {} (derived for the comparison)",
+                c.format_version,
+                f.join(", ")
+            ),
+        };
+        out.push(format!(
+            "format_version: {} -> {}{}{}",
+            a.format_version,
+            b.format_version,
+            lacks(a),
+            lacks(b)
+        ));
+    }
+    if a.scene.interactions != b.scene.interactions {
+        let show = |c: &Checkpoint| {
+            c.scene
+                .interactions
+                .entries
+                .iter()
+                .map(|e| format!("{}-{}: {}", e.a.name(), e.b.name(), e.law.name()))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        out.push(format!("interactions: [{}] -> [{}]", show(a), show(b)));
+    }
     let (pa, pb) = (&a.provenance, &b.provenance);
     if pa.stage != pb.stage {
         out.push(format!("provenance.stage: {} -> {}", pa.stage, pb.stage));

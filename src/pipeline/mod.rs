@@ -3,6 +3,7 @@
 pub mod cache;
 pub mod checkpoint;
 pub mod diff;
+pub mod legacy;
 pub mod runner;
 pub mod spec;
 

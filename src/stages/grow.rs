@@ -33,7 +33,7 @@ use crate::engine::splitting::{max_radii, split_oversized};
 use crate::engine::{step, time_step, Workspace};
 use crate::model::topology::NewParticle;
 use crate::model::walls::{RIGHT, TOP};
-use crate::model::{Agitation, Material, ParticleKind, Scene, Servo, SurfaceTension};
+use crate::model::{Agitation, Material, PairLaw, ParticleKind, Scene, Servo, SurfaceTension};
 use crate::telemetry::TelemetryWriter;
 use anyhow::{bail, Context, Result};
 use nalgebra::Vector2;
@@ -417,21 +417,25 @@ fn install_hydrate(scene: &mut Scene, p: &GrowParams) -> Result<(u32, f64)> {
             scene.materials.len() - 1
         }
     };
-    if let Some(st) = &scene.surface {
-        if st.kind != ParticleKind::Hydrate {
-            bail!(
-                "the input scene's surface tension acts on {} disks; one surface-tensed kind per scene is supported",
-                st.kind.name()
-            );
-        }
-    }
-    scene.surface = Some(SurfaceTension {
+    scene.set_surface_tension(SurfaceTension {
         kind: ParticleKind::Hydrate,
         gamma: p.gamma,
         correction: p.correction,
         cutoff: p.cutoff,
     });
-    scene.agitation = Some(Agitation {
+    // Hydrate meets grains by plain contact (unless the input says else).
+    if scene
+        .interactions
+        .law(ParticleKind::Sediment, ParticleKind::Hydrate)
+        .is_none()
+    {
+        scene.interactions.set(
+            ParticleKind::Sediment,
+            ParticleKind::Hydrate,
+            PairLaw::LinearContact,
+        );
+    }
+    scene.set_agitation(Agitation {
         kind: ParticleKind::Hydrate,
         target_energy: p.kinetic_energy * g_eff * 2.0 * MEAN_RADIUS_RATIO * r_max,
         kick_probability: p.kick_probability,
@@ -557,6 +561,7 @@ pub fn run(input: &Scene, p: &GrowParams, tel: &mut TelemetryWriter) -> Result<S
             )?;
         }
     }
+    scene.check_interactions()?;
     let dt0 = time_step(&scene).context("grow: no free particle to integrate")?;
     let area_rate = p.area_rate * box_area;
     let target = p.target_area_fraction * box_area;

@@ -13,7 +13,8 @@ use super::cycle::cycle;
 use crate::check;
 use crate::engine::time_step;
 use crate::model::{
-    ContactStore, Material, ParticleKind, Particles, RngState, Scene, Settings, WallSet,
+    ContactStore, InteractionTable, Material, ParticleKind, Particles, RngState, Scene, Settings,
+    WallSet,
 };
 use crate::telemetry::TelemetryWriter;
 use anyhow::{bail, Context, Result};
@@ -273,11 +274,13 @@ pub fn run(p: &PrepareParams, tel: &mut TelemetryWriter) -> Result<Scene> {
         time: 0.0,
         step: 0,
         rng: RngState::capture(&rng),
-        surface: None,
-        agitation: None,
+        interactions: InteractionTable::linear_between(&[ParticleKind::Sediment]),
+        agitation: Vec::new(),
         clumps: Vec::new(),
         bonds: Vec::new(),
+        next_id: 0,
     };
+    scene.next_id = scene.particles.next_id();
     if explicit && !p.equilibrate {
         return Ok(scene);
     }
