@@ -83,11 +83,11 @@ enum Command {
         /// Steps per timed block (the best block counts).
         #[arg(long, default_value_t = 200)]
         steps: u64,
-        /// Which groups: granular, features, skin, mie (default all).
+        /// Which groups: granular, features, skin, mie, growth (default all).
         #[arg(
             long,
             value_delimiter = ',',
-            default_value = "granular,features,skin,mie"
+            default_value = "granular,features,skin,mie,growth"
         )]
         only: Vec<String>,
         /// Also print the Mie cutoff and time-step error tables.
@@ -252,14 +252,16 @@ fn main() -> ExitCode {
         } => {
             use clathrate::bench::harness;
             let mut cases = Vec::new();
+            let mut growth = false;
             for group in &only {
                 match group.as_str() {
+                    "growth" => growth = true,
                     "granular" => cases.extend(harness::granular_cases(&sizes, &threads)),
                     "features" => cases.extend(harness::feature_cases()),
                     "mie" => cases.extend(harness::mie_cases(&threads)),
                     "skin" => cases.extend(harness::skin_cases()),
                     other => anyhow::bail!(
-                        "unknown benchmark group `{other}` (granular, features, skin, mie)"
+                        "unknown benchmark group `{other}` (granular, features, skin, mie, growth)"
                     ),
                 }
             }
@@ -279,6 +281,37 @@ fn main() -> ExitCode {
             );
             let rows = harness::measure_all(&cases, steps);
             harness::print_table(&rows);
+            if growth {
+                println!();
+                println!("growth (grow stage step: expansion + engine step + splits; cluster in a ring of grains; best of 3 interleaved rounds of 20 steps)");
+                println!(
+                    "{:>8} {:>7} {:>4} {:>12} {:>16} {:>16} {:>12} {:>12}",
+                    "hydrate",
+                    "grains",
+                    "thr",
+                    "Mie pairs/d",
+                    "p-s/s split",
+                    "p-s/s no split",
+                    "splits/step",
+                    "µs/split"
+                );
+                for &n in &[1_000usize, 10_000, 100_000] {
+                    for &t in &threads {
+                        let r = clathrate::bench::growth::measure(n, t, 20, 3);
+                        println!(
+                            "{:>8} {:>7} {:>4} {:>12.1} {:>16.3e} {:>16.3e} {:>12.2} {:>12.1}",
+                            r.hydrate,
+                            r.grains,
+                            r.threads,
+                            r.mie_pairs_per_disk,
+                            r.particle_steps_per_s,
+                            r.particle_steps_per_s_no_split,
+                            r.splits_per_step,
+                            r.us_per_split
+                        );
+                    }
+                }
+            }
             if errors {
                 println!();
                 println!("{:<10} {:>26}", "Mie cutoff", "separation-energy error");

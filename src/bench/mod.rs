@@ -6,6 +6,7 @@
 //! [0.45 d, 0.55 d], so neighbours whose radii sum past d touch: about four
 //! contacts per disk, friction 0.3, local damping 0.7, walls all round.
 
+pub mod growth;
 pub mod harness;
 pub mod memory;
 

@@ -168,17 +168,25 @@ pub fn split_oversized(
             p.kind[i] == kind && !p.fixed[i] && p.clump[i].is_none() && p.radius[i] > limit[i]
         })
         .collect();
-    let mut out = Vec::with_capacity(parents.len());
-    for i in parents {
-        let (id, r) = (scene.particles.id[i], scene.particles.radius[i]);
-        let angle = split_angle(seed, scene.step, id);
-        let c = scene.split_disk(i, angle)?;
-        let ids = c.map(|k| scene.particles.id[k]);
-        out.push(Split {
-            parent: id,
-            children: ids,
-            radius: r,
-        });
-    }
+    let before: Vec<(u32, f64)> = parents
+        .iter()
+        .map(|&i| (scene.particles.id[i], scene.particles.radius[i]))
+        .collect();
+    let step = scene.step;
+    let with_angles: Vec<(usize, f64)> = parents
+        .iter()
+        .zip(&before)
+        .map(|(&i, &(id, _))| (i, split_angle(seed, step, id)))
+        .collect();
+    let children = scene.split_disks(&with_angles)?;
+    let out = children
+        .into_iter()
+        .zip(before)
+        .map(|(c, (parent, radius))| Split {
+            parent,
+            children: c.map(|k| scene.particles.id[k]),
+            radius,
+        })
+        .collect();
     Ok(out)
 }

@@ -85,51 +85,72 @@ impl Scene {
     /// of the parent is not a contact of any one child).
     /// Returns the three children's indices.
     pub fn split_disk(&mut self, i: usize, angle: f64) -> Result<[usize; 3]> {
-        let p = &self.particles;
-        if i >= p.len() {
-            bail!("split: no particle at index {i} ({} particles)", p.len());
+        Ok(self.split_disks(&[(i, angle)])?[0])
+    }
+
+    /// Split several disks at once (each as `split_disk`, in the order
+    /// given): the contact history is filtered once for all parents, so a
+    /// step with many splits costs one pass over the contacts, not one per
+    /// split.
+    pub fn split_disks(&mut self, parents: &[(usize, f64)]) -> Result<Vec<[usize; 3]>> {
+        let n = self.particles.len();
+        let mut parent = vec![false; n];
+        for &(i, _) in parents {
+            let p = &self.particles;
+            if i >= n {
+                bail!("split: no particle at index {i} ({n} particles)");
+            }
+            if p.clump[i].is_some() || p.fixed[i] {
+                bail!(
+                    "split: particle {} is a clump member or fixed and cannot be split",
+                    p.id[i]
+                );
+            }
+            if parent[i] {
+                bail!("split: index {i} given twice");
+            }
+            parent[i] = true;
         }
-        if p.clump[i].is_some() || p.fixed[i] {
-            bail!(
-                "split: particle {} is a clump member or fixed and cannot be split",
-                p.id[i]
-            );
+        // Drop the parents' history before any index moves.
+        let gone = |k: u32| parent[k as usize];
+        self.contacts.pairs.retain(|k| !gone(k.i) && !gone(k.j));
+        self.contacts.walls.retain(|k| !gone(k.i));
+        self.bonds.retain(|b| !gone(b.i) && !gone(b.j));
+        let mut out = Vec::with_capacity(parents.len());
+        for &(i, angle) in parents {
+            let p = &self.particles;
+            let (c, r) = (p.pos[i], p.radius[i]);
+            let rc = child_radius_ratio(3) * r;
+            let at = |k: usize| {
+                let a = angle + k as f64 * (2.0 * PI / 3.0);
+                c + (r - rc) * Vector2::new(a.cos(), a.sin())
+            };
+            let template = NewParticle {
+                pos: c,
+                vel: p.vel[i],
+                omega: p.omega[i],
+                radius: rc,
+                density: p.density[i],
+                material: p.material[i],
+                kind: p.kind[i],
+            };
+            let id0 = self.take_id();
+            let p = &mut self.particles;
+            p.id[i] = id0;
+            p.pos[i] = at(0);
+            p.radius[i] = rc;
+            p.rot[i] = 0.0;
+            let j = self.insert_particle(NewParticle {
+                pos: at(1),
+                ..template.clone()
+            })?;
+            let k = self.insert_particle(NewParticle {
+                pos: at(2),
+                ..template
+            })?;
+            out.push([i, j, k]);
         }
-        let (c, r) = (p.pos[i], p.radius[i]);
-        let rc = child_radius_ratio(3) * r;
-        let at = |k: usize| {
-            let a = angle + k as f64 * (2.0 * PI / 3.0);
-            c + (r - rc) * Vector2::new(a.cos(), a.sin())
-        };
-        let template = NewParticle {
-            pos: c,
-            vel: p.vel[i],
-            omega: p.omega[i],
-            radius: rc,
-            density: p.density[i],
-            material: p.material[i],
-            kind: p.kind[i],
-        };
-        // Drop the parent's history before any index moves.
-        let iu = i as u32;
-        self.contacts.pairs.retain(|k| k.i != iu && k.j != iu);
-        self.contacts.walls.retain(|k| k.i != iu);
-        self.bonds.retain(|b| b.i != iu && b.j != iu);
-        let id0 = self.take_id();
-        let p = &mut self.particles;
-        p.id[i] = id0;
-        p.pos[i] = at(0);
-        p.radius[i] = rc;
-        p.rot[i] = 0.0;
-        let j = self.insert_particle(NewParticle {
-            pos: at(1),
-            ..template.clone()
-        })?;
-        let k = self.insert_particle(NewParticle {
-            pos: at(2),
-            ..template
-        })?;
-        Ok([i, j, k])
+        Ok(out)
     }
 
     /// Remove the particles at `indices` (any order, no duplicates); the

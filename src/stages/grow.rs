@@ -29,6 +29,7 @@ use crate::analysis::pores::largest_pore_near;
 use crate::check;
 use crate::engine::growth::{self, Growth, GrowthCounts};
 use crate::engine::mie_7_6::OVERLAP_STIFFNESS_FACTOR;
+use crate::engine::splitting::Split;
 use crate::engine::splitting::{max_radii, split_oversized};
 use crate::engine::{step, time_step, Workspace};
 use crate::model::topology::NewParticle;
@@ -315,6 +316,43 @@ impl GrowParams {
 /// well depth γ_eff · 2r is taken at this radius, so the hydrate is the
 /// du Noüy fluid at its mean disk size.
 pub const MEAN_RADIUS_RATIO: f64 = 0.5 * (1.0 + 0.464_101_615_137_754_6);
+
+/// What one step of growth did.
+pub struct GrowthStep {
+    pub dt: f64,
+    pub stats: crate::engine::StepStats,
+    pub growth: GrowthCounts,
+    pub splits: Vec<Split>,
+}
+
+/// One step of the grow stage, its hook slots in order: the time step from
+/// the state; *before forces* the expansion; the engine step (forces,
+/// servo, motion, agitation); *end of step* the splits. (The benchmark
+/// times exactly this.)
+pub fn growth_step(scene: &mut Scene, ws: &mut Workspace, p: &GrowParams) -> Result<GrowthStep> {
+    let dt = time_step(scene).context("grow: no free particle to integrate")?;
+    let law = Growth {
+        kind: ParticleKind::Hydrate,
+        area_rate: p.area_rate * scene.box_area(),
+        fract: p.fract,
+        gamma_eff: p.gamma_eff(),
+    };
+    let growth = growth::grow(scene, &law, dt);
+    let stats = step(scene, ws, dt)?;
+    let splits = split_oversized(
+        scene,
+        ParticleKind::Hydrate,
+        p.split_ratio,
+        p.max_radius,
+        p.seed,
+    )?;
+    Ok(GrowthStep {
+        dt,
+        stats,
+        growth,
+        splits,
+    })
+}
 
 /// One record of the growth channel.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -614,13 +652,6 @@ pub fn run(input: &Scene, p: &GrowParams, tel: &mut TelemetryWriter) -> Result<S
             }
         }
     }
-    let law = Growth {
-        kind: ParticleKind::Hydrate,
-        area_rate,
-        fract: p.fract,
-        gamma_eff: p.gamma_eff(),
-    };
-    let mut law = law;
     let mut ws = Workspace::default();
     let mut counts = GrowthCounts::default();
     let mut splits = 0u64;
@@ -628,10 +659,13 @@ pub fn run(input: &Scene, p: &GrowParams, tel: &mut TelemetryWriter) -> Result<S
     let mut steps = 0u64;
     while steps < p.max_steps {
         steps += 1;
-        let dt = time_step(&scene).context("grow: no free particle to integrate")?;
-        law.area_rate = p.area_rate * scene.box_area();
-        counts.add(&growth::grow(&mut scene, &law, dt));
-        let stats = step(&mut scene, &mut ws, dt)?;
+        let GrowthStep {
+            dt,
+            stats,
+            growth: c,
+            splits: new_splits,
+        } = growth_step(&mut scene, &mut ws, p)?;
+        counts.add(&c);
         for (i, j, mode) in &stats.bond_breaks {
             tel.event(
                 scene.step,
@@ -639,14 +673,7 @@ pub fn run(input: &Scene, p: &GrowParams, tel: &mut TelemetryWriter) -> Result<S
                 serde_json::json!({"i": i, "j": j, "mode": format!("{mode:?}")}),
             )?;
         }
-        let fallback = p.max_radius;
-        for s in split_oversized(
-            &mut scene,
-            ParticleKind::Hydrate,
-            p.split_ratio,
-            fallback,
-            p.seed,
-        )? {
+        for s in new_splits {
             splits += 1;
             tel.event(
                 scene.step,
