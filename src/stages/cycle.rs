@@ -25,6 +25,18 @@ pub fn record(scene: &Scene, solid_area: f64, s: &StepStats) -> ScalarRecord {
     }
 }
 
+/// A `bond_break` event per bond that broke in the step.
+pub fn report_bond_breaks(tel: &mut TelemetryWriter, step: u64, stats: &StepStats) -> Result<()> {
+    for (i, j, mode) in &stats.bond_breaks {
+        tel.event(
+            step,
+            "bond_break",
+            serde_json::json!({"i": i, "j": j, "mode": format!("{mode:?}")}),
+        )?;
+    }
+    Ok(())
+}
+
 /// Run up to `max_steps` steps; stop early once `done` returns true.
 /// Returns the steps taken and whether `done` was met. An instability is
 /// returned as an error (the caller writes no checkpoint).
@@ -40,13 +52,7 @@ pub fn cycle(
     let solid = scene.particles.solid_area();
     for k in 1..=max_steps {
         let stats = step(scene, &mut ws, dt)?;
-        for (i, j, mode) in &stats.bond_breaks {
-            tel.event(
-                scene.step,
-                "bond_break",
-                serde_json::json!({"i": i, "j": j, "mode": format!("{mode:?}")}),
-            )?;
-        }
+        report_bond_breaks(tel, scene.step, &stats)?;
         let finished = done(scene, &stats);
         if k % every == 0 || finished || k == max_steps {
             tel.scalars(&record(scene, solid, &stats))?;

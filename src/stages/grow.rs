@@ -24,7 +24,7 @@
 //! surface tension and the agitation (properties of the matter, which a
 //! later shear or decay stage keeps).
 
-use super::cycle::record;
+use super::cycle::{record, report_bond_breaks};
 use crate::analysis::pores::largest_pore_near;
 use crate::check;
 use crate::engine::growth::{self, Growth, GrowthCounts};
@@ -666,13 +666,7 @@ pub fn run(input: &Scene, p: &GrowParams, tel: &mut TelemetryWriter) -> Result<S
             splits: new_splits,
         } = growth_step(&mut scene, &mut ws, p)?;
         counts.add(&c);
-        for (i, j, mode) in &stats.bond_breaks {
-            tel.event(
-                scene.step,
-                "bond_break",
-                serde_json::json!({"i": i, "j": j, "mode": format!("{mode:?}")}),
-            )?;
-        }
+        report_bond_breaks(tel, scene.step, &stats)?;
         for s in new_splits {
             splits += 1;
             tel.event(
