@@ -19,6 +19,10 @@ use rayon::prelude::*;
 
 const CHUNK: usize = 2048;
 
+/// Above this ratio of largest to smallest radius the list is built per
+/// size class (`pairs_by_size_class`); below it one grid is as good.
+const SIZE_CLASSES: f64 = 4.0;
+
 /// Verlet list and its reference state (scratch: never checkpointed).
 #[derive(Default, Debug, Clone)]
 pub struct NeighbourList {
@@ -54,9 +58,13 @@ impl NeighbourList {
         let r_min = radius.iter().cloned().fold(f64::INFINITY, f64::min);
         self.skin = self.skin_factor.unwrap_or(DEFAULT_SKIN) * r_min;
         let r_max = radius.iter().cloned().fold(0.0_f64, f64::max);
-        self.grid.build(pos, 2.0 * r_max + self.skin);
-        self.grid
-            .pairs_within(pos, radius, 1.0, self.skin, &mut self.pairs);
+        if r_max > SIZE_CLASSES * r_min {
+            self.pairs_by_size_class(pos, radius, r_min, r_max);
+        } else {
+            self.grid.build(pos, 2.0 * r_max + self.skin);
+            self.grid
+                .pairs_within(pos, radius, 1.0, self.skin, &mut self.pairs);
+        }
         self.walls.clear();
         for (w, &(axis, at, inward)) in walls.iter().enumerate() {
             for (i, p) in pos.iter().enumerate() {
@@ -78,6 +86,66 @@ impl NeighbourList {
     /// d + g ≤ skin/2: a pair listed within r_i + r_j + skin then covers
     /// every pair touching now. Shrinking needs no rebuild; a new particle
     /// count (insert, split, remove) or wall count does.
+    /// Candidate pairs of a scene with disks of very different sizes
+    /// (hydrate 30× smaller than grains): one cell grid sized for the
+    /// largest disk would hold hundreds of small disks per cell. Small and
+    /// large disks (split at the geometric mean radius) get grids of their
+    /// own; each large disk then looks for small partners in the cells of
+    /// the small grid it can reach. The same pairs as one grid, sorted.
+    fn pairs_by_size_class(
+        &mut self,
+        pos: &[Vector2<f64>],
+        radius: &[f64],
+        r_min: f64,
+        r_max: f64,
+    ) {
+        let split = (r_min * r_max).sqrt();
+        let (small, large): (Vec<u32>, Vec<u32>) =
+            (0..pos.len() as u32).partition(|&i| radius[i as usize] <= split);
+        let class = |ids: &[u32]| -> (Vec<Vector2<f64>>, Vec<f64>) {
+            (
+                ids.iter().map(|&i| pos[i as usize]).collect(),
+                ids.iter().map(|&i| radius[i as usize]).collect(),
+            )
+        };
+        let (sp, sr) = class(&small);
+        let (lp, lr) = class(&large);
+        let rs_max = sr.iter().cloned().fold(0.0_f64, f64::max);
+        let rl_max = lr.iter().cloned().fold(0.0_f64, f64::max);
+        let mut out = Vec::new();
+        let mut local = Vec::new();
+        // Small with small.
+        self.grid.build(&sp, 2.0 * rs_max + self.skin);
+        self.grid.pairs_within(&sp, &sr, 1.0, self.skin, &mut local);
+        out.extend(
+            local
+                .iter()
+                .map(|&(a, b)| (small[a as usize], small[b as usize])),
+        );
+        // Large with small, through the small grid.
+        for (k, &l) in large.iter().enumerate() {
+            let reach = lr[k] + rs_max + self.skin;
+            self.grid.for_each_near(&lp[k], reach, |m| {
+                let d = sp[m as usize] - lp[k];
+                let rs = lr[k] + sr[m as usize] + self.skin;
+                if d.norm_squared() < rs * rs {
+                    let j = small[m as usize];
+                    out.push((l.min(j), l.max(j)));
+                }
+            });
+        }
+        // Large with large.
+        let mut big = CellGrid::default();
+        big.build(&lp, 2.0 * rl_max + self.skin);
+        big.pairs_within(&lp, &lr, 1.0, self.skin, &mut local);
+        out.extend(local.iter().map(|&(a, b)| {
+            let (i, j) = (large[a as usize], large[b as usize]);
+            (i.min(j), i.max(j))
+        }));
+        out.sort_unstable();
+        self.pairs = out;
+    }
+
     fn needs_rebuild(
         &self,
         pos: &[Vector2<f64>],
@@ -184,6 +252,25 @@ impl CellGrid {
             let slot = &mut fill[c as usize];
             self.order[*slot as usize] = i as u32;
             *slot += 1;
+        }
+    }
+
+    /// Visit every bucketed particle in the cells that meet the square of
+    /// half side `reach` around `q` (a superset of those within `reach`).
+    pub fn for_each_near(&self, q: &Vector2<f64>, reach: f64, mut f: impl FnMut(u32)) {
+        if self.nx == 0 || self.order.is_empty() {
+            return;
+        }
+        let (x0, y0) = self.cell_coords(&(q - Vector2::repeat(reach)));
+        let (x1, y1) = self.cell_coords(&(q + Vector2::repeat(reach)));
+        for yy in y0..=y1 {
+            for xx in x0..=x1 {
+                let c = yy * self.nx + xx;
+                for &j in &self.order[self.cell_start[c] as usize..self.cell_start[c + 1] as usize]
+                {
+                    f(j);
+                }
+            }
         }
     }
 
@@ -347,5 +434,34 @@ mod tests {
             "rebuilds: {}",
             list.rebuilds
         );
+    }
+
+    #[test]
+    fn size_classes_find_the_same_pairs_as_brute_force() {
+        // Grains and hydrate disks 30 times smaller, mixed in index order.
+        let (mut pos, mut rad) = cloud(2500, 4242);
+        for (k, r) in rad.iter_mut().enumerate() {
+            if k % 50 != 0 {
+                *r *= 1.0 / 30.0;
+            }
+        }
+        for p in pos.iter_mut() {
+            *p *= 0.3;
+        }
+        let mut list = NeighbourList::default();
+        let mut got = Vec::new();
+        for _ in 0..3 {
+            list.update(&pos, &rad, &[]);
+            touching(&list.pairs, &pos, &rad, &mut got);
+            assert_eq!(got, brute(&pos, &rad));
+            assert!(
+                list.pairs.windows(2).all(|w| w[0] < w[1]),
+                "sorted, no duplicate"
+            );
+            for p in pos.iter_mut() {
+                p.x += 0.0007;
+            }
+        }
+        assert!(got.iter().any(|&(i, j)| i % 50 == 0 || j % 50 == 0));
     }
 }

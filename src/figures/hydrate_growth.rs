@@ -140,12 +140,14 @@ fn draw(
 ) -> Result<()> {
     let s = &g.after;
     let p = &s.particles;
+    // Disks reaching past the top edge are left out: drawn, they would
+    // cover the title above the frame.
     let inside = |i: usize| {
         let q = p.pos[i];
         q.x + p.radius[i] > bounds.0
             && q.x - p.radius[i] < bounds.1
             && q.y + p.radius[i] > bounds.2
-            && q.y - p.radius[i] < bounds.3
+            && q.y + p.radius[i] <= bounds.3
     };
     let disks = disks_of(p, |i| {
         if p.kind[i] == ParticleKind::Hydrate {
@@ -238,7 +240,7 @@ const MEASURES: [&str; 9] = [
 
 fn summary(name: &str, g: &Grown) -> String {
     format!(
-        "{name} {:.0} µm: C {:.2}, R {:.2}, grains out {:.3} r̄",
+        "{name} {:.0} µm: C {:.2}, R {:.2}, grains out {:.3} radii",
         2e6 * g.r_mean,
         g.shape.compactness,
         g.shape.aspect_ratio,
