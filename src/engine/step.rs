@@ -27,7 +27,7 @@ use super::integrate::advance;
 use super::mie_pass::{self, MieWorkspace};
 use super::neighbours::NeighbourList;
 use super::servo::servo_speed;
-use crate::model::{Axis, BondFailure, PairContact, Particles, Scene, Wall, WallContact};
+use crate::model::{Axis, BondFailure, PairContact, PairLaw, Particles, Scene, Wall, WallContact};
 use nalgebra::Vector2;
 use rayon::prelude::*;
 use std::fmt;
@@ -360,12 +360,15 @@ fn pair_contacts(scene: &Scene, ws: &mut Workspace, dt: f64) {
     }
     let (old, bonds, laws) = (&scene.contacts.pairs, &scene.bonds, &ws.laws);
     // Pairs of kinds whose law is not the linear contact (Mie 7-6, none)
-    // are not this pass's; when every pair present is, skip the lookup.
+    // are not this pass's; when every entry of the table is (and the stage
+    // boundaries checked that every pair present has one), skip the
+    // per-pair lookup — without scanning the particles each step.
     let linear = scene.interactions.linear_matrix();
-    let kinds = scene.kinds_present();
-    let all_linear = kinds
+    let all_linear = scene
+        .interactions
+        .entries
         .iter()
-        .all(|a| kinds.iter().all(|b| linear[a.index()][b.index()]));
+        .all(|e| e.law == PairLaw::LinearContact);
     let has_clumps = !scene.clumps.is_empty();
     let key_of = |(i, j): (u32, u32)| ((i as u64) << 32) | j as u64;
     cands
