@@ -4,7 +4,7 @@
 //! (radii in maximum hydrate radii; HOLD = steps averaged at each radius).
 use clathrate::analysis::hydrate_shape::{cluster_shape, interior_pressure};
 use clathrate::engine::{step, time_step, Workspace};
-use clathrate::model::{ParticleKind, Particles, Scene, Settings, WallSet};
+use clathrate::model::ParticleKind;
 use clathrate::registry::StageParams;
 use clathrate::stages::{grow, GrowParams};
 use clathrate::telemetry::TelemetryWriter;
@@ -20,16 +20,7 @@ fn main() -> anyhow::Result<()> {
     let hold: u64 = a.get(2).map_or(4000, |s| s.parse().unwrap());
     let r_max = 1e-6;
     let side = 120.0 * r_max;
-    let mut scene = Scene::new(
-        Particles::default(),
-        vec![],
-        WallSet::rectangle(side, side, 1e9, 0.0, 0.0),
-        Settings {
-            max_overlap_ratio: 1.0,
-            ..Settings::default()
-        },
-        1,
-    );
+    let mut scene = grow::empty_box(side);
     println!("R/r_max  disks  aspect  compactness  P_in (Pa)  gamma_eff/R (Pa)  P R / gamma_eff");
     for (k, &rr) in radii.iter().enumerate() {
         let frac = 0.85 * std::f64::consts::PI * (rr * r_max).powi(2) / (side * side);

@@ -10,9 +10,10 @@ use clathrate::analysis::state_digest::state_digest;
 use clathrate::engine::growth::{self, Growth};
 use clathrate::engine::mie_7_6::pair_potential;
 use clathrate::engine::{step, time_step, Workspace};
-use clathrate::model::{ParticleKind, Particles, Scene, Settings, WallSet};
+use clathrate::model::{ParticleKind, Scene};
 use clathrate::registry::StageParams;
-use clathrate::stages::{grow, GrowParams};
+use clathrate::stages::grow::{self, empty_box};
+use clathrate::stages::GrowParams;
 use clathrate::telemetry::TelemetryWriter;
 
 fn params(pairs: &[(&str, toml::Value)]) -> GrowParams {
@@ -74,20 +75,6 @@ fn grow_restarted_from_a_mid_growth_checkpoint_equals_the_one_go_run() {
             .count()
     };
     assert!(hydrate(&whole) > 30, "{} hydrate disks", hydrate(&whole));
-}
-
-/// A scene with no grains: rigid walls far away, a free cluster in zero gravity.
-fn empty_box(side: f64) -> Scene {
-    Scene::new(
-        Particles::default(),
-        vec![],
-        WallSet::rectangle(side, side, 1e9, 0.0, 0.0),
-        Settings {
-            max_overlap_ratio: 1.0,
-            ..Settings::default()
-        },
-        1,
-    )
 }
 
 fn free_growth(r_max: f64, side: f64, radius: f64, first: bool) -> GrowParams {

@@ -373,6 +373,31 @@ pub struct GrowthRecord {
     pub void_ratio: f64,
 }
 
+/// A scene with no particles in a rigid square box of side `side` (walls
+/// 1e9 N/m, overlap bound 1.0): where a free hydrate cluster grows in zero
+/// gravity (set `max_radius`); used by `tests/grow.rs` and
+/// `examples/free_cluster`.
+pub fn empty_box(side: f64) -> Scene {
+    Scene::new(
+        crate::model::Particles::default(),
+        vec![],
+        crate::model::WallSet::rectangle(side, side, 1e9, 0.0, 0.0),
+        crate::model::Settings {
+            max_overlap_ratio: 1.0,
+            ..crate::model::Settings::default()
+        },
+        1,
+    )
+}
+
+/// Indices of the grains (every disk that is not hydrate).
+fn grains(scene: &Scene) -> Vec<usize> {
+    let k = &scene.particles.kind;
+    (0..k.len())
+        .filter(|&i| k[i] != ParticleKind::Hydrate)
+        .collect()
+}
+
 /// Hydrate area of a scene, m² per metre depth.
 pub fn hydrate_area(scene: &Scene) -> f64 {
     let p = &scene.particles;
@@ -409,9 +434,10 @@ fn in_box(scene: &Scene, f: Vector2<f64>) -> Vector2<f64> {
 fn install_hydrate(scene: &mut Scene, p: &GrowParams) -> Result<(u32, f64)> {
     let g_eff = p.gamma_eff();
     let parts = &scene.particles;
-    let grain_min = (0..parts.len())
-        .filter(|&i| parts.kind[i] != ParticleKind::Hydrate)
-        .map(|i| parts.radius[i])
+    let grain = grains(scene);
+    let grain_min = grain
+        .iter()
+        .map(|&i| parts.radius[i])
         .fold(f64::INFINITY, f64::min);
     let r_max = if grain_min.is_finite() {
         grain_min / p.split_ratio
@@ -424,14 +450,8 @@ fn install_hydrate(scene: &mut Scene, p: &GrowParams) -> Result<(u32, f64)> {
         // A grain pressing with the force it carries at the sample stress,
         // F ≈ σ · 2 r̄ (per metre depth), indents a disk of r_max by at most
         // a tenth of its radius.
-        let n = (0..parts.len())
-            .filter(|&i| parts.kind[i] != ParticleKind::Hydrate)
-            .count();
-        let r_mean = (0..parts.len())
-            .filter(|&i| parts.kind[i] != ParticleKind::Hydrate)
-            .map(|i| parts.radius[i])
-            .sum::<f64>()
-            / n.max(1) as f64;
+        let r_mean =
+            grain.iter().map(|&i| parts.radius[i]).sum::<f64>() / grain.len().max(1) as f64;
         let stress = p.stress.unwrap_or(0.0).max(
             scene
                 .walls
@@ -494,8 +514,8 @@ struct Nucleus {
 /// Place the nuclei.
 fn nucleate(scene: &mut Scene, p: &GrowParams, material: u32, r_max: f64) -> Result<Vec<Nucleus>> {
     let parts = &scene.particles;
-    let grain_max = (0..parts.len())
-        .filter(|&i| parts.kind[i] != ParticleKind::Hydrate)
+    let grain_max = grains(scene)
+        .into_iter()
         .map(|i| parts.radius[i])
         .fold(0.0_f64, f64::max);
     // Search one largest grain radius around the point (the pore it is in
@@ -625,9 +645,7 @@ pub fn run(input: &Scene, p: &GrowParams, tel: &mut TelemetryWriter) -> Result<S
             // The wall speed cap from the sediment alone, so it does not
             // depend on where growth stood when the stage started.
             let parts = &scene.particles;
-            let grains: Vec<usize> = (0..parts.len())
-                .filter(|&i| parts.kind[i] != ParticleKind::Hydrate)
-                .collect();
+            let grains = grains(&scene);
             let r_min = grains
                 .iter()
                 .map(|&i| parts.radius[i])
