@@ -8,6 +8,12 @@
 //! physics is changed on purpose — then rerun with
 //! `CLATHRATE_BLESS_GOLDEN=1 cargo test --release --test golden_digests`
 //! and say why in the commit.
+//!
+//! Deliberate changes so far: the Mie half list (issue 10) changed the
+//! order in which each disk's Mie forces are summed, so `du_nouy` moved by
+//! rounding (forces agree with a brute-force pair sum to 1e-12 of the
+//! largest, `tests/mie_half_list.rs`); every other line is the one stored
+//! before the refactor. `pore_growth` was added after the grow stage landed.
 
 mod common;
 
@@ -20,6 +26,7 @@ const PIPELINES: &[&str] = &[
     "shells",
     "random_ensemble",
     "du_nouy",
+    "pore_growth",
 ];
 
 fn digests() -> Vec<String> {
@@ -45,8 +52,16 @@ fn simulated_state_of_every_smoke_pipeline_matches_the_stored_digests() {
     }
     let stored = std::fs::read_to_string(&path).expect("golden digests file");
     let stored: Vec<&str> = stored.lines().collect();
+    let changed: Vec<String> = stored
+        .iter()
+        .zip(&now)
+        .filter(|(s, n)| **s != n.as_str())
+        .map(|(s, n)| format!("stored {s}\n   now {n}"))
+        .collect();
+    assert!(
+        changed.is_empty(),
+        "simulated state changed:\n{}",
+        changed.join("\n")
+    );
     assert_eq!(stored.len(), now.len(), "stage count changed: {now:#?}");
-    for (s, n) in stored.iter().zip(&now) {
-        assert_eq!(*s, n.as_str(), "simulated state changed");
-    }
 }

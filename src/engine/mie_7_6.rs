@@ -114,17 +114,64 @@ pub fn pair_force(gamma: f64, sigma: f64, r: f64) -> (f64, bool) {
     }
 }
 
-/// Vector-friendly form of the separated branch for the row kernel: F/r
-/// from r² with one square root and one division (u = 1/r, s = σu,
-/// F/r = 42γ s⁷ (s − 1) u); `gamma42` = 42γ. Valid for r ≥ σ; agrees with
-/// [`pair_force`] to rounding.
+/// Vector-friendly form of the separated branch for the row kernel, on a
+/// block of N pairs: F/r from r² with no square root and no division
+/// (u = 1/r from [`inv_sqrt_lanes`], s = σu, F/r = 42γ s⁷ (s − 1) u);
+/// `gamma42` = 42γ. Valid for r ≥ σ; agrees with [`pair_force`] to a few
+/// ulp (tested). Each step is a loop over the lanes, so it vectorises.
 #[inline(always)]
-pub fn mie_force_over_r(gamma42: f64, sigma: f64, r2: f64) -> f64 {
-    let u = 1.0 / r2.sqrt();
+pub fn mie_force_over_r<const N: usize>(gamma42: f64, sigma: &[f64; N], r2: &[f64; N]) -> [f64; N] {
+    let u = inv_sqrt_lanes(r2);
+    let mut f = [0.0; N];
+    for l in 0..N {
+        let s = sigma[l] * u[l];
+        let s2 = s * s;
+        let s7 = s2 * s2 * s2 * s;
+        f[l] = gamma42 * s7 * (s - 1.0) * u[l];
+    }
+    f
+}
+
+/// 1/√x for x > 0 (normal), to within 2 ulp (tested), from plain
+/// multiplies and subtracts only: a bit-level first guess (relative error
+/// < 3.5 %) and four Newton steps y ← y (3/2 − x/2 · y²), each squaring the
+/// error (3.5e-2 → 1.8e-3 → 5e-6 → 4e-11 → rounding). Square root and
+/// division are the slowest vector instructions (a Mie pair needed one of
+/// each); these are among the fastest, and being ordinary IEEE operations
+/// in a fixed order they give the same bits at every vector width and on
+/// every machine.
+#[inline(always)]
+pub fn inv_sqrt_lanes<const N: usize>(x: &[f64; N]) -> [f64; N] {
+    let (mut y, mut h) = ([0.0; N], [0.0; N]);
+    for l in 0..N {
+        y[l] = f64::from_bits(0x5FE6_EB50_C7B5_37A9 - (x[l].to_bits() >> 1));
+        h[l] = 0.5 * x[l];
+    }
+    for _ in 0..3 {
+        for l in 0..N {
+            y[l] *= 1.5 - h[l] * y[l] * y[l];
+        }
+    }
+    // The last step as a correction added to y rounds better.
+    for l in 0..N {
+        y[l] += y[l] * (0.5 - h[l] * y[l] * y[l]);
+    }
+    y
+}
+
+/// [`inv_sqrt_lanes`] of one number.
+pub fn inv_sqrt(x: f64) -> f64 {
+    inv_sqrt_lanes(&[x])[0]
+}
+
+/// Potential of the separated branch from u = 1/r (the row kernel's
+/// [`inv_sqrt`]), J/m: −γσ(7 s⁶ − 6 s⁷), s = σu.
+#[inline(always)]
+pub fn mie_potential_from_inv_r(gamma: f64, sigma: f64, u: f64) -> f64 {
     let s = sigma * u;
     let s2 = s * s;
-    let s7 = s2 * s2 * s2 * s;
-    gamma42 * s7 * (s - 1.0) * u
+    let s6 = s2 * s2 * s2;
+    -gamma * sigma * (7.0 * s6 - 6.0 * s6 * s)
 }
 
 /// Potential of the simulation law, J/m: −γσ(7 s⁶ − 6 s⁷) for r ≥ σ.
@@ -156,6 +203,36 @@ mod tests {
                 assert!((f - m.force(r)).abs() <= 1e-12 * scale, "force at r = {r}");
                 assert!((pair_potential(g, sg, r) - m.potential(r)).abs() <= 1e-12 * g * sg);
             }
+        }
+    }
+
+    #[test]
+    fn inv_sqrt_is_within_two_ulp() {
+        let mut worst = 0.0_f64;
+        for k in 0..200_000 {
+            // Spans the squared distances of disks from 1e-10 m to 1 m
+            // and the far padding disk, with many mantissas.
+            let x =
+                10f64.powf(-20.0 + 20.0 * k as f64 / 200_000.0) * (1.0 + 1e-3 * (k % 997) as f64);
+            let exact = 1.0 / x.sqrt();
+            let ulp = exact - f64::from_bits(exact.to_bits() - 1);
+            worst = worst.max((inv_sqrt(x) - exact).abs() / ulp);
+        }
+        assert!(worst <= 2.0, "worst error {worst} ulp");
+    }
+
+    #[test]
+    fn fast_force_over_r_matches_the_law() {
+        let (g, sg) = (0.078, 3e-6);
+        for k in 0..500 {
+            let r = sg * (1.0 + 0.01 * k as f64);
+            let exact = pair_force(g, sg, r).0 / r;
+            let fast = mie_force_over_r(42.0 * g, &[sg], &[r * r])[0];
+            // F/r scales as 42γ/σ²; near σ, s − 1 cancels, so compare on that scale.
+            assert!(
+                (fast - exact).abs() <= 1e-13 * 42.0 * g / (sg * sg),
+                "r = {r}"
+            );
         }
     }
 

@@ -7,22 +7,29 @@
 //!
 //! Pairs come from a Verlet list over the member disks only, with reach
 //! cutoff·σ + skin (or every pair when there is no cutoff), rebuilt when a
-//! member has moved more than skin/2 or radii changed (without a cutoff the
+//! member has moved more than skin/2 (skin = one smallest radius) or radii changed (without a cutoff the
 //! list holds every pair and never needs a rebuild for motion). Pairs of two
 //! static disks (fixed and not driven) are left out: their force moves
 //! nothing, and so are pairs within one rigid block (two fixed disks driven
 //! at the same velocity).
 //!
-//! The list is *full* (each pair appears in the rows of both its disks, in
-//! compressed-row form), and each disk sums the forces of its own row. That
-//! evaluates every pair twice but writes nothing shared: rows run in
-//! parallel with no pair buffer and no scatter, each disk's sum has a fixed
-//! order (its row), and the force j gets from i is exactly the negation of
-//! the one i gets from j (d_ji = −d_ij in floating point), so momentum is
-//! still conserved bit for bit and the result is the same for any thread
-//! count.
+//! The list is a *half* list (each pair once, in the row of its lower
+//! member, in compressed-row form), so each pair's square root and division
+//! — here a division-free reciprocal square root, [`inv_sqrt`] — is
+//! evaluated once. Rows run in parallel and write nothing shared but the
+//! reaction of each pair (the force on the higher member), into a slot of
+//! its own in a buffer laid out by receiver; a second pass adds up each
+//! disk's reactions in that fixed order. Every disk's sum therefore has an
+//! order fixed by the list alone (its row, then its incoming reactions by
+//! partner index), the force j gets from i is exactly the negation of the
+//! one i gets from j (momentum is conserved bit for bit), and the result is
+//! the same for any thread count.
+//!
+//! [`inv_sqrt`]: super::mie_7_6::inv_sqrt
 
-use super::mie_7_6::{mie_force_over_r, pair_force, pair_potential};
+use super::mie_7_6::{
+    inv_sqrt, mie_force_over_r, mie_potential_from_inv_r, pair_force, pair_potential,
+};
 use super::neighbours::CellGrid;
 use crate::model::{Scene, SurfaceTension};
 use nalgebra::Vector2;
@@ -31,11 +38,23 @@ use rayon::prelude::*;
 /// Scratch of the Mie pass (never checkpointed).
 #[derive(Default, Debug, Clone)]
 pub struct MieWorkspace {
-    /// Full neighbour list in compressed-row form: the row of member `m`
-    /// (particle `ref_members[m]`) is `neighbours[row_start[m]..row_start[m+1]]`
-    /// (member indices).
+    /// Half neighbour list in compressed-row form: the row of member `m`
+    /// (particle `ref_members[m]`) is `neighbours[row_start[m]..row_start[m+1]]`,
+    /// the members j > m in increasing order, padded to whole blocks of
+    /// [`LANES`] with the padding disk.
     row_start: Vec<u32>,
     neighbours: Vec<u32>,
+    /// For each entry of `neighbours`, the slot of `reactions` its pair's
+    /// force on j goes to; every entry has a slot of its own (padding
+    /// entries too, past the real ones), so parallel rows never write the
+    /// same slot.
+    slot: Vec<u32>,
+    /// Incoming reactions of member `m`: slots `in_start[m]..in_start[m+1]`,
+    /// by increasing partner index.
+    in_start: Vec<u32>,
+    reactions: Vec<[f64; 2]>,
+    /// Attractive part of each reaction (when `record`).
+    reactions_attraction: Vec<[f64; 2]>,
     ref_pos: Vec<Vector2<f64>>,
     ref_radius: Vec<f64>,
     ref_members: Vec<u32>,
@@ -50,8 +69,7 @@ pub struct MieWorkspace {
     xs: Vec<f64>,
     ys: Vec<f64>,
     rs: Vec<f64>,
-    /// Per member: summed force, summed attractive force, half the pair
-    /// energy of its row.
+    /// Per member: the sums of its row, then with its incoming reactions.
     row_out: Vec<RowSums>,
     /// Record per-particle attractive force and potential energy (costs a
     /// little; off unless an experiment reads them).
@@ -71,6 +89,7 @@ pub struct MieWorkspace {
 struct RowSums {
     force: Vector2<f64>,
     attraction: Vector2<f64>,
+    /// Energy of the pairs of the row (each pair is in one row only).
     energy: f64,
 }
 
@@ -111,7 +130,10 @@ impl MieWorkspace {
         }
         let r_min = rad.iter().cloned().fold(f64::INFINITY, f64::min);
         let r_max = rad.iter().cloned().fold(0.0_f64, f64::max);
-        self.skin = 0.5 * r_min;
+        // A skin of one radius: the list lasts about twice as many steps
+        // as with half a radius in an agitated liquid, for ~8 % more pairs
+        // (6σ: 9.3e5 against 7.1e5 particle-steps/s, one run).
+        self.skin = r_min;
         let mut local = Vec::new();
         match st.cutoff {
             Some(c) => {
@@ -133,27 +155,46 @@ impl MieWorkspace {
                 fa.is_none() || fa != fb
             })
             .collect();
-        // Compressed rows, both directions; the fill order follows the
-        // sorted half list, so it is the same on every run. Each row is
-        // padded to whole blocks of LANES with the padding disk.
-        let mut degree = vec![0u32; members.len() + 1];
+        // Half rows (the list is sorted, so each row is in increasing j),
+        // padded to whole blocks of LANES with the padding disk; then each
+        // pair's reaction slot, in receiver order (for one receiver j the
+        // pairs come in increasing i, which fixes its summation order).
+        let n = members.len();
+        let mut degree = vec![0u32; n + 1];
+        let mut incoming = vec![0u32; n + 1];
         for &(a, b) in &local {
             degree[a as usize + 1] += 1;
-            degree[b as usize + 1] += 1;
+            incoming[b as usize + 1] += 1;
         }
-        for m in 0..members.len() {
+        for m in 0..n {
             degree[m + 1] = degree[m] + degree[m + 1].next_multiple_of(LANES as u32);
+            incoming[m + 1] += incoming[m];
         }
-        let mut fill = degree.clone();
-        let pad = members.len() as u32;
+        let padded = degree[n] as usize;
+        let pad = n as u32;
         self.neighbours.clear();
-        self.neighbours.resize(degree[members.len()] as usize, pad);
+        self.neighbours.resize(padded, pad);
+        // Padding entries get the slots past the real pairs, one each.
+        self.slot.clear();
+        self.slot.resize(padded, u32::MAX);
+        let mut fill = degree.clone();
+        let mut in_fill = incoming.clone();
         for &(a, b) in &local {
-            self.neighbours[fill[a as usize] as usize] = b;
+            let k = fill[a as usize] as usize;
+            self.neighbours[k] = b;
+            self.slot[k] = in_fill[b as usize];
             fill[a as usize] += 1;
-            self.neighbours[fill[b as usize] as usize] = a;
-            fill[b as usize] += 1;
+            in_fill[b as usize] += 1;
         }
+        let mut spare = local.len() as u32;
+        for s in self.slot.iter_mut().filter(|s| **s == u32::MAX) {
+            *s = spare;
+            spare += 1;
+        }
+        debug_assert_eq!(spare as usize, padded);
+        self.reactions.resize(padded, [0.0; 2]);
+        self.reactions_attraction.resize(padded, [0.0; 2]);
+        self.in_start = incoming;
         self.row_start = degree;
         self.pairs = local.len();
         self.ref_pos = pos;
@@ -192,13 +233,41 @@ struct Columns<'a> {
 /// zero; the distance only keeps their arithmetic finite and normal.
 const FAR: f64 = 1.0;
 
-/// Sum the Mie forces on member `m` over its row (member indices, padded to
-/// whole blocks with the padding disk). Each lane of a block keeps its own
-/// running sums, added up at the end of the row in lane order: the order of
-/// every addition is fixed by the row alone, and the lanes vectorise (the
-/// coordinates are columns, so a block's loads are plain gathers).
+/// Where the rows write their reactions: the force buffer and its
+/// attractive part, indexed by slot.
+#[derive(Clone, Copy)]
+struct Reactions {
+    force: *mut [f64; 2],
+    attraction: *mut [f64; 2],
+    len: usize,
+}
+
+// SAFETY: rows write only through the slots of their own entries, and
+// every entry of the list has a slot of its own (built in `refresh`), so no
+// two rows ever touch the same element; nothing reads the buffer until all
+// rows are done.
+unsafe impl Send for Reactions {}
+unsafe impl Sync for Reactions {}
+
+/// Sum the Mie forces on member `m` over its half row (member indices j > m,
+/// padded to whole blocks with the padding disk) and write each pair's
+/// reaction, the force on j, into the entry's slot. Each lane of a block
+/// keeps its own running sums, added up at the end of the row in lane
+/// order: the order of every addition is fixed by the row alone, and the
+/// lanes vectorise (the coordinates are columns, so a block's loads are
+/// plain gathers).
 #[inline(always)]
-fn row_sums(c: Columns, m: usize, row: &[u32], gamma: f64, cutoff: f64, record: bool) -> RowSums {
+#[allow(clippy::too_many_arguments)]
+fn row_sums(
+    c: Columns,
+    m: usize,
+    row: &[u32],
+    slots: &[u32],
+    out: Reactions,
+    gamma: f64,
+    cutoff: f64,
+    record: bool,
+) -> RowSums {
     let (xi, yi, ri) = (c.x[m], c.y[m], c.r[m]);
     // Clamping an index to `last` is free in a vector and proves every
     // load in bounds, so the block needs no per-lane checks.
@@ -206,7 +275,7 @@ fn row_sums(c: Columns, m: usize, row: &[u32], gamma: f64, cutoff: f64, record: 
     let gamma42 = 42.0 * gamma;
     let (mut fx, mut fy) = ([0.0; LANES], [0.0; LANES]);
     let (mut ax, mut ay, mut en) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
-    for block in row.chunks_exact(LANES) {
+    for (block, slot) in row.chunks_exact(LANES).zip(slots.chunks_exact(LANES)) {
         let (mut dx, mut dy) = ([0.0; LANES], [0.0; LANES]);
         let (mut sigma, mut r2) = ([0.0; LANES], [0.0; LANES]);
         let mut live = [false; LANES];
@@ -218,14 +287,14 @@ fn row_sums(c: Columns, m: usize, row: &[u32], gamma: f64, cutoff: f64, record: 
             sigma[l] = ri + c.r[j];
             r2[l] = dx[l] * dx[l] + dy[l] * dy[l];
         }
+        let f = mie_force_over_r(gamma42, &sigma, &r2);
         let mut f_over_r = [0.0; LANES];
         let mut overlapping = false;
         for l in 0..LANES {
             let reach = cutoff * sigma[l];
-            let f = mie_force_over_r(gamma42, sigma[l], r2[l]);
             // `&`, not `&&`: no branch, so the lanes stay one vector.
             f_over_r[l] = if live[l] & (r2[l] < reach * reach) {
-                f
+                f[l]
             } else {
                 0.0
             };
@@ -240,21 +309,35 @@ fn row_sums(c: Columns, m: usize, row: &[u32], gamma: f64, cutoff: f64, record: 
                 }
             }
         }
+        let (mut cx, mut cy) = ([0.0; LANES], [0.0; LANES]);
         for l in 0..LANES {
-            fx[l] -= f_over_r[l] * dx[l];
-            fy[l] -= f_over_r[l] * dy[l];
+            cx[l] = f_over_r[l] * dx[l];
+            cy[l] = f_over_r[l] * dy[l];
+            fx[l] -= cx[l];
+            fy[l] -= cy[l];
+        }
+        for l in 0..LANES {
+            let k = (slot[l] as usize).min(out.len - 1);
+            // SAFETY: k < len (clamped) and the slot is this entry's alone.
+            unsafe { *out.force.add(k) = [cx[l], cy[l]] };
         }
         if record {
             for l in 0..LANES {
                 let reach = cutoff * sigma[l];
-                if !live[l] || r2[l] >= reach * reach {
-                    continue;
+                let k = (slot[l] as usize).min(out.len - 1);
+                let mut a = [0.0; 2];
+                if live[l] && r2[l] < reach * reach {
+                    if r2[l] >= sigma[l] * sigma[l] {
+                        a = [cx[l], cy[l]];
+                        ax[l] -= cx[l];
+                        ay[l] -= cy[l];
+                        en[l] += mie_potential_from_inv_r(gamma, sigma[l], inv_sqrt(r2[l]));
+                    } else {
+                        en[l] += pair_potential(gamma, sigma[l], r2[l].sqrt());
+                    }
                 }
-                if r2[l] >= sigma[l] * sigma[l] {
-                    ax[l] -= f_over_r[l] * dx[l];
-                    ay[l] -= f_over_r[l] * dy[l];
-                }
-                en[l] += 0.5 * pair_potential(gamma, sigma[l], r2[l].sqrt());
+                // SAFETY: as above.
+                unsafe { *out.attraction.add(k) = a };
             }
         }
     }
@@ -267,64 +350,60 @@ fn row_sums(c: Columns, m: usize, row: &[u32], gamma: f64, cutoff: f64, record: 
 }
 
 /// Signature of the row kernel.
-type RowKernel = fn(Columns, usize, &[u32], f64, f64, bool) -> RowSums;
+type RowKernel = fn(Columns, usize, &[u32], &[u32], Reactions, f64, f64, bool) -> RowSums;
 
-/// The row kernel compiled for the widest vector unit this CPU has (the
-/// portable x86-64 baseline only has two-lane SSE2). Every path performs the
-/// same IEEE operations in the same order — Rust never fuses a multiply and
-/// an add on its own, and square root and division are correctly rounded at
-/// any width — so the forces are bit-identical on every path and machine;
-/// only the speed differs (`tests/thread_count_determinism.rs` compares
-/// them through [`MieWorkspace::portable_kernel`]).
-fn row_kernel(portable: bool) -> RowKernel {
+/// The row kernel for the widest vector unit this CPU has: the AVX2 form
+/// in [`avx2`] (written with intrinsics: the compiler's own vectorisation
+/// of [`row_sums`] mixed scalar and vector code and spilled), or the
+/// portable [`row_sums`]. Both perform the same IEEE operations in the same
+/// order — Rust never fuses a multiply and an add on its own, and the kernel
+/// uses only additions, multiplications and integer shifts (a square root
+/// only in the rare overlap branch, which is scalar and shared) — so the
+/// forces are bit-identical on every path and machine; only the speed
+/// differs (`tests/thread_count_determinism.rs` compares them through
+/// [`MieWorkspace::portable_kernel`]). Recording runs use the portable
+/// kernel compiled for AVX2.
+fn row_kernel(portable: bool, record: bool) -> RowKernel {
     #[cfg(target_arch = "x86_64")]
     {
-        if !portable {
-            if std::is_x86_feature_detected!("avx512f") {
-                return |x, m, row, g, c, rec| {
-                    // SAFETY: the CPU was just checked to have AVX-512F.
-                    unsafe { wide::row_sums_avx512(x, m, row, g, c, rec) }
-                };
-            }
-            if std::is_x86_feature_detected!("avx2") {
-                return |x, m, row, g, c, rec| {
+        if !portable && std::is_x86_feature_detected!("avx2") {
+            if record {
+                return |c, m, row, sl, o, g, cut, _| {
                     // SAFETY: the CPU was just checked to have AVX2.
-                    unsafe { wide::row_sums_avx2(x, m, row, g, c, rec) }
+                    unsafe { avx2::row_sums_recording(c, m, row, sl, o, g, cut) }
                 };
             }
+            return |c, m, row, sl, o, g, cut, _| {
+                // SAFETY: the CPU was just checked to have AVX2.
+                unsafe { avx2::row_sums(c, m, row, sl, o, g, cut) }
+            };
         }
     }
     row_sums
 }
 
-/// [`row_sums`] compiled with wider vector instruction sets.
 #[cfg(target_arch = "x86_64")]
-mod wide {
-    use super::{row_sums, Columns, RowSums};
+mod avx2;
 
-    #[target_feature(enable = "avx2")]
-    pub(super) fn row_sums_avx2(
-        c: Columns,
-        m: usize,
-        row: &[u32],
-        gamma: f64,
-        cutoff: f64,
-        record: bool,
-    ) -> RowSums {
-        row_sums(c, m, row, gamma, cutoff, record)
+/// Sum of 2-vectors in [`LANES`] running sums (element k into lane k mod
+/// LANES), added up in lane order: a fixed order that does not wait on one
+/// long chain of additions.
+#[inline]
+fn lane_sum(v: &[[f64; 2]]) -> Vector2<f64> {
+    let mut acc = [[0.0; 2]; LANES];
+    let mut blocks = v.chunks_exact(LANES);
+    for b in &mut blocks {
+        for l in 0..LANES {
+            acc[l][0] += b[l][0];
+            acc[l][1] += b[l][1];
+        }
     }
-
-    #[target_feature(enable = "avx512f")]
-    pub(super) fn row_sums_avx512(
-        c: Columns,
-        m: usize,
-        row: &[u32],
-        gamma: f64,
-        cutoff: f64,
-        record: bool,
-    ) -> RowSums {
-        row_sums(c, m, row, gamma, cutoff, record)
+    for (l, r) in blocks.remainder().iter().enumerate() {
+        acc[l][0] += r[0];
+        acc[l][1] += r[1];
     }
+    acc.iter()
+        .fold(Vector2::zeros(), |s, a| s + Vector2::new(a[0], a[1]))
 }
 
 /// Add the Mie forces of `scene` to `force`.
@@ -355,16 +434,45 @@ pub fn accumulate(
         y: &ws.ys,
         r: &ws.rs,
     };
-    let (starts, nbrs) = (&ws.row_start, &ws.neighbours);
-    let kernel = row_kernel(ws.portable_kernel);
+    let (starts, nbrs, slots) = (&ws.row_start, &ws.neighbours, &ws.slot);
+    let kernel = row_kernel(ws.portable_kernel, record);
+    let out = Reactions {
+        force: ws.reactions.as_mut_ptr(),
+        attraction: ws.reactions_attraction.as_mut_ptr(),
+        len: ws.reactions.len().min(ws.reactions_attraction.len()),
+    };
     ws.row_out
         .par_chunks_mut(ROWS)
         .enumerate()
-        .for_each(|(c, out)| {
-            for (k, o) in out.iter_mut().enumerate() {
+        .for_each(|(c, sums)| {
+            for (k, o) in sums.iter_mut().enumerate() {
                 let m = c * ROWS + k;
-                let row = &nbrs[starts[m] as usize..starts[m + 1] as usize];
-                *o = kernel(cols, m, row, gamma, cutoff, record);
+                let span = starts[m] as usize..starts[m + 1] as usize;
+                *o = kernel(
+                    cols,
+                    m,
+                    &nbrs[span.clone()],
+                    &slots[span],
+                    out,
+                    gamma,
+                    cutoff,
+                    record,
+                );
+            }
+        });
+    // Each disk adds its incoming reactions after its row, in partner order.
+    let (in_start, reactions, attraction) = (&ws.in_start, &ws.reactions, &ws.reactions_attraction);
+    ws.row_out
+        .par_chunks_mut(ROWS)
+        .enumerate()
+        .for_each(|(c, sums)| {
+            for (k, o) in sums.iter_mut().enumerate() {
+                let m = c * ROWS + k;
+                let span = in_start[m] as usize..in_start[m + 1] as usize;
+                o.force += lane_sum(&reactions[span.clone()]);
+                if record {
+                    o.attraction += lane_sum(&attraction[span]);
+                }
             }
         });
     for (&i, o) in members.iter().zip(&ws.row_out) {
