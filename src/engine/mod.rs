@@ -13,7 +13,8 @@ pub mod neighbours;
 pub mod servo;
 pub mod splitting;
 pub mod step;
+pub mod stepping;
 pub mod timestep;
 
-pub use step::{step, Instability, StepStats, Workspace};
+pub use step::{step, step_with, Instability, StepStats, Workspace};
 pub use timestep::{critical_dt, time_step};

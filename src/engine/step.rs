@@ -186,6 +186,18 @@ fn axis_unit(wall: &Wall) -> Vector2<f64> {
 
 /// Advance `scene` by one step of length `dt`.
 pub fn step(scene: &mut Scene, ws: &mut Workspace, dt: f64) -> Result<StepStats, Instability> {
+    step_with(scene, ws, dt, &mut |_, _| {})
+}
+
+/// [`step`] with an *after forces* slot: `after_forces` sees every force
+/// of the step (contacts, bonds, walls, Mie) before the servo and the
+/// motion use them, and may add body forces (N) to any particle.
+pub fn step_with(
+    scene: &mut Scene,
+    ws: &mut Workspace,
+    dt: f64,
+    after_forces: &mut dyn FnMut(&Scene, &mut [Vector2<f64>]),
+) -> Result<StepStats, Instability> {
     detect(scene, ws, dt);
     let mut stats = StepStats::default();
     if !scene.bonds.is_empty() {
@@ -204,6 +216,7 @@ pub fn step(scene: &mut Scene, ws: &mut Workspace, dt: f64) -> Result<StepStats,
             mie_pass::accumulate(scene, st, &mut ws.mie_more[k - 1], &mut ws.force);
         }
     }
+    after_forces(scene, &mut ws.force);
     servo(scene, &stats, &wall_k, dt);
     motion(scene, ws, dt, &mut stats)?;
     for ag in scene.agitation.clone() {

@@ -16,7 +16,8 @@
 //! convex shape.
 
 use crate::check;
-use crate::engine::{agitation::mean_energy, step, time_step, Workspace};
+use crate::engine::stepping::{self, Flow, Hooks, TimeStep};
+use crate::engine::{agitation::mean_energy, time_step, StepStats, Workspace};
 use crate::model::{
     Agitation, Material, ParticleKind, Particles, RngState, Scene, Settings, SurfaceTension,
     WallSet,
@@ -343,6 +344,73 @@ fn layers(s: &Scene, first: usize, rows: u32) -> Vec<usize> {
         .collect()
 }
 
+/// The experiment's slots: *before forces* the probe's drive by phase,
+/// *end of step* the record of the force on each probe layer.
+struct Probe<'a> {
+    p: &'a DuNouyParams,
+    first: usize,
+    layer: Vec<usize>,
+    v_pull: f64,
+    agitation: crate::model::Agitation,
+    tel: &'a mut TelemetryWriter,
+    phase: &'static str,
+    probe_y: f64,
+}
+
+impl Hooks for Probe<'_> {
+    fn before_forces(&mut self, s: &mut Scene, k: u64, _dt: f64) -> Result<()> {
+        let p = self.p;
+        // The loop's k counts from 1; the phases count steps from 0.
+        let k = k - 1;
+        self.phase = if k < p.equilibrate_steps {
+            "equilibrate"
+        } else if k < p.equilibrate_steps + p.pull_steps {
+            "pull"
+        } else {
+            "hold"
+        };
+        let v = if self.phase == "pull" {
+            self.v_pull
+        } else {
+            0.0
+        };
+        for i in self.first..s.particles.len() {
+            s.particles.vel[i] = Vector2::new(0.0, v);
+        }
+        self.probe_y = s.particles.pos[self.first].y;
+        Ok(())
+    }
+
+    fn end_of_step(
+        &mut self,
+        s: &mut Scene,
+        ws: &Workspace,
+        _stats: &StepStats,
+        k: u64,
+        _dt: f64,
+    ) -> Result<Flow> {
+        let p = self.p;
+        let k = k - 1;
+        if self.phase == "equilibrate" && k + 200 < p.equilibrate_steps {
+            return Ok(Flow::Continue);
+        }
+        let mut rec = ProbeLayers {
+            step: s.step,
+            phase: self.phase.into(),
+            probe_y: self.probe_y,
+            kinetic_energy: mean_energy(s, &self.agitation).0,
+            attractive: vec![0.0; p.probe_rows as usize],
+            total: vec![0.0; p.probe_rows as usize],
+        };
+        for (j, &l) in self.layer.iter().enumerate() {
+            rec.attractive[l] += ws.mie.attraction[self.first + j].y;
+            rec.total[l] += ws.force(self.first + j).y;
+        }
+        self.tel.record(TOPIC, k, &rec)?;
+        Ok(Flow::Continue)
+    }
+}
+
 pub fn run(p: &DuNouyParams, tel: &mut TelemetryWriter) -> Result<Scene> {
     tel.add_channel(TOPIC, "clathrate.ProbeLayers", SCHEMA)?;
     let (mut s, first) = build(p)?;
@@ -371,37 +439,24 @@ pub fn run(p: &DuNouyParams, tel: &mut TelemetryWriter) -> Result<Scene> {
     let mut ws = Workspace::default();
     ws.mie.record = true;
     let total = p.equilibrate_steps + p.pull_steps + p.hold_steps;
-    for k in 0..total {
-        let phase = if k < p.equilibrate_steps {
-            "equilibrate"
-        } else if k < p.equilibrate_steps + p.pull_steps {
-            "pull"
-        } else {
-            "hold"
-        };
-        let v = if phase == "pull" { v_pull } else { 0.0 };
-        for i in first..s.particles.len() {
-            s.particles.vel[i] = Vector2::new(0.0, v);
-        }
-        let probe_y = s.particles.pos[first].y;
-        step(&mut s, &mut ws, dt)?;
-        if phase == "equilibrate" && k + 200 < p.equilibrate_steps {
-            continue;
-        }
-        let mut rec = ProbeLayers {
-            step: s.step,
-            phase: phase.into(),
-            probe_y,
-            kinetic_energy: mean_energy(&s, &ag).0,
-            attractive: vec![0.0; p.probe_rows as usize],
-            total: vec![0.0; p.probe_rows as usize],
-        };
-        for (j, &l) in layer.iter().enumerate() {
-            rec.attractive[l] += ws.mie.attraction[first + j].y;
-            rec.total[l] += ws.force(first + j).y;
-        }
-        tel.record(TOPIC, k, &rec)?;
-    }
+    let mut hooks = Probe {
+        p,
+        first,
+        layer,
+        v_pull,
+        agitation: ag,
+        tel,
+        phase: "equilibrate",
+        probe_y: 0.0,
+    };
+    stepping::run(
+        &mut s,
+        &mut ws,
+        &mut hooks,
+        TimeStep::Fixed(dt),
+        total,
+        u64::MAX,
+    )?;
     for i in first..s.particles.len() {
         s.particles.vel[i] = Vector2::zeros();
     }

@@ -3,5 +3,6 @@
 
 pub mod du_nouy;
 pub mod lattice;
+pub mod probe_work;
 pub mod random_ensemble;
 pub mod shells;

@@ -13,7 +13,9 @@
 //! neighbours creates, E / (6 γ d_probe) (eqs. 8–9, fig. 2).
 
 use crate::check;
-use crate::engine::{step, Workspace};
+use crate::engine::stepping::{self, TimeStep};
+use crate::engine::Workspace;
+use crate::experiments::probe_work::ProbeWork;
 use crate::model::{Material, ParticleKind, Scene, SurfaceTension};
 use crate::stages::prepare::{self, PrepareParams, WallParams};
 use crate::telemetry::TelemetryWriter;
@@ -301,17 +303,25 @@ pub fn extract(
     s.particles.vel[probe] = Vector2::new(dx / dt, 0.0);
     let mut ws = Workspace::default();
     ws.mie.record = true;
-    let mut e = 0.0;
-    let mut out = Vec::new();
-    for _ in 0..p.steps {
-        let x = s.particles.pos[probe].x;
-        step(s, &mut ws, dt)?;
-        e -= ws.mie.attraction[probe].x * dx;
-        if trace {
-            out.push(ProbeTrace { x, energy: e });
-        }
-    }
-    Ok((e, out))
+    let mut work = ProbeWork::new(probe, 0, dx, true, trace);
+    stepping::run(
+        s,
+        &mut ws,
+        &mut work,
+        TimeStep::Fixed(dt),
+        p.steps,
+        u64::MAX,
+    )?;
+    let out = work
+        .trace
+        .unwrap_or_default()
+        .into_iter()
+        .map(|t| ProbeTrace {
+            x: t.position,
+            energy: t.work,
+        })
+        .collect();
+    Ok((work.work, out))
 }
 
 pub fn run(p: &RandomEnsembleParams, tel: &mut TelemetryWriter) -> Result<Scene> {

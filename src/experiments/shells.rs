@@ -12,8 +12,10 @@
 
 use crate::check;
 use crate::engine::mie_7_6::pair_potential;
-use crate::engine::{step, Workspace};
+use crate::engine::stepping::{self, TimeStep};
+use crate::engine::Workspace;
 use crate::experiments::lattice::{half_plane_shells, site};
+use crate::experiments::probe_work::ProbeWork;
 use crate::model::{Material, ParticleKind, Particles, Scene, Settings, SurfaceTension, WallSet};
 use crate::telemetry::TelemetryWriter;
 use anyhow::{bail, Result};
@@ -187,15 +189,18 @@ pub fn pull_out(p: &ShellsParams, shells: u32, steps: u64) -> Result<f64> {
     let dt = 1.0;
     let dx = p.separation * p.diameter / steps as f64;
     s.particles.vel[0] = Vector2::new(0.0, dx / dt);
-    let mut ws = Workspace::default();
-    let mut work = 0.0;
-    for _ in 0..steps {
-        // The step evaluates the force at the probe's position, then
-        // drives it on by dx.
-        step(&mut s, &mut ws, dt)?;
-        work -= ws.force(0).y * dx;
-    }
-    Ok(work)
+    // Each step evaluates the force at the probe's position, then drives
+    // it on by dx: the work adds up at the end of each step.
+    let mut work = ProbeWork::new(0, 1, dx, false, false);
+    stepping::run(
+        &mut s,
+        &mut Workspace::default(),
+        &mut work,
+        TimeStep::Fixed(dt),
+        steps,
+        u64::MAX,
+    )?;
+    Ok(work.work)
 }
 
 /// Σ −w(r_j) over the ensemble: the energy to take the probe to infinity.

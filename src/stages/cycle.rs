@@ -1,7 +1,9 @@
-//! The stepping loop every stage shares: step, record telemetry every
-//! `every` steps, stop when the stage's criterion holds.
+//! The loop of the sediment stages: [`crate::engine::stepping`] with
+//! bond-break events, the scalar telemetry record every `every` steps and
+//! a stop criterion.
 
-use crate::engine::{step, StepStats, Workspace};
+use crate::engine::stepping::{self, Flow, Hooks, TimeStep};
+use crate::engine::{StepStats, Workspace};
 use crate::model::Scene;
 use crate::telemetry::{ScalarRecord, TelemetryWriter};
 use anyhow::Result;
@@ -39,27 +41,54 @@ pub fn report_bond_breaks(tel: &mut TelemetryWriter, step: u64, stats: &StepStat
 
 /// Run up to `max_steps` steps; stop early once `done` returns true.
 /// Returns the steps taken and whether `done` was met. An instability is
-/// returned as an error (the caller writes no checkpoint).
+/// returned as an error (the caller writes no checkpoint). The loop is
+/// [`stepping::run`] with bond-break events at the end of each step and the
+/// scalar record as output.
 pub fn cycle(
     scene: &mut Scene,
     dt: f64,
     max_steps: u64,
     every: u64,
     tel: &mut TelemetryWriter,
-    mut done: impl FnMut(&Scene, &StepStats) -> bool,
+    done: impl FnMut(&Scene, &StepStats) -> bool,
 ) -> Result<(u64, bool)> {
-    let mut ws = Workspace::default();
     let solid = scene.particles.solid_area();
-    for k in 1..=max_steps {
-        let stats = step(scene, &mut ws, dt)?;
-        report_bond_breaks(tel, scene.step, &stats)?;
-        let finished = done(scene, &stats);
-        if k % every == 0 || finished || k == max_steps {
-            tel.scalars(&record(scene, solid, &stats))?;
-        }
-        if finished {
-            return Ok((k, true));
-        }
+    let mut hooks = CycleHooks { tel, done, solid };
+    stepping::run(
+        scene,
+        &mut Workspace::default(),
+        &mut hooks,
+        TimeStep::Fixed(dt),
+        max_steps,
+        every,
+    )
+}
+
+/// The slots of [`cycle`].
+struct CycleHooks<'a, F> {
+    tel: &'a mut TelemetryWriter,
+    done: F,
+    solid: f64,
+}
+
+impl<F: FnMut(&Scene, &StepStats) -> bool> Hooks for CycleHooks<'_, F> {
+    fn end_of_step(
+        &mut self,
+        scene: &mut Scene,
+        _ws: &Workspace,
+        stats: &StepStats,
+        _k: u64,
+        _dt: f64,
+    ) -> Result<Flow> {
+        report_bond_breaks(self.tel, scene.step, stats)?;
+        Ok(if (self.done)(scene, stats) {
+            Flow::Stop
+        } else {
+            Flow::Continue
+        })
     }
-    Ok((max_steps, false))
+
+    fn output(&mut self, scene: &Scene, stats: &StepStats, _k: u64, _dt: f64) -> Result<()> {
+        self.tel.scalars(&record(scene, self.solid, stats))
+    }
 }

@@ -31,7 +31,8 @@ use crate::engine::growth::{self, Growth, GrowthCounts};
 use crate::engine::mie_7_6::OVERLAP_STIFFNESS_FACTOR;
 use crate::engine::splitting::Split;
 use crate::engine::splitting::{max_radii, split_oversized};
-use crate::engine::{step, time_step, Workspace};
+use crate::engine::stepping::{self, Flow, Hooks, TimeStep};
+use crate::engine::{time_step, StepStats, Workspace};
 use crate::model::topology::NewParticle;
 use crate::model::walls::{RIGHT, TOP};
 use crate::model::{Agitation, Material, PairLaw, ParticleKind, Scene, Servo, SurfaceTension};
@@ -325,33 +326,147 @@ pub struct GrowthStep {
     pub splits: Vec<Split>,
 }
 
-/// One step of the grow stage, its hook slots in order: the time step from
-/// the state; *before forces* the expansion; the engine step (forces,
-/// servo, motion, agitation); *end of step* the splits. (The benchmark
-/// times exactly this.)
+/// The grow stage's slots in the stepping loop (time step from the state):
+/// *before forces* the expansion of every hydrate disk, *end of step* the
+/// splits. What the last step did is left in `growth` and `splits`.
+pub struct GrowthHooks<'a> {
+    p: &'a GrowParams,
+    pub growth: GrowthCounts,
+    pub splits: Vec<Split>,
+}
+
+impl<'a> GrowthHooks<'a> {
+    pub fn new(p: &'a GrowParams) -> Self {
+        GrowthHooks {
+            p,
+            growth: GrowthCounts::default(),
+            splits: Vec::new(),
+        }
+    }
+}
+
+impl Hooks for GrowthHooks<'_> {
+    fn before_forces(&mut self, scene: &mut Scene, _k: u64, dt: f64) -> Result<()> {
+        let law = Growth {
+            kind: ParticleKind::Hydrate,
+            area_rate: self.p.area_rate * scene.box_area(),
+            fract: self.p.fract,
+            gamma_eff: self.p.gamma_eff(),
+        };
+        self.growth = growth::grow(scene, &law, dt);
+        Ok(())
+    }
+
+    fn end_of_step(
+        &mut self,
+        scene: &mut Scene,
+        _ws: &Workspace,
+        _stats: &StepStats,
+        _k: u64,
+        _dt: f64,
+    ) -> Result<Flow> {
+        let p = self.p;
+        self.splits = split_oversized(
+            scene,
+            ParticleKind::Hydrate,
+            p.split_ratio,
+            p.max_radius,
+            p.seed,
+        )?;
+        Ok(Flow::Continue)
+    }
+}
+
+/// One step of the grow stage through its slots (the benchmark times
+/// exactly this).
 pub fn growth_step(scene: &mut Scene, ws: &mut Workspace, p: &GrowParams) -> Result<GrowthStep> {
-    let dt = time_step(scene).context("grow: no free particle to integrate")?;
-    let law = Growth {
-        kind: ParticleKind::Hydrate,
-        area_rate: p.area_rate * scene.box_area(),
-        fract: p.fract,
-        gamma_eff: p.gamma_eff(),
-    };
-    let growth = growth::grow(scene, &law, dt);
-    let stats = step(scene, ws, dt)?;
-    let splits = split_oversized(
-        scene,
-        ParticleKind::Hydrate,
-        p.split_ratio,
-        p.max_radius,
-        p.seed,
-    )?;
+    let mut hooks = GrowthHooks::new(p);
+    let (stats, _, dt) =
+        stepping::step_once(scene, ws, &mut hooks, TimeStep::FromState, 0).context("grow")?;
     Ok(GrowthStep {
         dt,
         stats,
-        growth,
-        splits,
+        growth: hooks.growth,
+        splits: hooks.splits,
     })
+}
+
+/// The stage's telemetry and stop criterion around [`GrowthHooks`].
+struct StageHooks<'a> {
+    growth: GrowthHooks<'a>,
+    tel: &'a mut TelemetryWriter,
+    counts: GrowthCounts,
+    splits: u64,
+    area: f64,
+}
+
+impl Hooks for StageHooks<'_> {
+    fn before_forces(&mut self, scene: &mut Scene, k: u64, dt: f64) -> Result<()> {
+        self.growth.before_forces(scene, k, dt)
+    }
+
+    fn end_of_step(
+        &mut self,
+        scene: &mut Scene,
+        ws: &Workspace,
+        stats: &StepStats,
+        k: u64,
+        dt: f64,
+    ) -> Result<Flow> {
+        self.growth.end_of_step(scene, ws, stats, k, dt)?;
+        self.counts.add(&self.growth.growth);
+        report_bond_breaks(self.tel, scene.step, stats)?;
+        for s in std::mem::take(&mut self.growth.splits) {
+            self.splits += 1;
+            self.tel.event(
+                scene.step,
+                "split",
+                serde_json::json!({"parent": s.parent, "children": s.children, "radius": s.radius}),
+            )?;
+        }
+        self.area = hydrate_area(scene);
+        Ok(
+            if self.area >= self.growth.p.target_area_fraction * scene.box_area() {
+                Flow::Stop
+            } else {
+                Flow::Continue
+            },
+        )
+    }
+
+    fn output(&mut self, scene: &Scene, stats: &StepStats, _k: u64, dt: f64) -> Result<()> {
+        let sc = record(scene, scene.particles.solid_area(), stats);
+        let area = self.area;
+        self.tel.record(
+            TOPIC,
+            scene.step,
+            &GrowthRecord {
+                step: scene.step,
+                time: scene.time,
+                dt,
+                hydrate_area: area,
+                hydrate_fraction: area / scene.box_area(),
+                hydrate_disks: scene
+                    .particles
+                    .kind
+                    .iter()
+                    .filter(|k| **k == ParticleKind::Hydrate)
+                    .count() as u32,
+                splits: self.splits,
+                by_rate: self.counts.by_rate,
+                by_energy: self.counts.by_energy,
+                by_motion: self.counts.by_motion,
+                stress_xx: sc.stress_right,
+                stress_yy: sc.stress_top,
+                porosity: sc.porosity,
+                void_ratio: sc.void_ratio,
+            },
+        )?;
+        self.tel.scalars(&sc)?;
+        self.counts = GrowthCounts::default();
+        self.splits = 0;
+        Ok(())
+    }
 }
 
 /// One record of the growth channel.
@@ -670,66 +785,23 @@ pub fn run(input: &Scene, p: &GrowParams, tel: &mut TelemetryWriter) -> Result<S
             }
         }
     }
-    let mut ws = Workspace::default();
-    let mut counts = GrowthCounts::default();
-    let mut splits = 0u64;
-    let mut done = false;
-    let mut steps = 0u64;
-    while steps < p.max_steps {
-        steps += 1;
-        let GrowthStep {
-            dt,
-            stats,
-            growth: c,
-            splits: new_splits,
-        } = growth_step(&mut scene, &mut ws, p)?;
-        counts.add(&c);
-        report_bond_breaks(tel, scene.step, &stats)?;
-        for s in new_splits {
-            splits += 1;
-            tel.event(
-                scene.step,
-                "split",
-                serde_json::json!({"parent": s.parent, "children": s.children, "radius": s.radius}),
-            )?;
-        }
-        let area = hydrate_area(&scene);
-        done = area >= p.target_area_fraction * scene.box_area();
-        if steps % p.telemetry_every == 0 || done || steps == p.max_steps {
-            let sc = record(&scene, scene.particles.solid_area(), &stats);
-            tel.record(
-                TOPIC,
-                scene.step,
-                &GrowthRecord {
-                    step: scene.step,
-                    time: scene.time,
-                    dt,
-                    hydrate_area: area,
-                    hydrate_fraction: area / scene.box_area(),
-                    hydrate_disks: scene
-                        .particles
-                        .kind
-                        .iter()
-                        .filter(|k| **k == ParticleKind::Hydrate)
-                        .count() as u32,
-                    splits,
-                    by_rate: counts.by_rate,
-                    by_energy: counts.by_energy,
-                    by_motion: counts.by_motion,
-                    stress_xx: sc.stress_right,
-                    stress_yy: sc.stress_top,
-                    porosity: sc.porosity,
-                    void_ratio: sc.void_ratio,
-                },
-            )?;
-            tel.scalars(&sc)?;
-            counts = GrowthCounts::default();
-            splits = 0;
-        }
-        if done {
-            break;
-        }
-    }
+    let mut hooks = StageHooks {
+        growth: GrowthHooks::new(p),
+        tel,
+        counts: GrowthCounts::default(),
+        splits: 0,
+        area: 0.0,
+    };
+    let (steps, done) = stepping::run(
+        &mut scene,
+        &mut Workspace::default(),
+        &mut hooks,
+        TimeStep::FromState,
+        p.max_steps,
+        p.telemetry_every,
+    )
+    .context("grow")?;
+    let tel = hooks.tel;
     let area = hydrate_area(&scene);
     if !done {
         bail!(

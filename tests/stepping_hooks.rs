@@ -1,0 +1,139 @@
+//! The one stepping loop: its slots run in their fixed order, output comes
+//! every N steps, at the stop and at the last step, and the after-forces
+//! slot acts as a body force.
+
+use anyhow::Result;
+use clathrate::engine::stepping::{self, Flow, Hooks, TimeStep};
+use clathrate::engine::{StepStats, Workspace};
+use clathrate::model::topology::NewParticle;
+use clathrate::model::{Material, ParticleKind, Scene};
+use nalgebra::Vector2;
+
+/// A free disk (r = 1 mm, 1000 kg/m³) in the middle of a 1 m empty box,
+/// no damping.
+fn one_disk() -> Scene {
+    let mut s = clathrate::stages::grow::empty_box(1.0);
+    s.settings.damping = 0.0;
+    s.materials.push(Material {
+        kn: 1e6,
+        ks: 1e6,
+        friction: 0.0,
+        density: 1000.0,
+    });
+    s.insert_particle(NewParticle {
+        pos: Vector2::new(0.5, 0.5),
+        vel: Vector2::zeros(),
+        omega: 0.0,
+        radius: 1e-3,
+        density: 1000.0,
+        material: 0,
+        kind: ParticleKind::Sediment,
+    })
+    .unwrap();
+    s
+}
+
+#[derive(Default)]
+struct Log {
+    calls: Vec<String>,
+    stop_at: Option<u64>,
+    body_force: Vector2<f64>,
+}
+
+impl Hooks for Log {
+    fn before_forces(&mut self, _s: &mut Scene, k: u64, _dt: f64) -> Result<()> {
+        self.calls.push(format!("before {k}"));
+        Ok(())
+    }
+    fn after_forces(&mut self, _s: &Scene, force: &mut [Vector2<f64>]) {
+        self.calls.push("after".into());
+        force[0] += self.body_force;
+    }
+    fn end_of_step(
+        &mut self,
+        _s: &mut Scene,
+        _ws: &Workspace,
+        _st: &StepStats,
+        k: u64,
+        _dt: f64,
+    ) -> Result<Flow> {
+        self.calls.push(format!("end {k}"));
+        Ok(if self.stop_at == Some(k) {
+            Flow::Stop
+        } else {
+            Flow::Continue
+        })
+    }
+    fn output(&mut self, _s: &Scene, _st: &StepStats, k: u64, _dt: f64) -> Result<()> {
+        self.calls.push(format!("output {k}"));
+        Ok(())
+    }
+}
+
+#[test]
+fn slots_run_in_order_and_output_every_n_steps_and_at_the_last() {
+    let mut s = one_disk();
+    let mut log = Log::default();
+    let (steps, stopped) = stepping::run(
+        &mut s,
+        &mut Workspace::default(),
+        &mut log,
+        TimeStep::Fixed(1e-6),
+        3,
+        2,
+    )
+    .unwrap();
+    assert_eq!((steps, stopped), (3, false));
+    let want = [
+        "before 1", "after", "end 1", "before 2", "after", "end 2", "output 2", "before 3",
+        "after", "end 3", "output 3",
+    ];
+    assert_eq!(log.calls, want);
+}
+
+#[test]
+fn a_stop_outputs_and_ends_the_loop() {
+    let mut s = one_disk();
+    let mut log = Log {
+        stop_at: Some(2),
+        ..Log::default()
+    };
+    let r = stepping::run(
+        &mut s,
+        &mut Workspace::default(),
+        &mut log,
+        TimeStep::FromState,
+        100,
+        50,
+    )
+    .unwrap();
+    assert_eq!(r, (2, true));
+    assert_eq!(log.calls.last().unwrap(), "output 2");
+    assert_eq!(s.step, 2);
+}
+
+#[test]
+fn the_after_forces_slot_is_a_body_force() {
+    // F = 1 N/m on a disk of mass ρπr² = 3.14e-3 kg/m: after n steps of
+    // dt, v = n F dt / m (symplectic Euler, no damping), to rounding.
+    let mut s = one_disk();
+    let m = 1000.0 * std::f64::consts::PI * 1e-6;
+    let dt = 1e-5;
+    let mut log = Log {
+        body_force: Vector2::new(0.0, 1.0),
+        ..Log::default()
+    };
+    stepping::run(
+        &mut s,
+        &mut Workspace::default(),
+        &mut log,
+        TimeStep::Fixed(dt),
+        100,
+        u64::MAX,
+    )
+    .unwrap();
+    let v = s.particles.vel[0];
+    let want = 100.0 * dt / m;
+    assert!((v.y - want).abs() <= 1e-12 * want, "v = {v:?}, want {want}");
+    assert_eq!(v.x, 0.0);
+}
