@@ -154,20 +154,8 @@ unsafe fn kernel<const RECORD: bool>(
         let cy = _mm256_mul_pd(f_over_r, dy);
         fx = _mm256_sub_pd(fx, cx);
         fy = _mm256_sub_pd(fy, cy);
-        // Interleave to (cx, cy) pairs: lo = lanes 0 and 2, hi = 1 and 3.
-        let lo = _mm256_unpacklo_pd(cx, cy);
-        let hi = _mm256_unpackhi_pd(cx, cy);
-        let pairs = [
-            _mm256_castpd256_pd128(lo),
-            _mm256_castpd256_pd128(hi),
-            _mm256_extractf128_pd::<1>(lo),
-            _mm256_extractf128_pd::<1>(hi),
-        ];
-        for (l, p) in pairs.into_iter().enumerate() {
-            let k = (slot[l] as usize).min(out.len - 1);
-            // SAFETY: k < out.len and the slot is this entry's alone.
-            unsafe { _mm_storeu_pd(out.force.add(k).cast(), p) };
-        }
+        // SAFETY: the slots of this row are its own.
+        unsafe { store_pairs(cx, cy, slot, out.force, out.len) };
         if RECORD {
             // Attraction and energy of the separated pairs inside the
             // cutoff, as `mie_potential_from_inv_r`; overlapping pairs'
@@ -204,19 +192,8 @@ unsafe fn kernel<const RECORD: bool>(
                 w = unsafe { _mm256_loadu_pd(wo.as_ptr()) };
             }
             en = _mm256_add_pd(en, w);
-            let lo = _mm256_unpacklo_pd(sx, sy);
-            let hi = _mm256_unpackhi_pd(sx, sy);
-            let pairs = [
-                _mm256_castpd256_pd128(lo),
-                _mm256_castpd256_pd128(hi),
-                _mm256_extractf128_pd::<1>(lo),
-                _mm256_extractf128_pd::<1>(hi),
-            ];
-            for (l, p) in pairs.into_iter().enumerate() {
-                let k = (slot[l] as usize).min(out.len - 1);
-                // SAFETY: as above.
-                unsafe { _mm_storeu_pd(out.attraction.add(k).cast(), p) };
-            }
+            // SAFETY: as above.
+            unsafe { store_pairs(sx, sy, slot, out.attraction, out.len) };
         }
     }
     let lanes = |v: __m256d| {
@@ -229,5 +206,29 @@ unsafe fn kernel<const RECORD: bool>(
         force: Vector2::new(lanes(fx), lanes(fy)),
         attraction: Vector2::new(lanes(ax), lanes(ay)),
         energy: lanes(en),
+    }
+}
+
+/// Write lane l of (x, y) as the pair `[x, y]` to `buf[slot[l]]` (clamped
+/// to `len − 1`).
+///
+/// # Safety
+/// `buf` is valid for `len` elements and no one else writes these slots.
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn store_pairs(x: __m256d, y: __m256d, slot: &[u32], buf: *mut [f64; 2], len: usize) {
+    // Interleave to (x, y) pairs: lo = lanes 0 and 2, hi = 1 and 3.
+    let lo = _mm256_unpacklo_pd(x, y);
+    let hi = _mm256_unpackhi_pd(x, y);
+    let pairs = [
+        _mm256_castpd256_pd128(lo),
+        _mm256_castpd256_pd128(hi),
+        _mm256_extractf128_pd::<1>(lo),
+        _mm256_extractf128_pd::<1>(hi),
+    ];
+    for (l, p) in pairs.into_iter().enumerate() {
+        let k = (slot[l] as usize).min(len - 1);
+        // SAFETY: k < len; the caller owns the slot.
+        unsafe { _mm_storeu_pd(buf.add(k).cast(), p) };
     }
 }

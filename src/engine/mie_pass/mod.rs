@@ -385,6 +385,16 @@ fn row_kernel(portable: bool, record: bool) -> RowKernel {
 #[cfg(target_arch = "x86_64")]
 mod avx2;
 
+/// `f(m, sums of member m)` for every member, in parallel tasks of
+/// [`ROWS`] members.
+fn for_each_row(rows: &mut [RowSums], f: impl Fn(usize, &mut RowSums) + Sync) {
+    rows.par_chunks_mut(ROWS).enumerate().for_each(|(c, sums)| {
+        for (k, o) in sums.iter_mut().enumerate() {
+            f(c * ROWS + k, o);
+        }
+    });
+}
+
 /// Sum of 2-vectors in [`LANES`] running sums (element k into lane k mod
 /// LANES), added up in lane order: a fixed order that does not wait on one
 /// long chain of additions.
@@ -441,40 +451,28 @@ pub fn accumulate(
         attraction: ws.reactions_attraction.as_mut_ptr(),
         len: ws.reactions.len().min(ws.reactions_attraction.len()),
     };
-    ws.row_out
-        .par_chunks_mut(ROWS)
-        .enumerate()
-        .for_each(|(c, sums)| {
-            for (k, o) in sums.iter_mut().enumerate() {
-                let m = c * ROWS + k;
-                let span = starts[m] as usize..starts[m + 1] as usize;
-                *o = kernel(
-                    cols,
-                    m,
-                    &nbrs[span.clone()],
-                    &slots[span],
-                    out,
-                    gamma,
-                    cutoff,
-                    record,
-                );
-            }
-        });
+    for_each_row(&mut ws.row_out, |m, o| {
+        let span = starts[m] as usize..starts[m + 1] as usize;
+        *o = kernel(
+            cols,
+            m,
+            &nbrs[span.clone()],
+            &slots[span],
+            out,
+            gamma,
+            cutoff,
+            record,
+        );
+    });
     // Each disk adds its incoming reactions after its row, in partner order.
     let (in_start, reactions, attraction) = (&ws.in_start, &ws.reactions, &ws.reactions_attraction);
-    ws.row_out
-        .par_chunks_mut(ROWS)
-        .enumerate()
-        .for_each(|(c, sums)| {
-            for (k, o) in sums.iter_mut().enumerate() {
-                let m = c * ROWS + k;
-                let span = in_start[m] as usize..in_start[m + 1] as usize;
-                o.force += lane_sum(&reactions[span.clone()]);
-                if record {
-                    o.attraction += lane_sum(&attraction[span]);
-                }
-            }
-        });
+    for_each_row(&mut ws.row_out, |m, o| {
+        let span = in_start[m] as usize..in_start[m + 1] as usize;
+        o.force += lane_sum(&reactions[span.clone()]);
+        if record {
+            o.attraction += lane_sum(&attraction[span]);
+        }
+    });
     for (&i, o) in members.iter().zip(&ws.row_out) {
         force[i as usize] += o.force;
     }
