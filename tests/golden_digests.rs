@@ -9,11 +9,13 @@
 //! `CLATHRATE_BLESS_GOLDEN=1 cargo test --release --test golden_digests`
 //! and say why in the commit.
 //!
-//! Deliberate changes so far: the Mie half list (issue 10) changed the
-//! order in which each disk's Mie forces are summed, so `du_nouy` moved by
-//! rounding (forces agree with a brute-force pair sum to 1e-12 of the
-//! largest, `tests/mie_half_list.rs`); every other line is the one stored
-//! before the refactor. `pore_growth` was added after the grow stage landed.
+//! Deliberate changes so far: the Mie half list (issue 10), and then its
+//! members in cell order with per-task reaction buffers, changed the order
+//! in which each disk's Mie forces are summed, so `du_nouy` and
+//! `pore_growth grow` moved by rounding (forces agree with a brute-force
+//! pair sum to 1e-12 of the largest, `tests/mie_half_list.rs`); every other
+//! line is the one stored before the refactor. `pore_growth` was added
+//! after the grow stage landed.
 
 mod common;
 

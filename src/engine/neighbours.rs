@@ -196,6 +196,27 @@ pub struct CellGrid {
 }
 
 impl CellGrid {
+    /// The points of the last [`CellGrid::build`] ordered by cell (row by
+    /// row), by index within a cell.
+    pub fn cell_order(&self) -> &[u32] {
+        &self.order
+    }
+
+    /// Renumber the points in cell order (point k becomes the k-th of
+    /// [`CellGrid::cell_order`]), as if the grid had been built from the
+    /// points listed in that order — without building it again.
+    pub fn renumber_in_cell_order(&mut self) {
+        let cell_of: Vec<u32> = self
+            .order
+            .iter()
+            .map(|&k| self.cell_of[k as usize])
+            .collect();
+        self.cell_of = cell_of;
+        for (k, o) in self.order.iter_mut().enumerate() {
+            *o = k as u32;
+        }
+    }
+
     fn cell_coords(&self, p: &Vector2<f64>) -> (usize, usize) {
         let cx = ((p.x - self.origin.x) * self.inv_cell).floor();
         let cy = ((p.y - self.origin.y) * self.inv_cell).floor();
@@ -302,6 +323,11 @@ impl CellGrid {
                                 self.cell_start[cc] as usize,
                                 self.cell_start[cc + 1] as usize,
                             );
+                            // A cell is in index order: if its last
+                            // point is not above i, none is.
+                            if s == e || self.order[e - 1] as usize <= i {
+                                continue;
+                            }
                             for &j in &self.order[s..e] {
                                 if (j as usize) <= i {
                                     continue;

@@ -4,7 +4,7 @@
 //! operations, same order, same lane sums), so both give the same bits;
 //! `tests/thread_count_determinism.rs` and `tests/mie_half_list.rs` check it.
 
-use super::{Columns, Reactions, RowSums, LANES};
+use super::{Acc, Columns, RowSums, LANES};
 use crate::engine::mie_7_6::{pair_force, pair_potential};
 use nalgebra::Vector2;
 use std::arch::x86_64::*;
@@ -15,21 +15,19 @@ const _: () = assert!(LANES == 4, "the AVX2 kernel holds four f64 lanes");
 /// reaction into its slot (see [`super::row_sums`]).
 ///
 /// # Safety
-/// The CPU must have AVX2; `row` and `slots` have the same length, a
-/// multiple of [`LANES`]; `out` is valid for `out.len` elements and the
-/// slots of this row are written by no one else.
+/// The CPU must have AVX2; the length of `row` is a multiple of
+/// [`LANES`] and its entries are members above the task's base.
 #[target_feature(enable = "avx2")]
 pub(super) unsafe fn row_sums(
     c: Columns,
     m: usize,
     row: &[u32],
-    slots: &[u32],
-    out: Reactions,
+    acc: &mut Acc,
     gamma: f64,
     cutoff: f64,
 ) -> RowSums {
     // SAFETY: passed on from the caller.
-    unsafe { kernel::<false>(c, m, row, slots, out, gamma, cutoff) }
+    unsafe { kernel::<false>(c, m, row, acc, gamma, cutoff) }
 }
 
 /// [`row_sums`] that also records each disk's attractive force and the
@@ -42,13 +40,12 @@ pub(super) unsafe fn row_sums_recording(
     c: Columns,
     m: usize,
     row: &[u32],
-    slots: &[u32],
-    out: Reactions,
+    acc: &mut Acc,
     gamma: f64,
     cutoff: f64,
 ) -> RowSums {
     // SAFETY: passed on from the caller.
-    unsafe { kernel::<true>(c, m, row, slots, out, gamma, cutoff) }
+    unsafe { kernel::<true>(c, m, row, acc, gamma, cutoff) }
 }
 
 #[target_feature(enable = "avx2")]
@@ -57,8 +54,7 @@ unsafe fn kernel<const RECORD: bool>(
     c: Columns,
     m: usize,
     row: &[u32],
-    slots: &[u32],
-    out: Reactions,
+    acc: &mut Acc,
     gamma: f64,
     cutoff: f64,
 ) -> RowSums {
@@ -85,7 +81,7 @@ unsafe fn kernel<const RECORD: bool>(
     );
     let (six, seven) = (_mm256_set1_pd(6.0), _mm256_set1_pd(7.0));
     let minus_gamma = _mm256_set1_pd(-gamma);
-    for (block, slot) in row.chunks_exact(LANES).zip(slots.chunks_exact(LANES)) {
+    for block in row.chunks_exact(LANES) {
         // Indices clamped to the padding disk, as the portable kernel does.
         let idx = _mm_min_epu32(_mm_loadu_si128(block.as_ptr().cast()), last_idx);
         let live = _mm256_castsi256_pd(_mm256_cvtepi32_epi64(_mm_xor_si128(
@@ -154,8 +150,7 @@ unsafe fn kernel<const RECORD: bool>(
         let cy = _mm256_mul_pd(f_over_r, dy);
         fx = _mm256_sub_pd(fx, cx);
         fy = _mm256_sub_pd(fy, cy);
-        // SAFETY: the slots of this row are its own.
-        unsafe { store_pairs(cx, cy, slot, out.force, out.len) };
+        add_pairs(cx, cy, block, acc.base, acc.force);
         if RECORD {
             // Attraction and energy of the separated pairs inside the
             // cutoff, as `mie_potential_from_inv_r`; overlapping pairs'
@@ -192,8 +187,7 @@ unsafe fn kernel<const RECORD: bool>(
                 w = unsafe { _mm256_loadu_pd(wo.as_ptr()) };
             }
             en = _mm256_add_pd(en, w);
-            // SAFETY: as above.
-            unsafe { store_pairs(sx, sy, slot, out.attraction, out.len) };
+            add_pairs(sx, sy, block, acc.base, acc.attraction);
         }
     }
     let lanes = |v: __m256d| {
@@ -209,14 +203,11 @@ unsafe fn kernel<const RECORD: bool>(
     }
 }
 
-/// Write lane l of (x, y) as the pair `[x, y]` to `buf[slot[l]]` (clamped
-/// to `len − 1`).
-///
-/// # Safety
-/// `buf` is valid for `len` elements and no one else writes these slots.
+/// Add lane l of (x, y) to the entry of member `block[l]` (lanes in order,
+/// as the portable kernel does; the padding disk's to the spare last).
 #[target_feature(enable = "avx2")]
 #[inline]
-unsafe fn store_pairs(x: __m256d, y: __m256d, slot: &[u32], buf: *mut [f64; 2], len: usize) {
+fn add_pairs(x: __m256d, y: __m256d, block: &[u32], base: usize, buf: &mut [[f64; 2]]) {
     // Interleave to (x, y) pairs: lo = lanes 0 and 2, hi = 1 and 3.
     let lo = _mm256_unpacklo_pd(x, y);
     let hi = _mm256_unpackhi_pd(x, y);
@@ -226,9 +217,13 @@ unsafe fn store_pairs(x: __m256d, y: __m256d, slot: &[u32], buf: *mut [f64; 2], 
         _mm256_extractf128_pd::<1>(lo),
         _mm256_extractf128_pd::<1>(hi),
     ];
+    let last = buf.len() - 1;
     for (l, p) in pairs.into_iter().enumerate() {
-        let k = (slot[l] as usize).min(len - 1);
-        // SAFETY: k < len; the caller owns the slot.
-        unsafe { _mm_storeu_pd(buf.add(k).cast(), p) };
+        let e = &mut buf[(block[l] as usize - base).min(last)];
+        // SAFETY: `e` is two f64, unaligned load and store.
+        unsafe {
+            let sum = _mm_add_pd(_mm_loadu_pd(e.as_ptr()), p);
+            _mm_storeu_pd(e.as_mut_ptr(), sum);
+        }
     }
 }

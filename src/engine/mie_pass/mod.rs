@@ -16,14 +16,16 @@
 //! The list is a *half* list (each pair once, in the row of its lower
 //! member, in compressed-row form), so each pair's square root and division
 //! — here a division-free reciprocal square root, [`inv_sqrt`] — is
-//! evaluated once. Rows run in parallel and write nothing shared but the
-//! reaction of each pair (the force on the higher member), into a slot of
-//! its own in a buffer laid out by receiver; a second pass adds up each
-//! disk's reactions in that fixed order. Every disk's sum therefore has an
-//! order fixed by the list alone (its row, then its incoming reactions by
-//! partner index), the force j gets from i is exactly the negation of the
-//! one i gets from j (momentum is conserved bit for bit), and the result is
-//! the same for any thread count.
+//! evaluated once. At each rebuild the members are ordered by grid cell, so
+//! a disk's partners lie within a short window of member indices. Rows run
+//! in parallel tasks of [`ROWS`] rows; each task adds the reactions of its
+//! pairs (the forces on the higher members) into a small buffer of its own
+//! that covers the window its rows reach (it stays in the first-level
+//! cache), in row order; a second pass gives each disk its row's sum plus
+//! the buffers of the tasks that reach it, in task order. Every disk's sum
+//! therefore has an order fixed by the list alone, the force j gets from i
+//! is exactly the negation of the one i gets from j (momentum is conserved
+//! bit for bit), and the result is the same for any thread count.
 //!
 //! [`inv_sqrt`]: super::mie_7_6::inv_sqrt
 
@@ -39,25 +41,27 @@ use rayon::prelude::*;
 #[derive(Default, Debug, Clone)]
 pub struct MieWorkspace {
     /// Half neighbour list in compressed-row form: the row of member `m`
-    /// (particle `ref_members[m]`) is `neighbours[row_start[m]..row_start[m+1]]`,
+    /// (particle `members[m]`) is `neighbours[row_start[m]..row_start[m+1]]`,
     /// the members j > m in increasing order, padded to whole blocks of
     /// [`LANES`] with the padding disk.
     row_start: Vec<u32>,
     neighbours: Vec<u32>,
-    /// For each entry of `neighbours`, the slot of `reactions` its pair's
-    /// force on j goes to; every entry has a slot of its own (padding
-    /// entries too, past the real ones), so parallel rows never write the
-    /// same slot.
-    slot: Vec<u32>,
-    /// Incoming reactions of member `m`: slots `in_start[m]..in_start[m+1]`,
-    /// by increasing partner index.
-    in_start: Vec<u32>,
-    reactions: Vec<[f64; 2]>,
-    /// Attractive part of each reaction (when `record`).
-    reactions_attraction: Vec<[f64; 2]>,
+    /// Particles of the kind in the kernel's order (by grid cell).
+    members: Vec<u32>,
+    /// Reaction buffer of task c: `acc[acc_start[c]..acc_start[c+1]]`,
+    /// entry k for member `c·ROWS + k`, one spare entry last (where the
+    /// padding disk's zeros go).
+    acc_start: Vec<usize>,
+    acc: Vec<[f64; 2]>,
+    /// Attractive part of the reactions, same layout (when `record`).
+    acc_attraction: Vec<[f64; 2]>,
+    /// First task whose buffer covers member m.
+    first_task: Vec<u32>,
+    /// What the list was built from, in particle index order (for the
+    /// rebuild test).
+    ref_members: Vec<u32>,
     ref_pos: Vec<Vector2<f64>>,
     ref_radius: Vec<f64>,
-    ref_members: Vec<u32>,
     /// Drive (velocity bits) of each fixed member at the last build.
     ref_fixed: Vec<Option<[u64; 3]>>,
     skin: f64,
@@ -69,7 +73,7 @@ pub struct MieWorkspace {
     xs: Vec<f64>,
     ys: Vec<f64>,
     rs: Vec<f64>,
-    /// Per member: the sums of its row, then with its incoming reactions.
+    /// Per member: the sums of its row, then with its reactions.
     row_out: Vec<RowSums>,
     /// Record per-particle attractive force and potential energy (costs a
     /// little; off unless an experiment reads them).
@@ -79,9 +83,21 @@ pub struct MieWorkspace {
     /// Total Mie + overlap-spring potential energy, J/m (when `record`).
     pub potential_energy: f64,
     pub rebuilds: u64,
-    /// Use the portable (SSE2) row kernel even where AVX2 / AVX-512 are
-    /// available; for tests that the paths agree bit for bit.
+    /// Use the portable (SSE2) row kernel even where AVX2 is available;
+    /// for tests that the paths agree bit for bit.
     pub portable_kernel: bool,
+}
+
+/// The drive (velocity bits) of a fixed particle, `None` for a free one:
+/// fixed disks moving together exert nothing on each other that matters.
+fn drive(p: &crate::model::Particles, i: usize) -> Option<[u64; 3]> {
+    p.fixed[i].then(|| {
+        [
+            p.vel[i].x.to_bits(),
+            p.vel[i].y.to_bits(),
+            p.omega[i].to_bits(),
+        ]
+    })
 }
 
 /// What one disk's row adds up to.
@@ -94,51 +110,64 @@ struct RowSums {
 }
 
 impl MieWorkspace {
+    /// Whether the list built last still holds every pair within reach:
+    /// the same members, radii and drives, and no member moved more than
+    /// half the skin (checked without allocating: this runs every step).
+    fn is_fresh(&self, scene: &Scene, st: &SurfaceTension) -> bool {
+        let p = &scene.particles;
+        let limit = 0.25 * self.skin * self.skin;
+        let mut k = 0;
+        for i in 0..p.len() {
+            if p.kind[i] != st.kind {
+                continue;
+            }
+            if k >= self.ref_members.len()
+                || self.ref_members[k] as usize != i
+                || p.radius[i] != self.ref_radius[k]
+                || drive(p, i) != self.ref_fixed[k]
+                || (st.cutoff.is_some() && (p.pos[i] - self.ref_pos[k]).norm_squared() > limit)
+            {
+                return false;
+            }
+            k += 1;
+        }
+        k == self.ref_members.len()
+    }
+
     fn refresh(&mut self, scene: &Scene, st: &SurfaceTension) {
+        if self.rebuilds > 0 && self.is_fresh(scene, st) {
+            return;
+        }
         let p = &scene.particles;
         let members: Vec<u32> = (0..p.len() as u32)
             .filter(|&i| p.kind[i as usize] == st.kind)
             .collect();
         let pos: Vec<Vector2<f64>> = members.iter().map(|&i| p.pos[i as usize]).collect();
         let rad: Vec<f64> = members.iter().map(|&i| p.radius[i as usize]).collect();
-        // Fixed disks moving together (velocity bits equal) exert nothing on
-        // each other that matters.
-        let fixed: Vec<Option<[u64; 3]>> = members
-            .iter()
-            .map(|&i| {
-                let i = i as usize;
-                p.fixed[i].then(|| {
-                    [
-                        p.vel[i].x.to_bits(),
-                        p.vel[i].y.to_bits(),
-                        p.omega[i].to_bits(),
-                    ]
-                })
-            })
-            .collect();
-        let fresh = members == self.ref_members
-            && rad == self.ref_radius
-            && fixed == self.ref_fixed
-            && (st.cutoff.is_none() || {
-                let limit = 0.25 * self.skin * self.skin;
-                !pos.iter()
-                    .zip(&self.ref_pos)
-                    .any(|(a, b)| (a - b).norm_squared() > limit)
-            });
-        if fresh {
-            return;
-        }
+        let fixed: Vec<Option<[u64; 3]>> = members.iter().map(|&i| drive(p, i as usize)).collect();
         let r_min = rad.iter().cloned().fold(f64::INFINITY, f64::min);
         let r_max = rad.iter().cloned().fold(0.0_f64, f64::max);
         // A skin of one radius: the list lasts about twice as many steps
         // as with half a radius in an agitated liquid, for ~8 % more pairs
         // (6σ: 9.3e5 against 7.1e5 particle-steps/s, one run).
         self.skin = r_min;
+        // Members in cell order, so that partners are near in index.
+        let order: Vec<u32> = match st.cutoff {
+            Some(c) => {
+                self.grid.build(&pos, 2.0 * c * r_max + self.skin);
+                self.grid.cell_order().to_vec()
+            }
+            None => (0..members.len() as u32).collect(),
+        };
+        let spos: Vec<Vector2<f64>> = order.iter().map(|&k| pos[k as usize]).collect();
+        let srad: Vec<f64> = order.iter().map(|&k| rad[k as usize]).collect();
+        let sfixed: Vec<Option<[u64; 3]>> = order.iter().map(|&k| fixed[k as usize]).collect();
         let mut local = Vec::new();
         match st.cutoff {
             Some(c) => {
-                self.grid.build(&pos, 2.0 * c * r_max + self.skin);
-                self.grid.pairs_within(&pos, &rad, c, self.skin, &mut local);
+                self.grid.renumber_in_cell_order();
+                self.grid
+                    .pairs_within(&spos, &srad, c, self.skin, &mut local);
             }
             None => {
                 for a in 0..members.len() as u32 {
@@ -151,52 +180,50 @@ impl MieWorkspace {
         let local: Vec<(u32, u32)> = local
             .into_iter()
             .filter(|&(a, b)| {
-                let (fa, fb) = (&fixed[a as usize], &fixed[b as usize]);
+                let (fa, fb) = (&sfixed[a as usize], &sfixed[b as usize]);
                 fa.is_none() || fa != fb
             })
             .collect();
         // Half rows (the list is sorted, so each row is in increasing j),
-        // padded to whole blocks of LANES with the padding disk; then each
-        // pair's reaction slot, in receiver order (for one receiver j the
-        // pairs come in increasing i, which fixes its summation order).
+        // padded to whole blocks of LANES with the padding disk.
         let n = members.len();
         let mut degree = vec![0u32; n + 1];
-        let mut incoming = vec![0u32; n + 1];
-        for &(a, b) in &local {
+        for &(a, _) in &local {
             degree[a as usize + 1] += 1;
-            incoming[b as usize + 1] += 1;
         }
         for m in 0..n {
             degree[m + 1] = degree[m] + degree[m + 1].next_multiple_of(LANES as u32);
-            incoming[m + 1] += incoming[m];
         }
-        let padded = degree[n] as usize;
         let pad = n as u32;
         self.neighbours.clear();
-        self.neighbours.resize(padded, pad);
-        // Padding entries get the slots past the real pairs, one each.
-        self.slot.clear();
-        self.slot.resize(padded, u32::MAX);
+        self.neighbours.resize(degree[n] as usize, pad);
         let mut fill = degree.clone();
-        let mut in_fill = incoming.clone();
+        // The farthest member each task's rows reach.
+        let tasks = n.div_ceil(ROWS);
+        let mut reach = vec![0usize; tasks];
         for &(a, b) in &local {
-            let k = fill[a as usize] as usize;
-            self.neighbours[k] = b;
-            self.slot[k] = in_fill[b as usize];
+            self.neighbours[fill[a as usize] as usize] = b;
             fill[a as usize] += 1;
-            in_fill[b as usize] += 1;
+            let t = a as usize / ROWS;
+            reach[t] = reach[t].max(b as usize + 1 - t * ROWS);
         }
-        let mut spare = local.len() as u32;
-        for s in self.slot.iter_mut().filter(|s| **s == u32::MAX) {
-            *s = spare;
-            spare += 1;
+        self.acc_start.clear();
+        self.acc_start.push(0);
+        self.first_task.clear();
+        self.first_task.resize(n, u32::MAX);
+        for (t, &span) in reach.iter().enumerate() {
+            let start = *self.acc_start.last().expect("starts at 0");
+            self.acc_start.push(start + span + 1);
+            for f in &mut self.first_task[t * ROWS..t * ROWS + span] {
+                *f = (*f).min(t as u32);
+            }
         }
-        debug_assert_eq!(spare as usize, padded);
-        self.reactions.resize(padded, [0.0; 2]);
-        self.reactions_attraction.resize(padded, [0.0; 2]);
-        self.in_start = incoming;
+        let total = *self.acc_start.last().expect("starts at 0");
+        self.acc.resize(total, [0.0; 2]);
+        self.acc_attraction.resize(total, [0.0; 2]);
         self.row_start = degree;
         self.pairs = local.len();
+        self.members = order.iter().map(|&k| members[k as usize]).collect();
         self.ref_pos = pos;
         self.ref_radius = rad;
         self.ref_members = members;
@@ -233,25 +260,25 @@ struct Columns<'a> {
 /// zero; the distance only keeps their arithmetic finite and normal.
 const FAR: f64 = 1.0;
 
-/// Where the rows write their reactions: the force buffer and its
-/// attractive part, indexed by slot.
-#[derive(Clone, Copy)]
-struct Reactions {
-    force: *mut [f64; 2],
-    attraction: *mut [f64; 2],
-    len: usize,
+/// A task's reaction buffers: entry k is member `base + k`, the last entry
+/// the spare that takes the padding disk's zeros.
+struct Acc<'a> {
+    base: usize,
+    force: &'a mut [[f64; 2]],
+    attraction: &'a mut [[f64; 2]],
 }
 
-// SAFETY: rows write only through the slots of their own entries, and
-// every entry of the list has a slot of its own (built in `refresh`), so no
-// two rows ever touch the same element; nothing reads the buffer until all
-// rows are done.
-unsafe impl Send for Reactions {}
-unsafe impl Sync for Reactions {}
+impl Acc<'_> {
+    /// The entry of member j (≥ base): its own, or the spare.
+    #[inline(always)]
+    fn entry(&self, j: u32) -> usize {
+        (j as usize - self.base).min(self.force.len() - 1)
+    }
+}
 
 /// Sum the Mie forces on member `m` over its half row (member indices j > m,
-/// padded to whole blocks with the padding disk) and write each pair's
-/// reaction, the force on j, into the entry's slot. Each lane of a block
+/// padded to whole blocks with the padding disk) and add each pair's
+/// reaction, the force on j, to the task's buffer (lanes in order). Each lane of a block
 /// keeps its own running sums, added up at the end of the row in lane
 /// order: the order of every addition is fixed by the row alone, and the
 /// lanes vectorise (the coordinates are columns, so a block's loads are
@@ -262,8 +289,7 @@ fn row_sums(
     c: Columns,
     m: usize,
     row: &[u32],
-    slots: &[u32],
-    out: Reactions,
+    acc: &mut Acc,
     gamma: f64,
     cutoff: f64,
     record: bool,
@@ -275,7 +301,7 @@ fn row_sums(
     let gamma42 = 42.0 * gamma;
     let (mut fx, mut fy) = ([0.0; LANES], [0.0; LANES]);
     let (mut ax, mut ay, mut en) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
-    for (block, slot) in row.chunks_exact(LANES).zip(slots.chunks_exact(LANES)) {
+    for block in row.chunks_exact(LANES) {
         let (mut dx, mut dy) = ([0.0; LANES], [0.0; LANES]);
         let (mut sigma, mut r2) = ([0.0; LANES], [0.0; LANES]);
         let mut live = [false; LANES];
@@ -317,18 +343,18 @@ fn row_sums(
             fy[l] -= cy[l];
         }
         for l in 0..LANES {
-            let k = (slot[l] as usize).min(out.len - 1);
-            // SAFETY: k < len (clamped) and the slot is this entry's alone.
-            unsafe { *out.force.add(k) = [cx[l], cy[l]] };
+            let k = acc.entry(block[l]);
+            acc.force[k][0] += cx[l];
+            acc.force[k][1] += cy[l];
         }
         if record {
             for l in 0..LANES {
                 let reach = cutoff * sigma[l];
-                let k = (slot[l] as usize).min(out.len - 1);
-                let mut a = [0.0; 2];
+                let k = acc.entry(block[l]);
                 if live[l] && r2[l] < reach * reach {
                     if r2[l] >= sigma[l] * sigma[l] {
-                        a = [cx[l], cy[l]];
+                        acc.attraction[k][0] += cx[l];
+                        acc.attraction[k][1] += cy[l];
                         ax[l] -= cx[l];
                         ay[l] -= cy[l];
                         en[l] += mie_potential_from_inv_r(gamma, sigma[l], inv_sqrt(r2[l]));
@@ -336,8 +362,6 @@ fn row_sums(
                         en[l] += pair_potential(gamma, sigma[l], r2[l].sqrt());
                     }
                 }
-                // SAFETY: as above.
-                unsafe { *out.attraction.add(k) = a };
             }
         }
     }
@@ -350,7 +374,7 @@ fn row_sums(
 }
 
 /// Signature of the row kernel.
-type RowKernel = fn(Columns, usize, &[u32], &[u32], Reactions, f64, f64, bool) -> RowSums;
+type RowKernel = fn(Columns, usize, &[u32], &mut Acc, f64, f64, bool) -> RowSums;
 
 /// The row kernel for the widest vector unit this CPU has: the AVX2 form
 /// in [`avx2`] (written with intrinsics: the compiler's own vectorisation
@@ -368,14 +392,14 @@ fn row_kernel(portable: bool, record: bool) -> RowKernel {
     {
         if !portable && std::is_x86_feature_detected!("avx2") {
             if record {
-                return |c, m, row, sl, o, g, cut, _| {
+                return |c, m, row, acc, g, cut, _| {
                     // SAFETY: the CPU was just checked to have AVX2.
-                    unsafe { avx2::row_sums_recording(c, m, row, sl, o, g, cut) }
+                    unsafe { avx2::row_sums_recording(c, m, row, acc, g, cut) }
                 };
             }
-            return |c, m, row, sl, o, g, cut, _| {
+            return |c, m, row, acc, g, cut, _| {
                 // SAFETY: the CPU was just checked to have AVX2.
-                unsafe { avx2::row_sums(c, m, row, sl, o, g, cut) }
+                unsafe { avx2::row_sums(c, m, row, acc, g, cut) }
             };
         }
     }
@@ -385,35 +409,16 @@ fn row_kernel(portable: bool, record: bool) -> RowKernel {
 #[cfg(target_arch = "x86_64")]
 mod avx2;
 
-/// `f(m, sums of member m)` for every member, in parallel tasks of
-/// [`ROWS`] members.
-fn for_each_row(rows: &mut [RowSums], f: impl Fn(usize, &mut RowSums) + Sync) {
-    rows.par_chunks_mut(ROWS).enumerate().for_each(|(c, sums)| {
-        for (k, o) in sums.iter_mut().enumerate() {
-            f(c * ROWS + k, o);
-        }
-    });
-}
-
-/// Sum of 2-vectors in [`LANES`] running sums (element k into lane k mod
-/// LANES), added up in lane order: a fixed order that does not wait on one
-/// long chain of additions.
-#[inline]
-fn lane_sum(v: &[[f64; 2]]) -> Vector2<f64> {
-    let mut acc = [[0.0; 2]; LANES];
-    let mut blocks = v.chunks_exact(LANES);
-    for b in &mut blocks {
-        for l in 0..LANES {
-            acc[l][0] += b[l][0];
-            acc[l][1] += b[l][1];
-        }
+/// `buf` cut at `bounds` (ascending, from 0 to `buf.len()`) into one
+/// mutable piece per task.
+fn split_at_bounds<'a>(mut buf: &'a mut [[f64; 2]], bounds: &[usize]) -> Vec<&'a mut [[f64; 2]]> {
+    let mut pieces = Vec::with_capacity(bounds.len().saturating_sub(1));
+    for w in bounds.windows(2) {
+        let (piece, rest) = std::mem::take(&mut buf).split_at_mut(w[1] - w[0]);
+        pieces.push(piece);
+        buf = rest;
     }
-    for (l, r) in blocks.remainder().iter().enumerate() {
-        acc[l][0] += r[0];
-        acc[l][1] += r[1];
-    }
-    acc.iter()
-        .fold(Vector2::zeros(), |s, a| s + Vector2::new(a[0], a[1]))
+    pieces
 }
 
 /// Add the Mie forces of `scene` to `force`.
@@ -428,7 +433,7 @@ pub fn accumulate(
     let gamma = st.effective_gamma();
     let cutoff = st.cutoff.unwrap_or(f64::INFINITY);
     let record = ws.record;
-    let members = &ws.ref_members;
+    let members = &ws.members;
     ws.row_out.resize(members.len(), RowSums::default());
     // Columns of the members, then the padding disk (see FAR).
     let fill = |col: &mut Vec<f64>, value: &dyn Fn(usize) -> f64, pad: f64| {
@@ -444,35 +449,54 @@ pub fn accumulate(
         y: &ws.ys,
         r: &ws.rs,
     };
-    let (starts, nbrs, slots) = (&ws.row_start, &ws.neighbours, &ws.slot);
+    let (starts, nbrs) = (&ws.row_start, &ws.neighbours);
     let kernel = row_kernel(ws.portable_kernel, record);
-    let out = Reactions {
-        force: ws.reactions.as_mut_ptr(),
-        attraction: ws.reactions_attraction.as_mut_ptr(),
-        len: ws.reactions.len().min(ws.reactions_attraction.len()),
-    };
-    for_each_row(&mut ws.row_out, |m, o| {
-        let span = starts[m] as usize..starts[m + 1] as usize;
-        *o = kernel(
-            cols,
-            m,
-            &nbrs[span.clone()],
-            &slots[span],
-            out,
-            gamma,
-            cutoff,
-            record,
-        );
-    });
-    // Each disk adds its incoming reactions after its row, in partner order.
-    let (in_start, reactions, attraction) = (&ws.in_start, &ws.reactions, &ws.reactions_attraction);
-    for_each_row(&mut ws.row_out, |m, o| {
-        let span = in_start[m] as usize..in_start[m + 1] as usize;
-        o.force += lane_sum(&reactions[span.clone()]);
-        if record {
-            o.attraction += lane_sum(&attraction[span]);
-        }
-    });
+    // Each task its rows and its own reaction buffers.
+    let bounds = &ws.acc_start;
+    let mut force_bufs = split_at_bounds(&mut ws.acc, bounds);
+    let mut attraction_bufs = split_at_bounds(&mut ws.acc_attraction, bounds);
+    ws.row_out
+        .par_chunks_mut(ROWS)
+        .zip(force_bufs.par_iter_mut())
+        .zip(attraction_bufs.par_iter_mut())
+        .enumerate()
+        .for_each(|(t, ((sums, force), attraction))| {
+            force.fill([0.0; 2]);
+            if record {
+                attraction.fill([0.0; 2]);
+            }
+            let mut acc = Acc {
+                base: t * ROWS,
+                force,
+                attraction,
+            };
+            for (k, o) in sums.iter_mut().enumerate() {
+                let m = t * ROWS + k;
+                let row = &nbrs[starts[m] as usize..starts[m + 1] as usize];
+                *o = kernel(cols, m, row, &mut acc, gamma, cutoff, record);
+            }
+        });
+    // Each disk adds the reactions the tasks reaching it hold, in task
+    // order, after its own row.
+    let (acc, acc_attraction, first_task) = (&ws.acc, &ws.acc_attraction, &ws.first_task);
+    ws.row_out
+        .par_chunks_mut(ROWS)
+        .enumerate()
+        .for_each(|(c, sums)| {
+            for (k, o) in sums.iter_mut().enumerate() {
+                let j = c * ROWS + k;
+                for t in first_task[j] as usize..=c {
+                    let e = bounds[t] + j - t * ROWS;
+                    if e + 1 < bounds[t + 1] {
+                        o.force += Vector2::new(acc[e][0], acc[e][1]);
+                        if record {
+                            o.attraction +=
+                                Vector2::new(acc_attraction[e][0], acc_attraction[e][1]);
+                        }
+                    }
+                }
+            }
+        });
     for (&i, o) in members.iter().zip(&ws.row_out) {
         force[i as usize] += o.force;
     }
