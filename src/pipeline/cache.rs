@@ -1,17 +1,22 @@
 //! Content-addressed store under one root (default `data/cache/`):
 //!
 //! ```text
-//! checkpoints/<id>.ckpt   checkpoint bytes, id = sha256(bytes)
-//! telemetry/<id>.mcap     telemetry of the run that produced <id>
-//! runs/<key>              the id a stage run with cache key <key> produced
+//! checkpoints/<id>.ckpt          checkpoint bytes, id = sha256(bytes)
+//! telemetry/<id>.mcap            telemetry of the run that produced <id>
+//! telemetry/<id>.mcap.sha256     sha256 of that telemetry, taken when written
+//! runs/<key>                     the id a stage run with cache key <key> produced
 //! ```
 //!
 //! Every file is written to a temporary name and renamed into place, in the
-//! order telemetry → checkpoint → run record, so an interrupted run leaves at
-//! most temporaries that no reader ever opens. A checkpoint whose bytes do not
-//! hash to its id is refused.
+//! order telemetry → its digest → checkpoint → run record, so an interrupted
+//! run leaves at most temporaries that no reader ever opens. Nothing is
+//! trusted unchecked: a checkpoint whose bytes do not hash to its id, a
+//! telemetry file whose bytes do not hash to its recorded digest, and a run
+//! record whose checkpoint was not made by the stage run the key stands for
+//! (stage, params, parent, code fingerprint) are all refused; on a lookup
+//! the runner is told to recompute and replace them.
 
-use super::checkpoint::Checkpoint;
+use super::checkpoint::{Checkpoint, Provenance};
 use anyhow::{bail, Context, Result};
 use std::fs;
 use std::io::Write;
@@ -55,14 +60,23 @@ impl Cache {
         self.root.join("telemetry").join(format!("{id}.mcap"))
     }
 
+    pub fn telemetry_digest_path(&self, id: &str) -> PathBuf {
+        self.root
+            .join("telemetry")
+            .join(format!("{id}.mcap.sha256"))
+    }
+
     fn run_path(&self, key: &str) -> PathBuf {
         self.root.join("runs").join(key)
     }
 
-    /// The checkpoint id recorded for a cache key, if its checkpoint and
-    /// telemetry are present and the checkpoint verifies. A corrupt entry is
-    /// reported on stderr and treated as a miss (the rerun overwrites it).
-    pub fn lookup(&self, key: &str) -> Result<Option<String>> {
+    /// The checkpoint id recorded for a cache key, if the run record, its
+    /// checkpoint and its telemetry all verify: the checkpoint's bytes hash
+    /// to its id, its provenance is `expected` (the stage run the key was
+    /// made from: stage kind, params, parent, code fingerprint), and the
+    /// telemetry hashes to its recorded digest. Anything else is reported on
+    /// stderr, naming the file, and is a miss (the rerun replaces it).
+    pub fn lookup(&self, key: &str, expected: &Provenance) -> Result<Option<String>> {
         let rp = self.run_path(key);
         let Ok(id) = fs::read_to_string(&rp) else {
             return Ok(None);
@@ -71,10 +85,26 @@ impl Cache {
         if !self.telemetry_path(&id).exists() {
             return Ok(None);
         }
-        match self.read_verified(&id) {
-            Ok(_) => Ok(Some(id)),
+        let checked = self.load(&id).and_then(|c| {
+            let p = &c.provenance;
+            let same = p.stage == expected.stage
+                && p.params_json == expected.params_json
+                && p.parent == expected.parent
+                && p.code_fingerprint == expected.code_fingerprint;
+            if !same {
+                bail!(
+                    "run record {} points to checkpoint {id}, which stage `{}` made from parent {} with other params or code, not this stage run",
+                    rp.display(),
+                    p.stage,
+                    p.parent.as_deref().unwrap_or("(none)")
+                );
+            }
+            self.telemetry(&id).map(|_| ())
+        });
+        match checked {
+            Ok(()) => Ok(Some(id)),
             Err(e) => {
-                eprintln!("warning: ignoring cached result: {e:#}");
+                eprintln!("warning: ignoring cached result, recomputing: {e:#}");
                 Ok(None)
             }
         }
@@ -90,15 +120,38 @@ impl Cache {
         Checkpoint::decode(&bytes).with_context(|| format!("checkpoint {id}"))
     }
 
+    /// Telemetry bytes of checkpoint `id`, refused unless they hash to the
+    /// digest recorded when they were written.
     pub fn telemetry(&self, id: &str) -> Result<Vec<u8>> {
         let p = self.telemetry_path(id);
-        fs::read(&p).with_context(|| format!("reading telemetry {}", p.display()))
+        let bytes = fs::read(&p).with_context(|| format!("reading telemetry {}", p.display()))?;
+        let dp = self.telemetry_digest_path(id);
+        let recorded = fs::read_to_string(&dp).with_context(|| {
+            format!(
+                "telemetry {} has no digest {} (written by an older clathrate, or lost): rerun the stage",
+                p.display(),
+                dp.display()
+            )
+        })?;
+        let actual = plain_sha256(&bytes);
+        if actual != recorded.trim() {
+            bail!(
+                "telemetry {} is corrupt: its bytes hash to {actual}, not to the digest {} recorded when it was written; refusing to use it",
+                p.display(),
+                recorded.trim()
+            );
+        }
+        Ok(bytes)
     }
 
     /// Store a finished stage run; returns the checkpoint id.
     pub fn store(&self, key: &str, checkpoint: &[u8], telemetry: &[u8]) -> Result<String> {
         let id = Checkpoint::id_of(checkpoint);
         atomic_write(&self.telemetry_path(&id), telemetry)?;
+        atomic_write(
+            &self.telemetry_digest_path(&id),
+            plain_sha256(telemetry).as_bytes(),
+        )?;
         atomic_write(&self.checkpoint_path(&id), checkpoint)?;
         atomic_write(&self.run_path(key), id.as_bytes())?;
         Ok(id)
@@ -140,6 +193,12 @@ impl Cache {
             n => bail!("id prefix `{what}` is ambiguous: {n} checkpoints match"),
         }
     }
+}
+
+/// sha256 of `bytes` in hex, as `sha256sum` prints it.
+fn plain_sha256(bytes: &[u8]) -> String {
+    use sha2::{Digest, Sha256};
+    hex::encode(Sha256::digest(bytes))
 }
 
 fn read_verified_file(path: &Path, id: &str) -> Result<Vec<u8>> {

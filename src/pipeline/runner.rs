@@ -102,7 +102,14 @@ pub fn run_pipeline(
         let mut input: Option<String> = None;
         for stage in &spec.stages {
             let key = cache_key(&stage.params, input.as_deref());
-            let (id, hit) = match cache.lookup(&key)? {
+            let provenance = Provenance {
+                stage: stage.params.kind().to_string(),
+                params_json: stage.params.to_json(),
+                parent: input.clone(),
+                code_fingerprint: CODE_FINGERPRINT.to_string(),
+                code_version: env!("CARGO_PKG_VERSION").to_string(),
+            };
+            let (id, hit) = match cache.lookup(&key, &provenance)? {
                 Some(id) => (id, true),
                 None => {
                     let parent = match &input {
@@ -120,16 +127,7 @@ pub fn run_pipeline(
                                 stage.label
                             )
                         })?;
-                    let ckpt = Checkpoint::new(
-                        Provenance {
-                            stage: stage.params.kind().to_string(),
-                            params_json: stage.params.to_json(),
-                            parent: input.clone(),
-                            code_fingerprint: CODE_FINGERPRINT.to_string(),
-                            code_version: env!("CARGO_PKG_VERSION").to_string(),
-                        },
-                        scene,
-                    );
+                    let ckpt = Checkpoint::new(provenance, scene);
                     (cache.store(&key, &ckpt.encode(), &tel.finish()?)?, false)
                 }
             };
