@@ -13,6 +13,7 @@ pub mod engine;
 pub mod experiments;
 pub mod figures;
 pub mod model;
+pub mod output;
 pub mod pipeline;
 pub mod registry;
 pub mod stages;

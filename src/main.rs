@@ -126,22 +126,23 @@ fn inspect(what: &str, json: bool, cache: &Cache) -> Result<()> {
             "summary": summary,
             "particles": table,
         });
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        clathrate::say!("{}", serde_json::to_string_pretty(&out)?);
     } else {
         let s = &summary;
-        println!("checkpoint   {id}");
-        println!(
+        clathrate::say!("checkpoint   {id}");
+        clathrate::say!(
             "stage        {} (parent {})",
             c.provenance.stage,
             c.provenance.parent.as_deref().unwrap_or("none")
         );
-        println!(
+        clathrate::say!(
             "code         {} v{}",
-            c.provenance.code_fingerprint, c.provenance.code_version
+            c.provenance.code_fingerprint,
+            c.provenance.code_version
         );
         match c.derived_fields() {
-            [] => println!("format       {}", c.format_version),
-            f => println!(
+            [] => clathrate::say!("format       {}", c.format_version),
+            f => clathrate::say!(
                 "format       {} (read by the legacy reader; {} derived)",
                 c.format_version,
                 f.join(", ")
@@ -154,27 +155,34 @@ fn inspect(what: &str, json: bool, cache: &Cache) -> Result<()> {
             .iter()
             .map(|e| format!("{}-{} {}", e.a.name(), e.b.name(), e.law.name()))
             .collect();
-        println!("laws         {}", laws.join("; "));
-        println!("step/time    {} / {:.6e} s", s.step, s.time);
-        println!("particles    {} {:?}", s.particles, s.per_kind);
-        println!("box          {:.6e} × {:.6e} m", s.box_width, s.box_height);
-        println!(
+        clathrate::say!("laws         {}", laws.join("; "));
+        clathrate::say!("step/time    {} / {:.6e} s", s.step, s.time);
+        clathrate::say!("particles    {} {:?}", s.particles, s.per_kind);
+        clathrate::say!("box          {:.6e} × {:.6e} m", s.box_width, s.box_height);
+        clathrate::say!(
             "porosity     {:.6}  (void ratio {:.6})",
-            s.porosity, s.void_ratio
+            s.porosity,
+            s.void_ratio
         );
-        println!(
+        clathrate::say!(
             "wall σ       xx {:.6e}  xy {:.6e}  yy {:.6e} Pa",
-            s.wall_stress[0], s.wall_stress[1], s.wall_stress[2]
+            s.wall_stress[0],
+            s.wall_stress[1],
+            s.wall_stress[2]
         );
-        println!(
+        clathrate::say!(
             "contact σ    xx {:.6e}  xy {:.6e}  yy {:.6e} Pa",
-            s.contact_stress[0], s.contact_stress[1], s.contact_stress[2]
+            s.contact_stress[0],
+            s.contact_stress[1],
+            s.contact_stress[2]
         );
-        println!(
+        clathrate::say!(
             "contacts     {} pair, {} wall; coordination {:.3}",
-            s.pair_contacts, s.wall_contacts, s.coordination
+            s.pair_contacts,
+            s.wall_contacts,
+            s.coordination
         );
-        println!("kinetic E    {:.6e} J/m", s.kinetic_energy);
+        clathrate::say!("kinetic E    {:.6e} J/m", s.kinetic_energy);
     }
     Ok(())
 }
@@ -197,7 +205,7 @@ fn main() -> ExitCode {
                 cache,
                 threads,
             };
-            run_pipeline(&pipeline, &opts, |r| println!("{r}"))?;
+            run_pipeline(&pipeline, &opts, |r| clathrate::say!("{r}"))?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Inspect {
@@ -213,14 +221,14 @@ fn main() -> ExitCode {
             let (ba, ia) = cache.resolve(&a)?;
             let (bb, ib) = cache.resolve(&b)?;
             if ia == ib {
-                println!("identical: {ia}");
+                clathrate::say!("identical: {ia}");
                 return Ok(ExitCode::SUCCESS);
             }
             let ca = Checkpoint::decode(&ba).with_context(|| format!("checkpoint {ia}"))?;
             let cb = Checkpoint::decode(&bb).with_context(|| format!("checkpoint {ib}"))?;
-            println!("a: {ia}\nb: {ib}");
+            clathrate::say!("a: {ia}\nb: {ib}");
             for line in diff(&ca, &cb) {
-                println!("{line}");
+                clathrate::say!("{line}");
             }
             Ok(ExitCode::from(1))
         }
@@ -239,7 +247,7 @@ fn main() -> ExitCode {
                 pipelines,
                 threads,
             };
-            clathrate::figures::generate(&ctx, &only, |id| println!("figure {id}"))?;
+            clathrate::figures::generate(&ctx, &only, |id| clathrate::say!("figure {id}"))?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Bench {
@@ -267,14 +275,18 @@ fn main() -> ExitCode {
             }
             if tsv {
                 for r in harness::measure_all(&cases, steps) {
-                    println!(
+                    clathrate::say!(
                         "{}\t{}\t{}\t{}\t{:.4e}",
-                        r.group, r.label, r.particles, r.threads, r.particle_steps_per_s
+                        r.group,
+                        r.label,
+                        r.particles,
+                        r.threads,
+                        r.particle_steps_per_s
                     );
                 }
                 return Ok(ExitCode::SUCCESS);
             }
-            println!(
+            clathrate::say!(
                 "{} cores available; best of {} blocks of {steps} steps per case",
                 std::thread::available_parallelism().map_or(1, |n| n.get()),
                 harness::BLOCKS
@@ -282,9 +294,9 @@ fn main() -> ExitCode {
             let rows = harness::measure_all(&cases, steps);
             harness::print_table(&rows);
             if growth {
-                println!();
-                println!("growth (grow stage step: expansion + engine step + splits; cluster in a ring of grains; best of 3 interleaved rounds of 20 steps)");
-                println!(
+                clathrate::say!();
+                clathrate::say!("growth (grow stage step: expansion + engine step + splits; cluster in a ring of grains; best of 3 interleaved rounds of 20 steps)");
+                clathrate::say!(
                     "{:>8} {:>7} {:>4} {:>12} {:>16} {:>16} {:>12} {:>12}",
                     "hydrate",
                     "grains",
@@ -298,7 +310,7 @@ fn main() -> ExitCode {
                 for &n in &[1_000usize, 10_000, 100_000] {
                     for &t in &threads {
                         let r = clathrate::bench::growth::measure(n, t, 20, 3);
-                        println!(
+                        clathrate::say!(
                             "{:>8} {:>7} {:>4} {:>12.1} {:>16.3e} {:>16.3e} {:>12.2} {:>12.1}",
                             r.hydrate,
                             r.grains,
@@ -313,19 +325,19 @@ fn main() -> ExitCode {
                 }
             }
             if errors {
-                println!();
-                println!("{:<10} {:>26}", "Mie cutoff", "separation-energy error");
+                clathrate::say!();
+                clathrate::say!("{:<10} {:>26}", "Mie cutoff", "separation-energy error");
                 for c in [2.5, 3.0, 4.0, 6.0] {
-                    println!(
+                    clathrate::say!(
                         "{:<10} {:>+26.3e}",
                         format!("{c}σ"),
                         clathrate::bench::cutoff_error(c)
                     );
                 }
-                println!();
-                println!("{:<12} {:>24}", "dt_safety", "max |ΔE| / well depth");
+                clathrate::say!();
+                clathrate::say!("{:<12} {:>24}", "dt_safety", "max |ΔE| / well depth");
                 for f in [0.05, 0.1, 0.2, 0.4, 0.8, 1.6] {
-                    println!("{f:<12} {:>24.3e}", clathrate::bench::dt_error(f));
+                    clathrate::say!("{f:<12} {:>24.3e}", clathrate::bench::dt_error(f));
                 }
             }
             Ok(ExitCode::SUCCESS)

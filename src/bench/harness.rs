@@ -354,7 +354,7 @@ pub fn mie_cases(threads: &[usize]) -> Vec<Case> {
 /// Print the measurements as a table, with each group's ratio to its first
 /// case.
 pub fn print_table(rows: &[Measurement]) {
-    println!(
+    crate::say!(
         "{:<31} {:<40} {:>6} {:>3} {:>8} {:>16} {:>8} {:>9} {:>7}",
         "group",
         "case",
@@ -375,7 +375,7 @@ pub fn print_table(rows: &[Measurement]) {
                 r.particle_steps_per_s
             }
         };
-        println!(
+        crate::say!(
             "{:<31} {:<40} {:>6} {:>3} {:>8.2} {:>16.3e} {:>8.2} {:>9} {:>6.2}×",
             r.group,
             r.label,

@@ -36,15 +36,64 @@ pub fn atomic_write(path: &Path, bytes: &[u8]) -> Result<()> {
         .file_name()
         .context("path has no file name")?
         .to_string_lossy();
-    let tmp = dir.join(format!(".{name}.tmp.{}", std::process::id()));
-    {
+    let tmp = dir.join(format!(".{name}{TMP_MARK}{}", std::process::id()));
+    let written = (|| {
         let mut f =
             fs::File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
+        f.write_all(bytes)
+            .and_then(|_| f.sync_all())
+            .with_context(|| format!("writing {}", tmp.display()))?;
+        fs::rename(&tmp, path)
+            .with_context(|| format!("renaming {} into {}", tmp.display(), path.display()))
+    })();
+    if written.is_err() {
+        // A full disk must not leave a half-written temporary behind.
+        let _ = fs::remove_file(&tmp);
     }
-    fs::rename(&tmp, path).with_context(|| format!("renaming into {}", path.display()))?;
-    Ok(())
+    written
+}
+
+/// What marks a temporary file: `.<name>.tmp.<pid>`.
+const TMP_MARK: &str = ".tmp.";
+
+/// Remove temporaries left by runs that died (killed, power lost): those
+/// whose process no longer runs (where `/proc` says so) or, without
+/// `/proc`, that are more than a day old. A live run's temporaries are
+/// left alone. Returns how many were removed.
+pub fn sweep_stale_temporaries(root: &Path) -> usize {
+    let me = std::process::id();
+    let proc_fs = Path::new("/proc/self").exists();
+    let mut removed = 0;
+    for sub in ["checkpoints", "telemetry", "runs"] {
+        let Ok(rd) = fs::read_dir(root.join(sub)) else {
+            continue;
+        };
+        for e in rd.flatten() {
+            let name = e.file_name().to_string_lossy().to_string();
+            let Some(pid) = name
+                .strip_prefix('.')
+                .and_then(|n| n.rsplit_once(TMP_MARK))
+                .and_then(|(_, pid)| pid.parse::<u32>().ok())
+            else {
+                continue;
+            };
+            let stale = if pid == me {
+                false
+            } else if proc_fs {
+                !Path::new(&format!("/proc/{pid}")).exists()
+            } else {
+                e.metadata()
+                    .and_then(|m| m.modified())
+                    .ok()
+                    .and_then(|t| t.elapsed().ok())
+                    .is_some_and(|age| age.as_secs() > 86_400)
+            };
+            if stale && fs::remove_file(e.path()).is_ok() {
+                removed += 1;
+            }
+        }
+    }
+    removed
 }
 
 impl Cache {

@@ -97,6 +97,13 @@ pub fn run_pipeline(
         b.build().context("starting the worker threads")?
     };
     let cache = Cache::new(&opts.cache);
+    let swept = super::cache::sweep_stale_temporaries(&cache.root);
+    if swept > 0 {
+        eprintln!(
+            "note: removed {swept} temporary file(s) left in {} by runs that died",
+            cache.root.display()
+        );
+    }
     pool.install(|| {
         let mut results = Vec::new();
         let mut input: Option<String> = None;

@@ -1,0 +1,43 @@
+//! Lines for standard output that survive a closed stdout.
+//!
+//! `clathrate run … | head -1` closes the pipe after one line. Printing with
+//! `println!` would then panic (exit 101, a backtrace) and the remaining
+//! stages would never run; here the first failed write is remembered and
+//! every later line dropped, so the work goes on, the cache is filled and
+//! the command exits with its own status (`diff` still exits 1 when the
+//! checkpoints differ).
+
+use std::io::Write;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+static CLOSED: AtomicBool = AtomicBool::new(false);
+
+/// Write one line to stdout, unless stdout has been found closed.
+pub fn line(args: std::fmt::Arguments) {
+    if CLOSED.load(Ordering::Relaxed) {
+        return;
+    }
+    let mut out = std::io::stdout().lock();
+    if let Err(e) = writeln!(out, "{args}").and_then(|_| out.flush()) {
+        CLOSED.store(true, Ordering::Relaxed);
+        if e.kind() != std::io::ErrorKind::BrokenPipe {
+            eprintln!("warning: cannot write to stdout ({e}); output dropped, work continues");
+        }
+    }
+}
+
+/// Whether a write to stdout has failed (the reader went away).
+pub fn closed() -> bool {
+    CLOSED.load(Ordering::Relaxed)
+}
+
+/// `println!` that survives a closed stdout (see [`line`]).
+#[macro_export]
+macro_rules! say {
+    () => {
+        $crate::output::line(format_args!(""))
+    };
+    ($($arg:tt)*) => {
+        $crate::output::line(format_args!($($arg)*))
+    };
+}

@@ -1,0 +1,88 @@
+//! Output failures (issue 11, item 5): a closed stdout stops the printing,
+//! not the work, and the exit status stays the command's own; temporaries
+//! of runs that died are swept on the next run, a live run's are not.
+
+mod common;
+
+use common::{names, root};
+use std::process::{Command, Stdio};
+
+fn clathrate(args: &[&str]) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_clathrate"));
+    c.args(args).current_dir(root());
+    c
+}
+
+#[test]
+fn run_with_its_stdout_closed_after_one_line_runs_every_stage() {
+    let d = tempfile::tempdir().unwrap();
+    let cache = d.path().join("cache");
+    let c = cache.to_str().unwrap();
+    let mut child = clathrate(&["run", "pipeline/oedometer.toml", "--cache", c])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Read the first line (prepare), then close the pipe, as `head -1` does.
+    let mut out = child.stdout.take().unwrap();
+    let mut first = Vec::new();
+    let mut byte = [0u8; 1];
+    while std::io::Read::read(&mut out, &mut byte).unwrap() == 1 && byte[0] != b'\n' {
+        first.push(byte[0]);
+    }
+    drop(out);
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(String::from_utf8_lossy(&first).starts_with("prepare miss "));
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    // Both stages ran and were cached.
+    assert_eq!(names(&cache.join("runs")).len(), 2);
+}
+
+#[test]
+fn diff_with_its_stdout_closed_still_exits_1() {
+    let d = tempfile::tempdir().unwrap();
+    let cache = d.path().join("cache");
+    let c = cache.to_str().unwrap();
+    let a = common::run(&common::oedometer(), &cache, None, &[], None);
+    let mut child = clathrate(&["diff", &a[0].id, &a[1].id, "--cache", c])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+#[test]
+fn temporaries_of_dead_runs_are_swept_and_live_ones_kept() {
+    let d = tempfile::tempdir().unwrap();
+    let cache = d.path().join("cache");
+    common::run(&common::oedometer(), &cache, None, &[], None);
+    // A temporary of a process that cannot exist (pid beyond pid_max) and
+    // one of this live test process.
+    let dead = cache.join("checkpoints").join(".x.ckpt.tmp.4294967295");
+    let live = cache
+        .join("telemetry")
+        .join(format!(".y.mcap.tmp.{}", std::process::id()));
+    std::fs::write(&dead, b"half").unwrap();
+    std::fs::write(&live, b"half").unwrap();
+    let o = common::cli(&[
+        "run",
+        "pipeline/oedometer.toml",
+        "--cache",
+        cache.to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    assert!(!dead.exists(), "stale temporary left");
+    assert!(live.exists(), "a live run's temporary was removed");
+    assert!(
+        common::stderr(&o).contains("removed 1 temporary"),
+        "{}",
+        common::stderr(&o)
+    );
+}
