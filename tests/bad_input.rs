@@ -345,3 +345,88 @@ fn plate_parameters_are_checked_before_stepping() {
         assert!(e.contains(&format!("`{key}`")), "{set}: {e}");
     }
 }
+
+/// Issue 11, item 4: a target denser than disks can pack is not recorded as
+/// achieved. Equal disks below the hexagonal porosity are refused before
+/// stepping; a polydisperse target the packing misses is refused after
+/// equilibration with the porosity reached (overlaps subtracted), and
+/// nothing is cached.
+#[test]
+fn impossible_porosity_is_refused_not_recorded() {
+    let d = tempfile::tempdir().unwrap();
+    let mono = SMALL.replace("r_min = 4.0e-5", "r_min = 5.0e-5");
+    let f = write(d.path(), "mono.toml", &mono);
+    let e = refused(d.path(), &["run", &f, "--set", "prepare.porosity=0.05"]);
+    assert!(
+        e.contains("`porosity` = 0.05") && e.contains("hexagonal"),
+        "{e}"
+    );
+
+    let cache = d.path().join("cache");
+    let f = write(d.path(), "p.toml", SMALL);
+    let o = cli(&[
+        "run",
+        &f,
+        "--set",
+        "prepare.porosity=0.05",
+        "--cache",
+        cache.to_str().unwrap(),
+    ]);
+    let e = stderr(&o);
+    assert!(!o.status.success(), "{e}");
+    assert!(
+        e.contains("reached porosity 0.1") && e.contains("`porosity` = 0.05"),
+        "{e}"
+    );
+    assert!(names(&cache.join("checkpoints")).is_empty());
+    assert!(names(&cache.join("runs")).is_empty());
+}
+
+/// Issue 11, item 4: explicit particles outside the box, or overlapping a
+/// neighbour or a wall beyond the instability bound, are refused before
+/// stepping even with `equilibrate = false`, naming the particles.
+#[test]
+fn explicit_particles_outside_or_overlapping_are_refused() {
+    let d = tempfile::tempdir().unwrap();
+    let with = |list: &str| {
+        SMALL.replace(
+            "porosity = 0.3",
+            &format!("porosity = 0.3\nequilibrate = false\nparticles = [{list}]"),
+        )
+    };
+    let cases = [
+        (
+            "{ x = 5.0e-4, y = 5.0e-4, r = 5.0e-5 }, { x = 2.0e-3, y = 5.0e-4, r = 5.0e-5 }",
+            "`particles[1]` at (0.002, 0.0005) lies outside the box",
+        ),
+        (
+            "{ x = 2.0e-5, y = 5.0e-4, r = 5.0e-5 }",
+            "`particles[0]` (r = 0.00005) overlaps a wall",
+        ),
+        (
+            "{ x = 5.0e-4, y = 5.0e-4, r = 5.0e-5 }, { x = 3.0e-4, y = 3.0e-4, r = 5.0e-5 }, { x = 5.4e-4, y = 5.0e-4, r = 5.0e-5 }",
+            "particle 0 and particle 2 overlap",
+        ),
+    ];
+    for (k, (list, want)) in cases.iter().enumerate() {
+        let f = write(d.path(), &format!("e{k}.toml"), &with(list));
+        let e = refused(d.path(), &["run", &f, "--until", "prepare"]);
+        assert!(e.contains(want), "case {k}: {e}");
+    }
+    // A small initial overlap is a legitimate start: built and cached.
+    let cache = d.path().join("ok");
+    let f = write(
+        d.path(),
+        "ok.toml",
+        &with("{ x = 5.0e-4, y = 5.0e-4, r = 5.0e-5 }, { x = 5.9e-4, y = 5.0e-4, r = 5.0e-5 }"),
+    );
+    let o = cli(&[
+        "run",
+        &f,
+        "--until",
+        "prepare",
+        "--cache",
+        cache.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}

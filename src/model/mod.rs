@@ -12,6 +12,7 @@ pub mod interactions;
 mod particles;
 mod surface;
 pub mod topology;
+pub mod union_area;
 pub mod walls;
 
 pub use bonds::{Bond, BondFailure};

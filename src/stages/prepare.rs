@@ -12,6 +12,7 @@
 use super::cycle::cycle;
 use crate::check;
 use crate::engine::time_step;
+use crate::model::union_area::true_porosity;
 use crate::model::{
     ContactStore, InteractionTable, Material, ParticleKind, Particles, RngState, Scene, Settings,
     WallSet,
@@ -93,6 +94,13 @@ fn d_true() -> bool {
 fn d_gravity() -> [f64; 2] {
     [0.0, 0.0]
 }
+fn d_porosity_tolerance() -> f64 {
+    0.01
+}
+
+/// Porosity of the densest packing of equal disks (hexagonal),
+/// 1 − π/(2√3). A monodisperse target below it cannot be reached.
+pub const HEXAGONAL_POROSITY: f64 = 0.093_100_317_041_3;
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -108,9 +116,15 @@ pub struct PrepareParams {
     pub r_min: f64,
     #[serde(default)]
     pub r_max: f64,
-    /// Target porosity n of the generated sample, 0 < n < 1.
+    /// Target porosity n of the generated sample, 0 < n < 1 (default 0.2).
+    /// Overlaps are subtracted when the result is checked against it.
     #[serde(default = "d_porosity")]
     pub porosity: f64,
+    /// Largest accepted |reached − target| porosity after equilibration
+    /// (absolute, default 0.01): a target denser than the disks can pack
+    /// is reached only by overlapping them, and is refused.
+    #[serde(default = "d_porosity_tolerance")]
+    pub porosity_tolerance: f64,
     pub material: Material,
     pub wall: WallParams,
     /// PFC local damping α, 0 ≤ α < 1.
@@ -160,6 +174,7 @@ impl PrepareParams {
             r_min: 0.0,
             r_max: 0.0,
             porosity: d_porosity(),
+            porosity_tolerance: d_porosity_tolerance(),
             material,
             wall,
             damping: d_damping(),
@@ -209,6 +224,13 @@ impl PrepareParams {
             if !(self.porosity > 0.0 && self.porosity < 1.0) {
                 bail!("`porosity` = {} is out of range (0, 1)", self.porosity);
             }
+            if self.r_min == self.r_max && self.porosity < HEXAGONAL_POROSITY {
+                bail!(
+                    "`porosity` = {} is denser than equal disks can pack (hexagonal packing: {HEXAGONAL_POROSITY:.4})",
+                    self.porosity
+                );
+            }
+            check::in_range("porosity_tolerance", self.porosity_tolerance, 0.0, 1.0)?;
             if self.expansion_stages == 0 {
                 bail!("`expansion_stages` = 0 must be ≥ 1");
             }
@@ -281,6 +303,9 @@ pub fn run(p: &PrepareParams, tel: &mut TelemetryWriter) -> Result<Scene> {
         next_id: 0,
     };
     scene.next_id = scene.particles.next_id();
+    if explicit {
+        check_explicit_layout(&scene, p.max_overlap_ratio)?;
+    }
     if explicit && !p.equilibrate {
         return Ok(scene);
     }
@@ -332,12 +357,72 @@ pub fn run(p: &PrepareParams, tel: &mut TelemetryWriter) -> Result<Scene> {
             p.max_steps
         );
     }
+    let reached = true_porosity(&scene);
     tel.event(
         scene.step,
         "equilibrated",
-        serde_json::json!({"steps": steps}),
+        serde_json::json!({"steps": steps, "porosity": reached}),
     )?;
+    if !explicit && (reached - p.porosity).abs() > p.porosity_tolerance {
+        bail!(
+            "prepare reached porosity {reached:.4} (overlaps subtracted), not the target `porosity` = {} within `porosity_tolerance` = {}: {}",
+            p.porosity,
+            p.porosity_tolerance,
+            if reached > p.porosity {
+                "the disks cannot pack that dense; raise `porosity`"
+            } else {
+                "raise `porosity_tolerance` or change the radius range"
+            }
+        );
+    }
     Ok(scene)
+}
+
+/// An explicit particle list must lie in the box and not overlap beyond
+/// the instability bound: refused before any stepping, naming the
+/// particles. Smaller overlaps are a legitimate initial condition (a pair
+/// released from overlap).
+fn check_explicit_layout(scene: &Scene, max_overlap_ratio: f64) -> Result<()> {
+    let p = &scene.particles;
+    let (w, h) = (scene.walls.width(), scene.walls.height());
+    for i in 0..p.len() {
+        let (c, r) = (p.pos[i], p.radius[i]);
+        if !(c.x > 0.0 && c.x < w && c.y > 0.0 && c.y < h) {
+            bail!(
+                "`particles[{i}]` at ({}, {}) lies outside the box [0, {w}] × [0, {h}]",
+                c.x,
+                c.y
+            );
+        }
+        let gap = c.x.min(w - c.x).min(c.y).min(h - c.y);
+        if r - gap >= max_overlap_ratio * r {
+            bail!(
+                "`particles[{i}]` (r = {r}) overlaps a wall by {:.3} of its radius at step 0, beyond `max_overlap_ratio` = {max_overlap_ratio}",
+                (r - gap) / r
+            );
+        }
+    }
+    // Sweep along x: pairs closer in x than the largest diameter.
+    let r_max = p.radius.iter().cloned().fold(0.0, f64::max);
+    let mut order: Vec<usize> = (0..p.len()).collect();
+    order.sort_by(|&a, &b| p.pos[a].x.total_cmp(&p.pos[b].x).then(a.cmp(&b)));
+    for (k, &i) in order.iter().enumerate() {
+        for &j in &order[k + 1..] {
+            if p.pos[j].x - p.pos[i].x > p.radius[i] + r_max {
+                break;
+            }
+            let overlap = p.radius[i] + p.radius[j] - (p.pos[i] - p.pos[j]).norm();
+            let r_small = p.radius[i].min(p.radius[j]);
+            if overlap >= max_overlap_ratio * r_small {
+                let (a, b) = (i.min(j), i.max(j));
+                bail!(
+                    "explicit particles: particle {a} and particle {b} overlap by {:.3} of the smaller radius at step 0, beyond `max_overlap_ratio` = {max_overlap_ratio}",
+                    overlap / r_small
+                );
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Draw radii and place centres without overlap at the reduced radius.
