@@ -2,6 +2,8 @@
 CARGO  ?= cargo
 SCALE  ?= full
 THREADS ?= 2
+# Smoke figures go to figures/smoke (ignored), never over the committed ones.
+OUT    ?= $(if $(filter smoke,$(SCALE)),figures/smoke,figures)
 BIN    := target/release/clathrate
 
 .PHONY: all build test figures figures-smoke bench bench-peer lint fmt clean-cache
@@ -15,9 +17,9 @@ build:
 test:
 	$(CARGO) test --release --locked
 
-# Runs every pipeline (cached in data/cache) and writes figures/ (PNG + SVG + CSV).
+# Runs every pipeline (cached in data/cache) and writes $(OUT) (PNG + SVG + CSV).
 figures: build
-	$(BIN) figures --scale $(SCALE) --threads $(THREADS) --out figures --cache data/cache
+	$(BIN) figures --scale $(SCALE) --threads $(THREADS) --out $(OUT) --cache data/cache
 
 figures-smoke:
 	$(MAKE) figures SCALE=smoke

@@ -63,8 +63,11 @@ enum Command {
         only: Vec<String>,
         #[arg(long, value_enum, default_value = "smoke")]
         scale: Scale,
-        #[arg(long, default_value = "figures")]
-        out: PathBuf,
+        /// Output folder (default `figures` at full scale, `figures/smoke`
+        /// at smoke scale, so a smoke run never overwrites the committed
+        /// full-scale figures).
+        #[arg(long)]
+        out: Option<PathBuf>,
         #[arg(long, default_value = "data/cache")]
         cache: PathBuf,
         /// Folder holding the pipeline files.
@@ -240,6 +243,10 @@ fn main() -> ExitCode {
             pipelines,
             threads,
         } => {
+            let out = out.unwrap_or_else(|| match scale {
+                Scale::Full => PathBuf::from("figures"),
+                Scale::Smoke => PathBuf::from("figures/smoke"),
+            });
             let ctx = clathrate::figures::FigureContext {
                 scale,
                 out,

@@ -86,3 +86,33 @@ fn temporaries_of_dead_runs_are_swept_and_live_ones_kept() {
         common::stderr(&o)
     );
 }
+
+/// Issue 11, item 12: smoke figures go to `figures/smoke`, never over the
+/// committed full-scale figures in `figures/`.
+#[test]
+fn smoke_figures_do_not_overwrite_the_committed_ones() {
+    let d = tempfile::tempdir().unwrap();
+    let pipelines = common::root().join("pipeline");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_clathrate"))
+        .args([
+            "figures",
+            "--only",
+            "p1-f3",
+            "--scale",
+            "smoke",
+            "--pipelines",
+        ])
+        .arg(&pipelines)
+        .args(["--cache", "cache"])
+        .current_dir(d.path())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", common::stderr(&o));
+    let smoke = common::names(&d.path().join("figures/smoke"));
+    assert!(smoke.iter().any(|n| n.starts_with("p1-f3")), "{smoke:?}");
+    let top: Vec<String> = common::names(&d.path().join("figures"))
+        .into_iter()
+        .filter(|n| n != "smoke")
+        .collect();
+    assert!(top.is_empty(), "smoke run wrote into figures/: {top:?}");
+}
