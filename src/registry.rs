@@ -10,9 +10,9 @@ use crate::experiments::du_nouy::{self, DuNouyParams};
 use crate::experiments::random_ensemble::{self, RandomEnsembleParams};
 use crate::experiments::shells::{self, ShellsParams};
 use crate::model::Scene;
-use crate::stages::{bond, compress, grow, plates, prepare, shear};
+use crate::stages::{bond, compress, cycle, grow, plates, prepare, shear};
 use crate::stages::{
-    BondParams, CompressParams, GrowParams, PlatesParams, PrepareParams, ShearParams,
+    BondParams, CompressParams, CycleParams, GrowParams, PlatesParams, PrepareParams, ShearParams,
 };
 use crate::telemetry::TelemetryWriter;
 use anyhow::{bail, Result};
@@ -111,6 +111,7 @@ registry! {
     Compress(CompressParams) = "compress", input: true, run: |p, s, t| compress::run(input(s, "compress")?, p, t);
     Bond(BondParams) = "bond", input: true, run: |p, s, t| bond::run(input(s, "bond")?, p, t);
     Grow(GrowParams) = "grow", input: true, run: |p, s, t| grow::run(input(s, "grow")?, p, t);
+    Cycle(CycleParams) = "cycle", input: true, run: |p, s, t| cycle::run(input(s, "cycle")?, p, t);
     Shear(ShearParams) = "shear", input: true, run: |p, s, t| shear::run(input(s, "shear")?, p, t);
     Shells(ShellsParams) = "shells", input: false, run: |p, _, t| shells::run(p, t);
     RandomEnsemble(RandomEnsembleParams) = "random_ensemble", input: false, run: |p, _, t| random_ensemble::run(p, t);

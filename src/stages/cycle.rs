@@ -1,12 +1,96 @@
 //! The loop of the sediment stages: [`crate::engine::stepping`] with
 //! bond-break events, the scalar telemetry record every `every` steps and
-//! a stop criterion.
+//! a stop criterion — and the `cycle` stage, which runs that loop alone on
+//! a given scene (PFC's `cycle N`, LAMMPS's `run N`): `steps` steps, or
+//! until the unbalanced-force ratio is below `ufr_tolerance`, walls as the
+//! input has them (a servo keeps servoing), telemetry as usual.
 
+use crate::check;
 use crate::engine::stepping::{self, Flow, Hooks, TimeStep};
-use crate::engine::{StepStats, Workspace};
+use crate::engine::{time_step, StepStats, Workspace};
 use crate::model::Scene;
 use crate::telemetry::{ScalarRecord, TelemetryWriter};
-use anyhow::Result;
+use anyhow::{bail, Context, Result};
+use serde::{Deserialize, Serialize};
+
+fn d_every() -> u64 {
+    1
+}
+
+/// Parameters of the `cycle` stage.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CycleParams {
+    /// Steps to run (the budget when `ufr_tolerance` is given), ≥ 1.
+    pub steps: u64,
+    /// Stop as soon as the mean unbalanced-force ratio is below this
+    /// (default: none, run all `steps`); not reaching it within `steps` is
+    /// an error.
+    #[serde(default)]
+    pub ufr_tolerance: Option<f64>,
+    /// Local damping α for this stage only (default: the scene's); the
+    /// output keeps the input's.
+    #[serde(default)]
+    pub damping: Option<f64>,
+    /// Time-step safety factor for this stage only (default: the scene's);
+    /// the output keeps the input's.
+    #[serde(default)]
+    pub dt_safety: Option<f64>,
+    /// Record telemetry every this many steps (default 1).
+    #[serde(default = "d_every")]
+    pub telemetry_every: u64,
+}
+
+impl CycleParams {
+    pub fn validate(&self) -> Result<()> {
+        if self.steps == 0 {
+            bail!("`steps` = 0 must be ≥ 1");
+        }
+        if let Some(t) = self.ufr_tolerance {
+            check::positive("ufr_tolerance", t)?;
+        }
+        if let Some(d) = self.damping {
+            check::in_range("damping", d, 0.0, 1.0)?;
+        }
+        if let Some(s) = self.dt_safety {
+            check::in_range("dt_safety", s, 1e-6, 10.0 + f64::EPSILON)?;
+        }
+        if self.telemetry_every == 0 {
+            bail!("`telemetry_every` = 0 must be ≥ 1");
+        }
+        Ok(())
+    }
+}
+
+/// The `cycle` stage: step the input scene as it is.
+pub fn run(input: &Scene, p: &CycleParams, tel: &mut TelemetryWriter) -> Result<Scene> {
+    let mut scene = input.clone();
+    let settings = scene.settings.clone();
+    if let Some(d) = p.damping {
+        scene.settings.damping = d;
+    }
+    if let Some(s) = p.dt_safety {
+        scene.settings.dt_safety = s;
+    }
+    let dt = time_step(&scene).context("cycle: no free particle to integrate")?;
+    let tol = p.ufr_tolerance;
+    let (steps, met) = cycle(&mut scene, dt, p.steps, p.telemetry_every, tel, |_, s| {
+        tol.is_some_and(|t| s.unbalanced_ratio() < t)
+    })?;
+    if let (Some(t), false) = (tol, met) {
+        bail!(
+            "cycle did not reach equilibrium: unbalanced-force ratio still ≥ `ufr_tolerance` = {t} after `steps` = {} steps",
+            p.steps
+        );
+    }
+    tel.event(
+        scene.step,
+        "cycled",
+        serde_json::json!({"steps": steps, "equilibrium": met, "dt": dt}),
+    )?;
+    scene.settings = settings;
+    Ok(scene)
+}
 
 /// Telemetry record of the state after a step.
 pub fn record(scene: &Scene, solid_area: f64, s: &StepStats) -> ScalarRecord {

@@ -12,6 +12,7 @@ pub mod shear;
 
 pub use bond::BondParams;
 pub use compress::CompressParams;
+pub use cycle::CycleParams;
 pub use grow::GrowParams;
 pub use plates::PlatesParams;
 pub use prepare::PrepareParams;
