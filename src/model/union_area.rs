@@ -87,7 +87,7 @@ mod tests {
         assert_eq!(segment_area(2.0, 2.0), 0.0);
         assert!((segment_area(2.0, -2.0) - 4.0 * PI).abs() < 1e-12);
         // A thin cap: area ≈ (4/3)√(2r) δ^{3/2} for depth δ ≪ r.
-        let (r, delta) = (1.0, 1e-4);
+        let (r, delta): (f64, f64) = (1.0, 1e-4);
         let approx = 4.0 / 3.0 * (2.0 * r).sqrt() * delta.powf(1.5);
         assert!((segment_area(r, r - delta) / approx - 1.0).abs() < 1e-3);
     }
