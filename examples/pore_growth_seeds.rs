@@ -27,6 +27,7 @@ fn main() -> anyhow::Result<()> {
         cache: "data/cache".into(),
         pipelines: "pipeline".into(),
         threads: None,
+        limits: Default::default(),
     };
     println!("factor seed  disks  compactness  aspect  displacement/r  outward/r");
     for &f in &factors {

@@ -8,6 +8,7 @@
 
 pub mod analysis;
 pub mod bench;
+pub mod budget;
 pub mod check;
 pub mod engine;
 pub mod experiments;

@@ -22,6 +22,40 @@ struct Cli {
     command: Command,
 }
 
+/// Budgets checked before anything steps (defaults: 10⁷ particles, three
+/// quarters of the machine's memory, 10⁹ steps per stage).
+#[derive(clap::Args, Clone, Debug)]
+struct LimitArgs {
+    /// Most particles a stage may hold.
+    #[arg(long, value_name = "N")]
+    max_particles: Option<f64>,
+    /// Most memory a stage may need (e.g. 8G, 512M).
+    #[arg(long, value_name = "SIZE")]
+    max_memory: Option<String>,
+    /// Most steps a stage may take.
+    #[arg(long, value_name = "N")]
+    max_steps: Option<f64>,
+}
+
+impl LimitArgs {
+    fn limits(&self) -> Result<clathrate::budget::Limits> {
+        let mut l = clathrate::budget::Limits::default();
+        if let Some(n) = self.max_particles {
+            anyhow::ensure!(n > 0.0, "--max-particles {n} must be > 0");
+            l.max_particles = n;
+        }
+        if let Some(m) = &self.max_memory {
+            l.max_memory =
+                clathrate::budget::parse_bytes(m).with_context(|| format!("--max-memory {m}"))?;
+        }
+        if let Some(n) = self.max_steps {
+            anyhow::ensure!(n > 0.0, "--max-steps {n} must be > 0");
+            l.max_steps = n;
+        }
+        Ok(l)
+    }
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Run a pipeline; prints `<stage> <hit|miss> <checkpoint-id>` per stage.
@@ -40,6 +74,8 @@ enum Command {
         /// Worker threads (results are identical for any count).
         #[arg(long)]
         threads: Option<usize>,
+        #[command(flatten)]
+        limits: LimitArgs,
     },
     /// Show a checkpoint (path or id prefix in the cache).
     Inspect {
@@ -75,6 +111,8 @@ enum Command {
         pipelines: PathBuf,
         #[arg(long)]
         threads: Option<usize>,
+        #[command(flatten)]
+        limits: LimitArgs,
     },
     /// Benchmark the kernels: particle-steps/s, ns per interaction, memory, ratios
     Bench {
@@ -200,6 +238,7 @@ fn main() -> ExitCode {
             until,
             cache,
             threads,
+            limits,
         } => {
             let opts = RunOptions {
                 scale,
@@ -207,6 +246,7 @@ fn main() -> ExitCode {
                 until,
                 cache,
                 threads,
+                limits: limits.limits()?,
             };
             run_pipeline(&pipeline, &opts, |r| clathrate::say!("{r}"))?;
             Ok(ExitCode::SUCCESS)
@@ -242,6 +282,7 @@ fn main() -> ExitCode {
             cache,
             pipelines,
             threads,
+            limits,
         } => {
             let out = out.unwrap_or_else(|| match scale {
                 Scale::Full => PathBuf::from("figures"),
@@ -253,6 +294,7 @@ fn main() -> ExitCode {
                 cache,
                 pipelines,
                 threads,
+                limits: limits.limits()?,
             };
             clathrate::figures::generate(&ctx, &only, |id| clathrate::say!("figure {id}"))?;
             Ok(ExitCode::SUCCESS)

@@ -6,6 +6,7 @@
 //! stage's own params — not the enum's variant index, which would change
 //! when a line is added above it.
 
+use crate::budget::{Budgeted, Need};
 use crate::experiments::du_nouy::{self, DuNouyParams};
 use crate::experiments::random_ensemble::{self, RandomEnsembleParams};
 use crate::experiments::shells::{self, ShellsParams};
@@ -66,6 +67,14 @@ macro_rules! registry {
             pub fn validate(&self) -> Result<()> {
                 match self {
                     $(StageParams::$variant(p) => p.validate()),*
+                }
+            }
+
+            /// What the stage would need (particles, steps), from its params
+            /// and its input's particle count or scene.
+            pub fn need(&self, input_particles: f64, input: Option<&Scene>) -> Need {
+                match self {
+                    $(StageParams::$variant(p) => p.need(input_particles, input)),*
                 }
             }
 

@@ -15,6 +15,7 @@
 //! The walls do not attract (contact only), so the liquid meets them with a
 //! convex shape.
 
+use crate::budget::{Budgeted, Need};
 use crate::check;
 use crate::engine::stepping::{self, Flow, Hooks, TimeStep};
 use crate::engine::{agitation::mean_energy, time_step, StepStats, Workspace};
@@ -461,4 +462,16 @@ pub fn run(p: &DuNouyParams, tel: &mut TelemetryWriter) -> Result<Scene> {
         s.particles.vel[i] = Vector2::zeros();
     }
     Ok(s)
+}
+
+impl Budgeted for DuNouyParams {
+    fn need(&self, _: f64, _: Option<&Scene>) -> Need {
+        let probe = self.probe_columns as f64 * self.probe_rows as f64;
+        Need::new(
+            self.disks as f64 + probe,
+            "`disks` + `probe_columns` × `probe_rows`",
+            self.equilibrate_steps as f64 + self.pull_steps as f64 + self.hold_steps as f64,
+            "`equilibrate_steps` + `pull_steps` + `hold_steps`",
+        )
+    }
 }

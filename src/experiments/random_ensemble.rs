@@ -12,6 +12,7 @@
 //! extraction energy is normalised by the surface a disk losing six
 //! neighbours creates, E / (6 γ d_probe) (eqs. 8–9, fig. 2).
 
+use crate::budget::{Budgeted, Need};
 use crate::check;
 use crate::engine::stepping::{self, TimeStep};
 use crate::engine::Workspace;
@@ -373,4 +374,26 @@ pub fn run(p: &RandomEnsembleParams, tel: &mut TelemetryWriter) -> Result<Scene>
     let probe = out.particles.len() - 1;
     out.particles.pos[probe].x += half + 2.0 * p.mean_radius();
     Ok(out)
+}
+
+impl Budgeted for RandomEnsembleParams {
+    /// The largest block (1.3 × the largest ensemble), and every pull-out of the size and probe series.
+    fn need(&self, _: f64, _: Option<&Scene>) -> Need {
+        let largest = self
+            .sizes
+            .iter()
+            .copied()
+            .chain([self.figure_disks])
+            .max()
+            .unwrap_or(0);
+        let runs = self.seeds.len() as f64
+            * (self.sizes.len() as f64 * self.cutoffs.len() as f64
+                + self.probe_scales.len() as f64);
+        Need::new(
+            1.3 * largest as f64,
+            "`sizes` and `figure_disks`",
+            runs * self.steps as f64,
+            "`steps` × the runs of `sizes`, `seeds`, `cutoffs` and `probe_scales`",
+        )
+    }
 }

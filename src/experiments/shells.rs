@@ -10,6 +10,7 @@
 //! E = Σ −F·Δx is summed (eq. 18, a left Riemann sum). The analytic value is
 //! Σ −w(r_j) over the ensemble for infinite separation.
 
+use crate::budget::{Budgeted, Need};
 use crate::check;
 use crate::engine::mie_7_6::pair_potential;
 use crate::engine::stepping::{self, TimeStep};
@@ -238,4 +239,19 @@ pub fn run(p: &ShellsParams, tel: &mut TelemetryWriter) -> Result<Scene> {
     }
     let probe = Vector2::new(0.0, p.figure_offset * p.diameter);
     Ok(ensemble(p, p.figure_shells, probe))
+}
+
+impl Budgeted for ShellsParams {
+    /// k shells of a hexagonal half plane hold about 3k² disks; one
+    /// pull-out per shell count and step count.
+    fn need(&self, _: f64, _: Option<&Scene>) -> Need {
+        let k = self.max_shells.max(self.figure_shells) as f64;
+        let steps: f64 = self.step_counts.iter().map(|&s| s as f64).sum();
+        Need::new(
+            6.0 * k * k + 6.0 * k + 1.0,
+            "`max_shells`",
+            steps * self.max_shells as f64,
+            "`step_counts` × `max_shells`",
+        )
+    }
 }

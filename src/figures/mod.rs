@@ -27,6 +27,8 @@ pub struct FigureContext {
     /// Folder with the pipeline files.
     pub pipelines: PathBuf,
     pub threads: Option<usize>,
+    /// Budgets of every pipeline run.
+    pub limits: crate::budget::Limits,
 }
 
 impl FigureContext {
@@ -39,6 +41,7 @@ impl FigureContext {
     /// so stages before the first changed one are reused).
     pub fn pipeline_with(&self, file: &str, sets: &[String]) -> Result<Vec<StageResult>> {
         let mut o = RunOptions::new(&self.cache, self.scale);
+        o.limits = self.limits;
         o.threads = self.threads;
         o.sets = sets.to_vec();
         run_pipeline(&self.pipelines.join(file), &o, |_| {})

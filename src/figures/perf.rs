@@ -151,6 +151,7 @@ fn du_nouy_variant(ctx: &FigureContext, sets: &[String]) -> Result<(f64, Vec<f64
     let seeds = du_nouy_seeds(ctx);
     for &seed in seeds {
         let mut o = RunOptions::new(&ctx.cache, Scale::Smoke);
+        o.limits = ctx.limits;
         o.threads = ctx.threads;
         o.sets = sets.to_vec();
         o.sets.push(format!("du_nouy.seed={seed}"));

@@ -8,6 +8,7 @@ use super::cache::Cache;
 use super::checkpoint::{Checkpoint, Provenance};
 use super::spec::{Override, PipelineSpec, Scale};
 use super::{sha256_hex, CODE_FINGERPRINT};
+use crate::budget::{self, Limits};
 use crate::registry::StageParams;
 use crate::telemetry::TelemetryWriter;
 use anyhow::{anyhow, bail, Context, Result};
@@ -25,6 +26,8 @@ pub struct RunOptions {
     pub cache: PathBuf,
     /// Worker threads; `None` = rayon's default.
     pub threads: Option<usize>,
+    /// Particle, memory and step limits checked before any stage steps.
+    pub limits: Limits,
 }
 
 impl RunOptions {
@@ -35,6 +38,7 @@ impl RunOptions {
             until: None,
             cache: cache.into(),
             threads: None,
+            limits: Limits::default(),
         }
     }
 }
@@ -86,11 +90,27 @@ pub fn run_pipeline(
             bail!("--until `{u}`: no stage of that name in {}", path.display());
         }
     }
+    // The plan's budget, before anything steps: each stage's estimate from
+    // its params and the previous stage's particle count (stages that need
+    // their input scene for part of it are checked again when it exists).
+    let mut particles = 0.0;
+    for stage in &spec.stages {
+        let need = stage.params.need(particles, None);
+        budget::check(&stage.label, &need, &opts.limits)
+            .with_context(|| format!("{}", path.display()))?;
+        particles = need.particles;
+    }
     let pool = {
         let mut b = rayon::ThreadPoolBuilder::new();
         if let Some(n) = opts.threads {
             if n == 0 {
                 bail!("--threads must be ≥ 1");
+            }
+            if n > budget::max_threads() {
+                bail!(
+                    "--threads {n} is more than {} (four per core of this machine): results are identical for any count, so more only oversubscribes",
+                    budget::max_threads()
+                );
             }
             b = b.num_threads(n);
         }
@@ -123,6 +143,13 @@ pub fn run_pipeline(
                         Some(id) => Some(cache.load(id)?),
                         None => None,
                     };
+                    if let Some(c) = &parent {
+                        let need = stage
+                            .params
+                            .need(c.scene.particles.len() as f64, Some(&c.scene));
+                        budget::check(&stage.label, &need, &opts.limits)
+                            .with_context(|| format!("{}", path.display()))?;
+                    }
                     let mut tel = TelemetryWriter::new(stage.params.kind())?;
                     let scene = stage
                         .params

@@ -5,6 +5,7 @@
 //! force carried over — so installing bonds does not jolt the sample.
 //! Stiffness defaults to the contact's (springs in series).
 
+use crate::budget::{Budgeted, Need};
 use crate::check;
 use crate::engine::contact_linear::LinearSpring;
 use crate::engine::neighbours::CellGrid;
@@ -95,4 +96,10 @@ pub fn run(input: &Scene, p: &BondParams, tel: &mut TelemetryWriter) -> Result<S
     tel.event(s.step, "bonded", serde_json::json!({"bonds": bonds.len()}))?;
     s.bonds = bonds;
     Ok(s)
+}
+
+impl Budgeted for BondParams {
+    fn need(&self, n: f64, _: Option<&Scene>) -> Need {
+        Need::keeps(n, 0.0, "none")
+    }
 }

@@ -8,6 +8,7 @@
 //! shear) keeps holding the stress.
 
 use super::cycle::cycle;
+use crate::budget::{Budgeted, Need};
 use crate::check;
 use crate::engine::time_step;
 use crate::model::{walls, Scene, Servo};
@@ -271,4 +272,14 @@ pub fn run(input: &Scene, p: &CompressParams, tel: &mut TelemetryWriter) -> Resu
     scene.particles.density = densities;
     scene.settings = settings;
     Ok(scene)
+}
+
+impl Budgeted for CompressParams {
+    fn need(&self, n: f64, _: Option<&Scene>) -> Need {
+        Need::keeps(
+            n,
+            self.max_steps as f64 * self.load_increments as f64,
+            "`max_steps` × `load_increments`",
+        )
+    }
 }

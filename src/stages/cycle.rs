@@ -5,6 +5,7 @@
 //! until the unbalanced-force ratio is below `ufr_tolerance`, walls as the
 //! input has them (a servo keeps servoing), telemetry as usual.
 
+use crate::budget::{Budgeted, Need};
 use crate::check;
 use crate::engine::stepping::{self, Flow, Hooks, TimeStep};
 use crate::engine::{time_step, StepStats, Workspace};
@@ -174,5 +175,11 @@ impl<F: FnMut(&Scene, &StepStats) -> bool> Hooks for CycleHooks<'_, F> {
 
     fn output(&mut self, scene: &Scene, stats: &StepStats, _k: u64, _dt: f64) -> Result<()> {
         self.tel.scalars(&record(scene, self.solid, stats))
+    }
+}
+
+impl Budgeted for CycleParams {
+    fn need(&self, n: f64, _: Option<&Scene>) -> Need {
+        Need::keeps(n, self.steps as f64, "`steps`")
     }
 }

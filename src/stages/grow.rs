@@ -26,6 +26,7 @@
 
 use super::cycle::{record, report_bond_breaks};
 use crate::analysis::pores::largest_pore_near;
+use crate::budget::{Budgeted, Need};
 use crate::check;
 use crate::engine::growth::{self, Growth, GrowthCounts};
 use crate::engine::mie_7_6::OVERLAP_STIFFNESS_FACTOR;
@@ -833,4 +834,29 @@ pub fn run(input: &Scene, p: &GrowParams, tel: &mut TelemetryWriter) -> Result<S
         }
     }
     Ok(scene)
+}
+
+impl Budgeted for GrowParams {
+    /// Hydrate disks at the target: the target area over the area of a mean
+    /// disk (0.732 r_max, between a fresh child and a split), r_max from
+    /// `max_radius` or the smallest grain over `split_ratio`; known once the
+    /// input is.
+    fn need(&self, n: f64, input: Option<&Scene>) -> Need {
+        let hydrate = input.map_or(0.0, |s| {
+            let p = &s.particles;
+            let grain = (0..p.len())
+                .filter(|&i| p.kind[i] != ParticleKind::Hydrate)
+                .map(|i| p.radius[i])
+                .fold(f64::INFINITY, f64::min);
+            let r_max = self.max_radius.unwrap_or(grain / self.split_ratio);
+            let r = 0.732 * r_max;
+            self.target_area_fraction * s.box_area() / (std::f64::consts::PI * r * r)
+        });
+        Need::new(
+            n + hydrate,
+            "`target_area_fraction` over the hydrate disk size (`split_ratio`, `max_radius`)",
+            self.max_steps as f64,
+            "`max_steps`",
+        )
+    }
 }

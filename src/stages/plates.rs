@@ -5,6 +5,7 @@
 //! uniformly within ±`orientation_range` degrees of horizontal from the
 //! scene's ChaCha stream. The sample is left at rest for `compress`.
 
+use crate::budget::{Budgeted, Need};
 use crate::check;
 use crate::model::{ContactStore, Particles, Scene};
 use crate::telemetry::TelemetryWriter;
@@ -103,4 +104,16 @@ pub fn run(input: &Scene, p: &PlatesParams, tel: &mut TelemetryWriter) -> Result
         }),
     )?;
     Ok(s)
+}
+
+impl Budgeted for PlatesParams {
+    /// Every disk becomes `length` members; no stepping.
+    fn need(&self, n: f64, _: Option<&Scene>) -> Need {
+        Need::new(
+            n * self.length as f64,
+            "`length` × the input's disks",
+            0.0,
+            "none",
+        )
+    }
 }

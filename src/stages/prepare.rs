@@ -10,6 +10,7 @@
 //! by `steps_per_expansion` damped steps with velocities zeroed first.
 
 use super::cycle::cycle;
+use crate::budget::{Budgeted, Need};
 use crate::check;
 use crate::engine::time_step;
 use crate::model::union_area::true_porosity;
@@ -494,4 +495,31 @@ fn generate(
         );
     }
     Ok(())
+}
+
+impl Budgeted for PrepareParams {
+    /// Generated: (1 − n) W H / (π E[r²]) disks, E[r²] of the uniform
+    /// radius range; steps: the expansions and the equilibration budget.
+    fn need(&self, _: f64, _: Option<&Scene>) -> Need {
+        let steps =
+            self.expansion_stages as f64 * self.steps_per_expansion as f64 + self.max_steps as f64;
+        let from_steps = "`expansion_stages` × `steps_per_expansion` + `max_steps`";
+        if !self.particles.is_empty() {
+            return Need::new(
+                self.particles.len() as f64,
+                "`particles`",
+                steps,
+                from_steps,
+            );
+        }
+        let (a, b) = (self.r_min, self.r_max);
+        let mean_r2 = (a * a + a * b + b * b) / 3.0;
+        let n = (1.0 - self.porosity) * self.width * self.height / (PI * mean_r2);
+        Need::new(
+            n,
+            "`width` × `height` over the radius range `r_min`–`r_max`",
+            steps,
+            from_steps,
+        )
+    }
 }

@@ -11,6 +11,7 @@
 //! `max_inertial_number` (default 1e-3), else the stage refuses to run.
 
 use super::cycle::cycle;
+use crate::budget::{Budgeted, Need};
 use crate::check;
 use crate::engine::time_step;
 use crate::model::walls::{BOTTOM, LEFT, RIGHT, TOP};
@@ -236,4 +237,17 @@ pub fn run(input: &Scene, p: &ShearParams, tel: &mut TelemetryWriter) -> Result<
         }),
     )?;
     Ok(s)
+}
+
+impl Budgeted for ShearParams {
+    /// Steps = total displacement / displacement per step, known once the
+    /// input's box and mean radius are.
+    fn need(&self, n: f64, input: Option<&Scene>) -> Need {
+        let steps = input.map_or(0.0, |s| {
+            let p = &s.particles;
+            let r_mean = p.radius.iter().sum::<f64>() / p.len().max(1) as f64;
+            self.total_displacement * s.walls.width() / (self.displacement_per_step * r_mean)
+        });
+        Need::keeps(n, steps, "`total_displacement` / `displacement_per_step`")
+    }
 }

@@ -1,0 +1,187 @@
+//! Budgets before stepping: each stage estimates from its params (and its
+//! input scene, when there is one) how many particles it will hold and how
+//! many steps it may take; a run whose estimate exceeds the limits is
+//! refused before anything steps, naming the stage, the keys that set the
+//! size, what it would need and the limit. The limits can be raised
+//! (`--max-particles`, `--max-memory`, `--max-steps`) by people who mean it.
+//!
+//! Estimates are in f64 so that absurd inputs (9.2e18 steps per expansion
+//! times 4e9 expansions) cannot overflow into a small number.
+
+use crate::model::Scene;
+use anyhow::{bail, Result};
+
+/// Heap per particle of a running stage, bytes: state, neighbour lists,
+/// contact history and the Mie pass (1 779 B per disk measured by
+/// `clathrate bench --only mie`), rounded up.
+pub const BYTES_PER_PARTICLE: f64 = 2048.0;
+
+/// What a stage run would need.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Need {
+    /// Most particles the stage holds at once.
+    pub particles: f64,
+    /// The keys that set it, as the user would change them.
+    pub particles_from: &'static str,
+    /// Most steps the stage may take (its step budget).
+    pub steps: f64,
+    pub steps_from: &'static str,
+}
+
+impl Need {
+    pub fn new(
+        particles: f64,
+        particles_from: &'static str,
+        steps: f64,
+        steps_from: &'static str,
+    ) -> Self {
+        Need {
+            particles,
+            particles_from,
+            steps,
+            steps_from,
+        }
+    }
+
+    /// A stage that keeps its input's particles.
+    pub fn keeps(input_particles: f64, steps: f64, steps_from: &'static str) -> Self {
+        Need::new(input_particles, "the input", steps, steps_from)
+    }
+}
+
+/// Implemented by every stage's params (see `crate::registry`).
+pub trait Budgeted {
+    /// `input_particles`: the input's particle count (or the previous
+    /// stage's estimate when the plan is checked before anything runs);
+    /// `input`: the input scene when it exists.
+    fn need(&self, input_particles: f64, input: Option<&Scene>) -> Need;
+}
+
+/// The limits a run is held to.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Limits {
+    pub max_particles: f64,
+    /// Bytes.
+    pub max_memory: f64,
+    pub max_steps: f64,
+}
+
+impl Default for Limits {
+    /// 10 million particles, three quarters of the machine's memory, 10⁹
+    /// steps per stage (≈ a day for a thousand disks on one core).
+    fn default() -> Self {
+        Limits {
+            max_particles: 1e7,
+            max_memory: 0.75 * physical_memory(),
+            max_steps: 1e9,
+        }
+    }
+}
+
+/// Physical memory in bytes (`/proc/meminfo`; 16 GiB where unreadable).
+pub fn physical_memory() -> f64 {
+    std::fs::read_to_string("/proc/meminfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("MemTotal:"))
+                .and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok())
+        })
+        .map(|kib| kib * 1024.0)
+        .unwrap_or(16.0 * 1024f64.powi(3))
+}
+
+/// Bytes as people read them (GiB / MiB).
+pub fn human_bytes(b: f64) -> String {
+    let gib = 1024f64.powi(3);
+    if b >= gib {
+        format!("{:.1} GiB", b / gib)
+    } else {
+        format!("{:.0} MiB", b / 1024f64.powi(2))
+    }
+}
+
+/// A size such as `8G`, `512M`, `2.5GiB` or a plain byte count.
+pub fn parse_bytes(s: &str) -> Result<f64> {
+    let t = s.trim();
+    let split = t.find(|c: char| c.is_ascii_alphabetic()).unwrap_or(t.len());
+    let (num, unit) = t.split_at(split);
+    let v: f64 = num
+        .trim()
+        .parse()
+        .map_err(|_| anyhow::anyhow!("`{s}` is not a size (e.g. 8G, 512M)"))?;
+    let k = 1024f64;
+    let m = match unit.to_ascii_lowercase().as_str() {
+        "" | "b" => 1.0,
+        "k" | "kb" | "kib" => k,
+        "m" | "mb" | "mib" => k * k,
+        "g" | "gb" | "gib" => k * k * k,
+        "t" | "tb" | "tib" => k * k * k * k,
+        _ => bail!("`{s}`: unknown size unit `{unit}` (use K, M, G or T)"),
+    };
+    if !(v.is_finite() && v > 0.0) {
+        bail!("`{s}` must be a positive size");
+    }
+    Ok(v * m)
+}
+
+/// Refuse `need` beyond `limits`, naming the stage and the keys.
+pub fn check(stage: &str, need: &Need, limits: &Limits) -> Result<()> {
+    let memory = need.particles * BYTES_PER_PARTICLE;
+    if !(need.particles <= limits.max_particles) {
+        bail!(
+            "stage `{stage}` would hold ≈ {:.3e} particles (set by {}), above the limit of {:.3e} (raise it with --max-particles if you mean it)",
+            need.particles,
+            need.particles_from,
+            limits.max_particles
+        );
+    }
+    if !(memory <= limits.max_memory) {
+        bail!(
+            "stage `{stage}` would need ≈ {} for ≈ {:.3e} particles (set by {}), above the limit of {} (raise it with --max-memory if you mean it)",
+            human_bytes(memory),
+            need.particles,
+            need.particles_from,
+            human_bytes(limits.max_memory)
+        );
+    }
+    if !(need.steps <= limits.max_steps) {
+        bail!(
+            "stage `{stage}` may take ≈ {:.3e} steps (set by {}), above the limit of {:.3e} (raise it with --max-steps if you mean it)",
+            need.steps,
+            need.steps_from,
+            limits.max_steps
+        );
+    }
+    Ok(())
+}
+
+/// The most worker threads a run accepts: four per core (more only
+/// oversubscribes; 10⁵ threads never start).
+pub fn max_threads() -> usize {
+    4 * std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sizes_parse_with_units() {
+        assert_eq!(parse_bytes("512M").unwrap(), 512.0 * 1024.0 * 1024.0);
+        assert_eq!(parse_bytes("2GiB").unwrap(), 2.0 * 1024f64.powi(3));
+        assert_eq!(parse_bytes("1000").unwrap(), 1000.0);
+        assert!(parse_bytes("8Q").is_err());
+        assert!(parse_bytes("-1G").is_err());
+    }
+
+    #[test]
+    fn nan_and_overflowing_estimates_are_refused() {
+        let l = Limits::default();
+        assert!(check("s", &Need::new(f64::NAN, "x", 1.0, "y"), &l).is_err());
+        let e = check("s", &Need::new(10.0, "x", 9.2e18 * 4.3e9, "`steps`"), &l)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("`steps`") && e.contains("--max-steps"), "{e}");
+    }
+}
