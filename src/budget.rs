@@ -128,7 +128,9 @@ pub fn parse_bytes(s: &str) -> Result<f64> {
 /// Refuse `need` beyond `limits`, naming the stage and the keys.
 pub fn check(stage: &str, need: &Need, limits: &Limits) -> Result<()> {
     let memory = need.particles * BYTES_PER_PARTICLE;
-    if !(need.particles <= limits.max_particles) {
+    // NaN (an estimate from absurd params) fails every `within`.
+    let within = |v: f64, limit: f64| v.partial_cmp(&limit).is_some_and(|o| o.is_le());
+    if !within(need.particles, limits.max_particles) {
         bail!(
             "stage `{stage}` would hold ≈ {:.3e} particles (set by {}), above the limit of {:.3e} (raise it with --max-particles if you mean it)",
             need.particles,
@@ -136,7 +138,7 @@ pub fn check(stage: &str, need: &Need, limits: &Limits) -> Result<()> {
             limits.max_particles
         );
     }
-    if !(memory <= limits.max_memory) {
+    if !within(memory, limits.max_memory) {
         bail!(
             "stage `{stage}` would need ≈ {} for ≈ {:.3e} particles (set by {}), above the limit of {} (raise it with --max-memory if you mean it)",
             human_bytes(memory),
@@ -145,7 +147,7 @@ pub fn check(stage: &str, need: &Need, limits: &Limits) -> Result<()> {
             human_bytes(limits.max_memory)
         );
     }
-    if !(need.steps <= limits.max_steps) {
+    if !within(need.steps, limits.max_steps) {
         bail!(
             "stage `{stage}` may take ≈ {:.3e} steps (set by {}), above the limit of {:.3e} (raise it with --max-steps if you mean it)",
             need.steps,
