@@ -5,6 +5,7 @@
 //! telemetry/<id>.mcap            telemetry of the run that produced <id>
 //! telemetry/<id>.mcap.sha256     sha256 of that telemetry, taken when written
 //! runs/<key>                     the id a stage run with cache key <key> produced
+//! locks/<key>.lock               held (OS file lock) while a run computes <key>
 //! ```
 //!
 //! Every file is written to a temporary name and renamed into place, in the
@@ -21,6 +22,11 @@ use anyhow::{bail, Context, Result};
 use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+
+/// A held per-key lock; released when dropped.
+pub struct KeyLock {
+    _file: fs::File,
+}
 
 #[derive(Clone, Debug)]
 pub struct Cache {
@@ -99,6 +105,37 @@ pub fn sweep_stale_temporaries(root: &Path) -> usize {
 impl Cache {
     pub fn new(root: impl Into<PathBuf>) -> Self {
         Cache { root: root.into() }
+    }
+
+    /// Take the per-key lock: a second run computing the same stage waits
+    /// here (told so on stderr) and then finds the first's result in the
+    /// cache. The OS releases the lock when the holder exits, also when it
+    /// is killed, so a dead run never blocks a later one.
+    pub fn lock_key(&self, key: &str, label: &str) -> Result<KeyLock> {
+        let dir = self.root.join("locks");
+        fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+        let path = dir.join(format!("{key}.lock"));
+        let file = fs::OpenOptions::new()
+            .create(true)
+            .truncate(false)
+            .write(true)
+            .open(&path)
+            .with_context(|| format!("opening {}", path.display()))?;
+        match file.try_lock() {
+            Ok(()) => {}
+            Err(fs::TryLockError::WouldBlock) => {
+                eprintln!(
+                    "note: another run is computing stage `{label}` ({}); waiting for it",
+                    path.display()
+                );
+                file.lock()
+                    .with_context(|| format!("locking {}", path.display()))?;
+            }
+            Err(fs::TryLockError::Error(e)) => {
+                return Err(e).with_context(|| format!("locking {}", path.display()))
+            }
+        }
+        Ok(KeyLock { _file: file })
     }
 
     pub fn checkpoint_path(&self, id: &str) -> PathBuf {

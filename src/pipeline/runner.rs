@@ -136,7 +136,15 @@ pub fn run_pipeline(
                 code_fingerprint: CODE_FINGERPRINT.to_string(),
                 code_version: env!("CARGO_PKG_VERSION").to_string(),
             };
-            let (id, hit) = match cache.lookup(&key, &provenance)? {
+            // A miss takes the key's lock and looks again: a concurrent run
+            // may have computed the stage while this one waited.
+            let mut lock = None;
+            let mut found = cache.lookup(&key, &provenance)?;
+            if found.is_none() {
+                lock = Some(cache.lock_key(&key, &stage.label)?);
+                found = cache.lookup(&key, &provenance)?;
+            }
+            let (id, hit) = match found {
                 Some(id) => (id, true),
                 None => {
                     let parent = match &input {
@@ -165,6 +173,7 @@ pub fn run_pipeline(
                     (cache.store(&key, &ckpt.encode(), &tel.finish()?)?, false)
                 }
             };
+            drop(lock);
             let r = StageResult {
                 label: stage.label.clone(),
                 kind: stage.params.kind().to_string(),
