@@ -196,7 +196,7 @@ pub fn run(input: &Scene, p: &ShearParams, tel: &mut TelemetryWriter) -> Result<
     let mut k = 0u64;
     cycle(&mut s, dt, steps, u64::MAX, tel, |sc, st| {
         k += 1;
-        if k % every == 0 {
+        if k.is_multiple_of(every) {
             // Force of the platen on the sample along +x is minus the
             // shear force on the disks along t = (−1, 0).
             let tau = (st.wall_force[ul] - st.wall_force[ur] - st.wall_shear[TOP]) / len;
