@@ -16,6 +16,7 @@ pub mod figures;
 pub mod model;
 pub mod output;
 pub mod pipeline;
+pub mod progress;
 pub mod registry;
 pub mod stages;
 pub mod telemetry;

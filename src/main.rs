@@ -18,6 +18,10 @@ use std::process::ExitCode;
     about = "Deterministic DEM of gas hydrate in marine sediment"
 )]
 struct Cli {
+    /// No progress display (it is shown only when stdout and stderr are
+    /// terminals, on stderr).
+    #[arg(long, global = true)]
+    quiet: bool,
     #[command(subcommand)]
     command: Command,
 }
@@ -230,6 +234,7 @@ fn inspect(what: &str, json: bool, cache: &Cache) -> Result<()> {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    clathrate::progress::enable(!cli.quiet && clathrate::progress::terminal());
     let result: Result<ExitCode> = (|| match cli.command {
         Command::Run {
             pipeline,

@@ -159,16 +159,25 @@ pub fn run_pipeline(
                             .with_context(|| format!("{}", path.display()))?;
                     }
                     let mut tel = TelemetryWriter::new(stage.params.kind())?;
-                    let scene = stage
+                    let n_in = parent
+                        .as_ref()
+                        .map_or(0.0, |c| c.scene.particles.len() as f64);
+                    let budget_steps = stage
                         .params
-                        .run(parent.as_ref().map(|c| &c.scene), &mut tel)
-                        .map_err(|e| {
-                            anyhow!(
-                                "{}: stage `{}` failed: {e:#}; no checkpoint written",
-                                path.display(),
-                                stage.label
-                            )
-                        })?;
+                        .need(n_in, parent.as_ref().map(|c| &c.scene))
+                        .steps;
+                    crate::progress::begin(&stage.label, budget_steps);
+                    let ran = stage
+                        .params
+                        .run(parent.as_ref().map(|c| &c.scene), &mut tel);
+                    crate::progress::end();
+                    let scene = ran.map_err(|e| {
+                        anyhow!(
+                            "{}: stage `{}` failed: {e:#}; no checkpoint written",
+                            path.display(),
+                            stage.label
+                        )
+                    })?;
                     let ckpt = Checkpoint::new(provenance, scene);
                     (cache.store(&key, &ckpt.encode(), &tel.finish()?)?, false)
                 }
