@@ -12,6 +12,7 @@ pub mod budget;
 pub mod check;
 pub mod engine;
 pub mod experiments;
+pub mod export;
 pub mod figures;
 pub mod model;
 pub mod output;

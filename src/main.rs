@@ -90,6 +90,16 @@ enum Command {
         #[arg(long, default_value = "data/cache")]
         cache: PathBuf,
     },
+    /// Write a checkpoint for ParaView: particles and contacts as VTK
+    /// PolyData (.vtp), its telemetry as CSV.
+    Export {
+        checkpoint: String,
+        /// Folder for `<id>-particles.vtp`, `<id>-contacts.vtp`, `<id>-telemetry.csv`.
+        #[arg(long, value_name = "DIR")]
+        vtk: PathBuf,
+        #[arg(long, default_value = "data/cache")]
+        cache: PathBuf,
+    },
     /// Compare two checkpoints; exit 0 identical, 1 different, 2 error.
     Diff {
         a: String,
@@ -279,6 +289,25 @@ fn main() -> ExitCode {
                 clathrate::say!("{line}");
             }
             Ok(ExitCode::from(1))
+        }
+        Command::Export {
+            checkpoint,
+            vtk,
+            cache,
+        } => {
+            let cache = Cache::new(cache);
+            let (bytes, id) = cache.resolve(&checkpoint)?;
+            let c = Checkpoint::decode(&bytes).with_context(|| format!("checkpoint {id}"))?;
+            // A checkpoint given as a file outside the cache has no telemetry.
+            let records = match cache.telemetry(&id) {
+                Ok(t) => clathrate::telemetry::read_scalars(&t)?,
+                Err(_) if !cache.telemetry_path(&id).exists() => Vec::new(),
+                Err(e) => return Err(e),
+            };
+            for path in clathrate::export::export(&c.scene, &records, &id, &vtk)? {
+                clathrate::say!("{}", path.display());
+            }
+            Ok(ExitCode::SUCCESS)
         }
         Command::Figures {
             only,
