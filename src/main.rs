@@ -81,6 +81,17 @@ enum Command {
         #[command(flatten)]
         limits: LimitArgs,
     },
+    /// For each stage: hit, or miss and why (which params, parent or code
+    /// fingerprint differ from the nearest cached run). Runs nothing.
+    Status {
+        pipeline: PathBuf,
+        #[arg(long, value_enum, default_value = "smoke")]
+        scale: Scale,
+        #[arg(long = "set", value_name = "STAGE.KEY=VALUE")]
+        sets: Vec<String>,
+        #[arg(long, default_value = "data/cache")]
+        cache: PathBuf,
+    },
     /// Show a checkpoint (path or id prefix in the cache).
     Inspect {
         checkpoint: String,
@@ -289,6 +300,25 @@ fn main() -> ExitCode {
                 clathrate::say!("{line}");
             }
             Ok(ExitCode::from(1))
+        }
+        Command::Status {
+            pipeline,
+            scale,
+            sets,
+            cache,
+        } => {
+            let mut opts = RunOptions::new(cache, scale);
+            opts.sets = sets;
+            let lines = clathrate::pipeline::status::status(&pipeline, &opts)?;
+            for l in &lines {
+                clathrate::say!("{l}");
+            }
+            // Like `diff`: 0 when everything is cached, 1 when a stage would run.
+            Ok(if lines.iter().all(|l| l.hit.is_some()) {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::from(1)
+            })
         }
         Command::Export {
             checkpoint,

@@ -6,6 +6,7 @@ pub mod diff;
 pub mod legacy;
 pub mod runner;
 pub mod spec;
+pub mod status;
 
 pub use cache::Cache;
 pub use checkpoint::{Checkpoint, Provenance};

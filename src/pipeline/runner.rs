@@ -73,18 +73,34 @@ pub fn cache_key(params: &StageParams, input: Option<&str>) -> String {
     ])
 }
 
+/// The provenance a run of `params` on `input` records (and a hit must show).
+pub fn provenance_of(params: &StageParams, input: Option<String>) -> Provenance {
+    Provenance {
+        stage: params.kind().to_string(),
+        params_json: params.to_json(),
+        parent: input,
+        code_fingerprint: CODE_FINGERPRINT.to_string(),
+        code_version: env!("CARGO_PKG_VERSION").to_string(),
+    }
+}
+
+/// The spec with the run's overrides applied.
+pub fn load_spec(path: &Path, opts: &RunOptions) -> Result<PipelineSpec> {
+    let overrides = opts
+        .sets
+        .iter()
+        .map(|s| Override::parse(s))
+        .collect::<Result<Vec<_>>>()?;
+    PipelineSpec::load(path, opts.scale, &overrides)
+}
+
 /// Run `path`; `report` is called after each stage (for the CLI's lines).
 pub fn run_pipeline(
     path: &Path,
     opts: &RunOptions,
     mut report: impl FnMut(&StageResult) + Send,
 ) -> Result<Vec<StageResult>> {
-    let overrides = opts
-        .sets
-        .iter()
-        .map(|s| Override::parse(s))
-        .collect::<Result<Vec<_>>>()?;
-    let spec = PipelineSpec::load(path, opts.scale, &overrides)?;
+    let spec = load_spec(path, opts)?;
     if let Some(u) = &opts.until {
         if !spec.stages.iter().any(|s| &s.label == u) {
             bail!("--until `{u}`: no stage of that name in {}", path.display());
@@ -129,13 +145,7 @@ pub fn run_pipeline(
         let mut input: Option<String> = None;
         for stage in &spec.stages {
             let key = cache_key(&stage.params, input.as_deref());
-            let provenance = Provenance {
-                stage: stage.params.kind().to_string(),
-                params_json: stage.params.to_json(),
-                parent: input.clone(),
-                code_fingerprint: CODE_FINGERPRINT.to_string(),
-                code_version: env!("CARGO_PKG_VERSION").to_string(),
-            };
+            let provenance = provenance_of(&stage.params, input.clone());
             // A miss takes the key's lock and looks again: a concurrent run
             // may have computed the stage while this one waited.
             let mut lock = None;
