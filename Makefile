@@ -1,7 +1,9 @@
 # clathrate — the two entry points are `make figures` and `make test`.
 CARGO  ?= cargo
 SCALE  ?= full
-THREADS ?= 2
+# Worker threads per run (default: cores / JOBS) and pipeline runs at once.
+THREADS ?=
+JOBS   ?= 2
 # Smoke figures go to figures/smoke (ignored), never over the committed ones.
 OUT    ?= $(if $(filter smoke,$(SCALE)),figures/smoke,figures)
 BIN    := target/release/clathrate
@@ -19,7 +21,7 @@ test:
 
 # Runs every pipeline (cached in data/cache) and writes $(OUT) (PNG + SVG + CSV).
 figures: build
-	$(BIN) figures --scale $(SCALE) --threads $(THREADS) --out $(OUT) --cache data/cache
+	$(BIN) figures --scale $(SCALE) $(if $(THREADS),--threads $(THREADS)) --jobs $(JOBS) --out $(OUT) --cache data/cache
 
 figures-smoke:
 	$(MAKE) figures SCALE=smoke

@@ -21,14 +21,12 @@ fn main() -> anyhow::Result<()> {
     };
     let seeds = list(2, "1,2,3");
     let factors = list(3, "1,0.2");
-    let ctx = FigureContext {
+    let ctx = FigureContext::new(
         scale,
-        out: "figures".into(),
-        cache: "data/cache".into(),
-        pipelines: "pipeline".into(),
-        threads: None,
-        limits: Default::default(),
-    };
+        "figures".into(),
+        "data/cache".into(),
+        "pipeline".into(),
+    );
     println!("factor seed  disks  compactness  aspect  displacement/r  outward/r");
     for &f in &factors {
         let mut rows = Vec::new();

@@ -92,6 +92,24 @@ enum Command {
         #[arg(long, default_value = "data/cache")]
         cache: PathBuf,
     },
+    /// Write the stage runs of a pipeline (and of a sweep) as a Snakefile:
+    /// one job per stage run, named by its chain key, sharing the cache.
+    Plan {
+        pipeline: PathBuf,
+        #[arg(long, value_enum, default_value = "smoke")]
+        scale: Scale,
+        #[arg(long = "set", value_name = "STAGE.KEY=VALUE")]
+        sets: Vec<String>,
+        /// A swept param: every combination of the sweeps is a member.
+        #[arg(long = "sweep", value_name = "STAGE.KEY=V1,V2,...")]
+        sweeps: Vec<String>,
+        /// Where to write the Snakefile.
+        #[arg(long, value_name = "FILE")]
+        snakemake: PathBuf,
+        /// The cache every job shares (as the jobs will see the path).
+        #[arg(long, default_value = "data/cache")]
+        cache: String,
+    },
     /// Show a checkpoint (path or id prefix in the cache).
     Inspect {
         checkpoint: String,
@@ -136,6 +154,11 @@ enum Command {
         pipelines: PathBuf,
         #[arg(long)]
         threads: Option<usize>,
+        /// Independent figures and sweep members run this many at a time,
+        /// sharing the cache (bytes identical to --jobs 1); each run gets
+        /// `threads / jobs` worker threads unless --threads says otherwise.
+        #[arg(long, default_value_t = 1)]
+        jobs: usize,
         #[command(flatten)]
         limits: LimitArgs,
     },
@@ -320,6 +343,28 @@ fn main() -> ExitCode {
                 ExitCode::from(1)
             })
         }
+        Command::Plan {
+            pipeline,
+            scale,
+            sets,
+            sweeps,
+            snakemake,
+            cache,
+        } => {
+            use clathrate::pipeline::plan;
+            let members = plan::members(&sets, &sweeps)?;
+            let jobs = plan::jobs(&pipeline, scale, &members)?;
+            let exe = std::env::current_exe().context("locating the clathrate binary")?;
+            let text = plan::snakefile(&jobs, &exe.to_string_lossy(), &pipeline, scale, &cache);
+            clathrate::pipeline::cache::atomic_write(&snakemake, text.as_bytes())?;
+            clathrate::say!(
+                "{}: {} jobs for {} members",
+                snakemake.display(),
+                jobs.len(),
+                members.len()
+            );
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Export {
             checkpoint,
             vtk,
@@ -346,8 +391,19 @@ fn main() -> ExitCode {
             cache,
             pipelines,
             threads,
+            jobs,
             limits,
         } => {
+            anyhow::ensure!(
+                (1..=clathrate::budget::max_threads()).contains(&jobs),
+                "--jobs {jobs} must be between 1 and {} (four per core)",
+                clathrate::budget::max_threads()
+            );
+            let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+            let threads = match (threads, jobs) {
+                (None, j) if j > 1 => Some((cores / j).max(1)),
+                (t, _) => t,
+            };
             let out = out.unwrap_or_else(|| match scale {
                 Scale::Full => PathBuf::from("figures"),
                 Scale::Smoke => PathBuf::from("figures/smoke"),
@@ -359,6 +415,8 @@ fn main() -> ExitCode {
                 pipelines,
                 threads,
                 limits: limits.limits()?,
+                jobs,
+                slots: clathrate::figures::JobSlots::new(jobs),
             };
             clathrate::figures::generate(&ctx, &only, |id| clathrate::say!("figure {id}"))?;
             Ok(ExitCode::SUCCESS)

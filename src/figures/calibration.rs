@@ -35,11 +35,7 @@ struct Test {
 }
 
 fn run_test(ctx: &FigureContext, friction: f64, stress: f64) -> Result<Test> {
-    let sets = vec![
-        format!("prepare.material.friction={friction}"),
-        format!("shear.normal_stress={stress}"),
-    ];
-    let results = ctx.pipeline_with(PIPELINE, &sets)?;
+    let results = ctx.pipeline_with(PIPELINE, &sets_of(friction, stress))?;
     let id = FigureContext::stage_id(&results, "shear")?;
     let tel = ctx.cache().telemetry(&id)?;
     let result = read_events(&tel)?
@@ -60,7 +56,21 @@ fn run_test(ctx: &FigureContext, friction: f64, stress: f64) -> Result<Test> {
     })
 }
 
+fn sets_of(friction: f64, stress: f64) -> Vec<String> {
+    vec![
+        format!("prepare.material.friction={friction}"),
+        format!("shear.normal_stress={stress}"),
+    ]
+}
+
 pub fn shear_calibration(ctx: &FigureContext, id: &str) -> Result<()> {
+    // The nine runs are independent: run them `jobs` at a time first (the
+    // loop below then reads them from the cache).
+    let members: Vec<Vec<String>> = FRICTIONS
+        .iter()
+        .flat_map(|&f| STRESSES.iter().map(move |&s| sets_of(f, s)))
+        .collect();
+    ctx.pipelines_with(PIPELINE, &members)?;
     let mut tests = Vec::new();
     for &f in &FRICTIONS {
         for &s in &STRESSES {

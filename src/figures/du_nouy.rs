@@ -363,6 +363,12 @@ pub fn statistics(ctx: &FigureContext, id: &str) -> Result<()> {
     // (c) the ensemble: one run scatters by ≈ 10 % (how far the wetting
     // film climbs), so the mean the thesis compares is an ensemble's.
     let seeds = ensemble_seeds(ctx);
+    // Independent runs: `jobs` at a time, then read from the cache.
+    let members: Vec<Vec<String>> = seeds
+        .iter()
+        .map(|s| vec![format!("du_nouy.seed={s}")])
+        .collect();
+    ctx.pipelines_with(PIPELINE, &members)?;
     let means: Vec<(f64, f64)> = seeds
         .iter()
         .map(|&s| Ok((s as f64, seed_mean(ctx, s)?)))

@@ -19,6 +19,38 @@ mod shells;
 use crate::pipeline::{run_pipeline, Cache, RunOptions, Scale, StageResult};
 use anyhow::{bail, Context, Result};
 use std::path::PathBuf;
+use std::sync::{Arc, Condvar, Mutex};
+
+/// At most `jobs` pipeline runs at once across every figure and sweep of a
+/// `figures --jobs N` run. Only pipeline runs hold a slot (a figure waiting
+/// for its sweep holds none), so nesting cannot deadlock.
+#[derive(Debug)]
+pub struct JobSlots {
+    free: Mutex<usize>,
+    freed: Condvar,
+}
+
+impl JobSlots {
+    pub fn new(jobs: usize) -> Arc<Self> {
+        Arc::new(JobSlots {
+            free: Mutex::new(jobs.max(1)),
+            freed: Condvar::new(),
+        })
+    }
+
+    fn run<T>(&self, f: impl FnOnce() -> T) -> T {
+        let mut free = self.free.lock().unwrap_or_else(|e| e.into_inner());
+        while *free == 0 {
+            free = self.freed.wait(free).unwrap_or_else(|e| e.into_inner());
+        }
+        *free -= 1;
+        drop(free);
+        let out = f();
+        *self.free.lock().unwrap_or_else(|e| e.into_inner()) += 1;
+        self.freed.notify_one();
+        out
+    }
+}
 
 pub struct FigureContext {
     pub scale: Scale,
@@ -29,6 +61,10 @@ pub struct FigureContext {
     pub threads: Option<usize>,
     /// Budgets of every pipeline run.
     pub limits: crate::budget::Limits,
+    /// Independent figures and sweep members run this many at a time
+    /// (sharing the cache; each run's bytes do not depend on it).
+    pub jobs: usize,
+    pub slots: Arc<JobSlots>,
 }
 
 impl FigureContext {
@@ -44,7 +80,50 @@ impl FigureContext {
         o.limits = self.limits;
         o.threads = self.threads;
         o.sets = sets.to_vec();
-        run_pipeline(&self.pipelines.join(file), &o, |_| {})
+        self.slots
+            .run(|| run_pipeline(&self.pipelines.join(file), &o, |_| {}))
+    }
+
+    /// Several independent members of a sweep, `jobs` at a time; results
+    /// in the order of `members` (identical to running them one by one).
+    pub fn pipelines_with(
+        &self,
+        file: &str,
+        members: &[Vec<String>],
+    ) -> Result<Vec<Vec<StageResult>>> {
+        if self.jobs <= 1 {
+            return members
+                .iter()
+                .map(|m| self.pipeline_with(file, m))
+                .collect();
+        }
+        std::thread::scope(|scope| {
+            let handles: Vec<_> = members
+                .iter()
+                .map(|m| scope.spawn(move || self.pipeline_with(file, m)))
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| {
+                    h.join()
+                        .unwrap_or_else(|_| bail!("a sweep member panicked"))
+                })
+                .collect()
+        })
+    }
+
+    /// A context with defaults: one job, the given threads, default limits.
+    pub fn new(scale: Scale, out: PathBuf, cache: PathBuf, pipelines: PathBuf) -> Self {
+        FigureContext {
+            scale,
+            out,
+            cache,
+            pipelines,
+            threads: None,
+            limits: crate::budget::Limits::default(),
+            jobs: 1,
+            slots: JobSlots::new(1),
+        }
     }
 
     pub fn cache(&self) -> Cache {
@@ -210,10 +289,36 @@ pub fn generate(ctx: &FigureContext, only: &[String], mut report: impl FnMut(&st
         }
     }
     std::fs::create_dir_all(&ctx.out).with_context(|| format!("creating {}", ctx.out.display()))?;
-    for f in FIGURES {
-        if only.is_empty() || only.iter().any(|o| o == f.id) {
+    let chosen: Vec<&Figure> = FIGURES
+        .iter()
+        .filter(|f| only.is_empty() || only.iter().any(|o| o == f.id))
+        .collect();
+    if ctx.jobs <= 1 {
+        for f in chosen {
             (f.make)(ctx, f.id).with_context(|| format!("figure {}", f.id))?;
             report(f.id);
+        }
+        return Ok(());
+    }
+    // `jobs` workers take figures in catalogue order; each figure writes
+    // only its own files, and the report keeps catalogue order.
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let done: Vec<Mutex<Option<Result<()>>>> = chosen.iter().map(|_| Mutex::new(None)).collect();
+    std::thread::scope(|scope| {
+        for _ in 0..ctx.jobs.min(chosen.len()) {
+            scope.spawn(|| loop {
+                let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                let Some(f) = chosen.get(k) else { break };
+                let r = (f.make)(ctx, f.id).with_context(|| format!("figure {}", f.id));
+                *done[k].lock().unwrap_or_else(|e| e.into_inner()) = Some(r);
+            });
+        }
+    });
+    for (f, r) in chosen.iter().zip(done) {
+        match r.into_inner().unwrap_or_else(|e| e.into_inner()) {
+            Some(Ok(())) => report(f.id),
+            Some(Err(e)) => return Err(e),
+            None => bail!("figure {} did not run", f.id),
         }
     }
     Ok(())

@@ -4,6 +4,7 @@ pub mod cache;
 pub mod checkpoint;
 pub mod diff;
 pub mod legacy;
+pub mod plan;
 pub mod runner;
 pub mod spec;
 pub mod status;

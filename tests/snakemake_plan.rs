@@ -1,0 +1,111 @@
+//! `clathrate plan --snakemake` (issue 11, item 9): the stage runs of a
+//! sweep as a Snakefile, run for real by Snakemake from PyPI (a virtual
+//! environment the test makes under `target/`, reused later; without
+//! Python or PyPI the test says so and passes unchecked). Its jobs end at
+//! the checkpoint ids of plain `clathrate run`s, and members sharing their
+//! first stages share those jobs.
+
+mod common;
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn snakemake() -> Option<PathBuf> {
+    let venv = common::root().join("target/py-snakemake");
+    let bin = venv.join("bin/snakemake");
+    let works = |b: &PathBuf| {
+        Command::new(b)
+            .arg("--version")
+            .output()
+            .is_ok_and(|o| o.status.success())
+    };
+    if works(&bin) {
+        return Some(bin);
+    }
+    let made = Command::new("python3")
+        .args(["-m", "venv"])
+        .arg(&venv)
+        .status()
+        .is_ok_and(|s| s.success())
+        && Command::new(venv.join("bin/pip"))
+            .args(["install", "-q", "snakemake"])
+            .status()
+            .is_ok_and(|s| s.success());
+    if made && works(&bin) {
+        Some(bin)
+    } else {
+        eprintln!("skipped: could not make a Python virtual environment with Snakemake from PyPI");
+        None
+    }
+}
+
+#[test]
+fn snakemake_runs_the_plan_to_the_ids_of_plain_runs() {
+    let d = tempfile::tempdir().unwrap();
+    let pipeline = common::oedometer();
+    let o = common::cli(&[
+        "plan",
+        pipeline.to_str().unwrap(),
+        "--sweep",
+        "compress.stress=5e4,1e5",
+        "--snakemake",
+        d.path().join("Snakefile").to_str().unwrap(),
+        "--cache",
+        "cache",
+    ]);
+    assert!(o.status.success(), "{}", common::stderr(&o));
+    // One shared prepare, two compress runs.
+    assert!(
+        common::stdout(&o).ends_with("Snakefile: 3 jobs for 2 members\n"),
+        "{}",
+        common::stdout(&o)
+    );
+    let text = std::fs::read_to_string(d.path().join("Snakefile")).unwrap();
+    assert_eq!(text.matches("\nrule stage_").count(), 3);
+
+    let Some(smk) = snakemake() else { return };
+    let o = Command::new(smk)
+        .args(["--cores", "2", "-q", "-s", "Snakefile"])
+        .current_dir(d.path())
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "{}\n{}",
+        common::stdout(&o),
+        common::stderr(&o)
+    );
+
+    let mut done: Vec<String> = common::names(&d.path().join("plan"))
+        .into_iter()
+        .map(|n| std::fs::read_to_string(d.path().join("plan").join(n)).unwrap())
+        .filter(|t| t.lines().count() == 2)
+        .collect();
+    done.sort();
+    let mut plain: Vec<String> = ["5e4", "1e5"]
+        .iter()
+        .map(|s| {
+            let r = common::run(
+                &pipeline,
+                &d.path().join("plain"),
+                None,
+                &[&format!("compress.stress={s}")],
+                None,
+            );
+            r.iter()
+                .map(|x| format!("{} {}\n", x.label, x.id))
+                .collect()
+        })
+        .collect();
+    plain.sort();
+    let strip = |t: &String| -> String {
+        t.lines()
+            .map(|l| {
+                let w: Vec<&str> = l.split_whitespace().collect();
+                format!("{} {}\n", w[0], w[2])
+            })
+            .collect()
+    };
+    let done: Vec<String> = done.iter().map(strip).collect();
+    assert_eq!(done, plain);
+}
