@@ -4,7 +4,9 @@
 
 mod common;
 
-fn figures(jobs: &str) -> (Vec<(String, Vec<u8>)>, Vec<(String, Vec<u8>)>) {
+type Files = Vec<(String, Vec<u8>)>;
+
+fn figures(jobs: &str) -> (Files, Files) {
     let d = tempfile::tempdir().unwrap();
     let (cache, out) = (d.path().join("cache"), d.path().join("fig"));
     let o = common::cli(&[
