@@ -215,6 +215,8 @@ fn killed_run_leaves_nothing_a_later_run_would_trust() {
             "compress.ufr_tolerance=1e-300",
             "--set",
             "compress.max_steps=10000000000",
+            "--max-steps",
+            "1e11",
         ])
         .stdout(std::process::Stdio::piped())
         .spawn()
@@ -429,4 +431,78 @@ fn explicit_particles_outside_or_overlapping_are_refused() {
         cache.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
+}
+
+/// Issue 11, item 6: each message blames what is wrong — the `--set` for a
+/// range error it caused, the file line of the key inside its own
+/// sub-table, a stage label `--set` could not target, a typo in the scale
+/// table that is not running, and a file that is not a checkpoint (or a
+/// valid checkpoint under another's name) called what it is.
+#[test]
+fn messages_blame_the_right_source() {
+    let d = tempfile::tempdir().unwrap();
+    let f = write(d.path(), "p.toml", SMALL);
+    let e = refused(d.path(), &["run", &f, "--set", "prepare.damping=1.5"]);
+    assert!(
+        e.starts_with("error: --set prepare.damping=1.5: stage `prepare`: `damping` = 1.5"),
+        "{e}"
+    );
+
+    // `density` is a key of [material], unknown in [wall]: the wall's line.
+    let wall = SMALL.replace(
+        "[stage.params.wall]\nkn = 1.0e8",
+        "[stage.params.wall]\nkn = 1.0e8\ndensity = 1.0",
+    );
+    let line = wall.lines().position(|l| l == "density = 1.0").unwrap() + 1;
+    let f = write(d.path(), "wall.toml", &wall);
+    let e = refused(d.path(), &["run", &f]);
+    assert!(
+        e.contains(&format!("wall.toml:{line}:")) && e.contains("`density`"),
+        "{e}"
+    );
+
+    let dotted = SMALL.replace(
+        "name = \"prepare\"",
+        "name = \"pre.pare\"\nkind = \"prepare\"",
+    );
+    let f = write(d.path(), "dot.toml", &dotted);
+    let e = refused(d.path(), &["run", &f]);
+    assert!(e.contains("stage name `pre.pare` contains a dot"), "{e}");
+
+    let full = format!("{SMALL}\n[stage.full]\nstres = 2.0e5\n");
+    let line = full.lines().position(|l| l.starts_with("stres ")).unwrap() + 1;
+    let f = write(d.path(), "full.toml", &full);
+    let e = refused(d.path(), &["run", &f, "--scale", "smoke"]);
+    assert!(
+        e.contains(&format!("full.toml:{line}:"))
+            && e.contains("at full scale")
+            && e.contains("`stres`"),
+        "{e}"
+    );
+
+    let o = cli(&["inspect", "/etc/passwd"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("is not a clathrate checkpoint"),
+        "{}",
+        stderr(&o)
+    );
+    let cache = d.path().join("cache2");
+    let r = common::run(&common::oedometer(), &cache, None, &[], None);
+    let (a, b) = (&r[0].id, &r[1].id);
+    let dir = cache.join("checkpoints");
+    std::fs::copy(dir.join(format!("{a}.ckpt")), dir.join(format!("{b}.ckpt"))).unwrap();
+    let o = cli(&["inspect", b, "--cache", cache.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains(&format!("is a valid checkpoint, but of id {a}")),
+        "{}",
+        stderr(&o)
+    );
+    // Under a name that is not an id, a valid checkpoint is simply read.
+    let named = d.path().join("sample.ckpt");
+    std::fs::copy(dir.join(format!("{a}.ckpt")), &named).unwrap();
+    let o = cli(&["inspect", named.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains(a.as_str()));
 }

@@ -248,11 +248,24 @@ impl Cache {
     pub fn resolve(&self, what: &str) -> Result<(Vec<u8>, String)> {
         let p = Path::new(what);
         if p.is_file() {
-            let id = p
+            let stem = p
                 .file_stem()
                 .map(|s| s.to_string_lossy().to_string())
                 .context("checkpoint path has no file name")?;
-            return Ok((read_verified_file(p, &id)?, id));
+            // A file named by its id is checked against it; a file under any
+            // other name (`sample.ckpt`) is checked to be a checkpoint, and
+            // its id is its hash.
+            let named_by_id = stem.len() == 64 && stem.chars().all(|c| c.is_ascii_hexdigit());
+            if named_by_id {
+                return Ok((read_verified_file(p, &stem)?, stem));
+            }
+            let bytes =
+                fs::read(p).with_context(|| format!("reading checkpoint {}", p.display()))?;
+            let id = Checkpoint::id_of(&bytes);
+            if Checkpoint::decode(&bytes).is_err() {
+                bail!("{} {}", p.display(), what_it_is(&bytes, &id, None, None));
+            }
+            return Ok((bytes, id));
         }
         if what.len() < 4 || !what.chars().all(|c| c.is_ascii_hexdigit()) {
             bail!("`{what}` is neither a checkpoint file nor a checkpoint id (hex, at least 4 digits)");
@@ -292,9 +305,50 @@ fn read_verified_file(path: &Path, id: &str) -> Result<Vec<u8>> {
     let actual = Checkpoint::id_of(&bytes);
     if actual != id {
         bail!(
-            "checkpoint {} is corrupt: its bytes hash to {actual}, not to its id {id}; refusing to use it",
-            path.display()
+            "checkpoint {} {}; refusing to use it",
+            path.display(),
+            what_it_is(&bytes, &actual, Some(id), path.parent())
         );
     }
     Ok(bytes)
+}
+
+/// What a file that does not hash to its id is: another valid checkpoint
+/// under this name, a damaged checkpoint, or not a checkpoint at all.
+/// `beside`: the file's folder, where the checkpoint it really is would be
+/// stored if it is a copy.
+fn what_it_is(bytes: &[u8], actual: &str, id: Option<&str>, beside: Option<&Path>) -> String {
+    let not_id = id
+        .map(|id| format!(", not to its id {id},"))
+        .unwrap_or_default();
+    let decodes = Checkpoint::decode(bytes).is_ok();
+    let twin = beside.is_some_and(|d| d.join(format!("{actual}.ckpt")).is_file());
+    if decodes && (twin || id.is_none()) {
+        return format!(
+            "is a valid checkpoint, but of id {actual}{} (copied or renamed over another)",
+            id.map(|id| format!(", not {id}")).unwrap_or_default()
+        );
+    }
+    if decodes {
+        // A changed value (a flipped bit in a float) still decodes.
+        return format!(
+            "is corrupt: its bytes hash to {actual}{not_id} though they still decode (a changed value)"
+        );
+    }
+    let cfg = bincode::config::standard();
+    let header = bincode::serde::decode_from_slice::<(u32, String), _>(bytes, cfg);
+    match header {
+        Ok(((_, enc), _)) if enc.starts_with("bincode") => {
+            format!("is corrupt: its bytes hash to {actual}{not_id} and no longer decode")
+        }
+        _ => format!(
+            "is not a clathrate checkpoint ({} bytes without a checkpoint header{})",
+            bytes.len(),
+            if bytes.iter().take(64).all(|b| b.is_ascii()) {
+                ", text"
+            } else {
+                ""
+            }
+        ),
+    }
 }

@@ -131,27 +131,59 @@ fn set_path(table: &mut toml::Table, key: &[String], value: toml::Value) {
     set_path(sub.as_table_mut().unwrap(), &key[1..], value);
 }
 
-/// 1-based line of `key = ...` inside the `index`-th `[[stage]]` block.
+/// 1-based line of `key = ...` inside the `index`-th `[[stage]]` block;
+/// with `table` (e.g. `wall`), inside a sub-table header of that name
+/// (`[stage.params.wall]`, `[stage.full.wall]`) of the block.
 fn locate_key(text: &str, index: usize, key: &str) -> Option<usize> {
-    let mut block = None;
+    locate_key_in(text, index, None, key)
+}
+
+fn locate_key_in(text: &str, index: usize, table: Option<&str>, key: &str) -> Option<usize> {
+    let mut in_block = false;
+    let mut in_table = table.is_none();
     let mut seen = 0;
     for (n, line) in text.lines().enumerate() {
         let t = line.trim();
         if t.starts_with("[[stage]]") {
-            block = (seen == index).then_some(());
+            in_block = seen == index;
+            in_table = table.is_none();
             seen += 1;
             continue;
         }
-        if block.is_some() {
+        if !in_block {
+            continue;
+        }
+        if t.starts_with('[') {
+            let name = t.trim_matches(|c| c == '[' || c == ']').trim();
+            in_table = match table {
+                Some(tb) => name.ends_with(&format!(".{tb}")),
+                None => true,
+            };
+            continue;
+        }
+        if in_table {
             if let Some((k, _)) = t.split_once('=') {
                 let k = k.trim().trim_matches('"');
-                if k == key || k.ends_with(&format!(".{key}")) {
+                let dotted = table.map_or(format!(".{key}"), |tb| format!("{tb}.{key}"));
+                if k == key || k.ends_with(&dotted) {
                     return Some(n + 1);
                 }
             }
         }
     }
     None
+}
+
+/// The sub-table a serde error names (`… in \`wall\``).
+fn error_table(msg: &str) -> Option<String> {
+    let rest = msg.rsplit("in `").next()?;
+    (rest.len() < msg.len()).then(|| rest.split('`').next().unwrap_or("").to_string())
+}
+
+/// The key a range error names (`\`damping\` = 1.5 …`).
+fn error_key(msg: &str) -> Option<String> {
+    let rest = msg.strip_prefix('`')?;
+    Some(rest.split('`').next()?.to_string())
 }
 
 fn unknown_field(msg: &str) -> Option<String> {
@@ -204,9 +236,20 @@ impl PipelineSpec {
                     Scale::Full => &s.full,
                 },
             );
+            if s.name.contains('.') {
+                let line = locate_key(&text, index, "name");
+                bail!(
+                    "{shown}{}: stage name `{}` contains a dot, so `--set {}.KEY=…` could not target it: rename it",
+                    line.map(|l| format!(":{l}")).unwrap_or_default(),
+                    s.name,
+                    s.name
+                );
+            }
             let from_file = StageParams::parse(&kind, table.clone()).map_err(|e| {
                 let msg = e.to_string();
-                let line = unknown_field(&msg).and_then(|k| locate_key(&text, index, &k));
+                let tb = error_table(&msg);
+                let line = unknown_field(&msg)
+                    .and_then(|k| locate_key_in(&text, index, tb.as_deref(), &k));
                 anyhow!(
                     "{shown}{}: stage `{}`: {}",
                     line.map(|l| format!(":{l}")).unwrap_or_default(),
@@ -215,6 +258,7 @@ impl PipelineSpec {
                 )
             })?;
             let mine: Vec<&Override> = overrides.iter().filter(|o| o.stage == s.name).collect();
+            let file_valid = from_file.validate();
             let params = if mine.is_empty() {
                 from_file
             } else {
@@ -231,9 +275,49 @@ impl PipelineSpec {
                     )
                 })?
             };
-            params
-                .validate()
-                .map_err(|e| anyhow!("{shown}: stage `{}`: {e}", s.name))?;
+            if let Err(e) = params.validate() {
+                // Blame the --set when the file alone was valid; otherwise the
+                // file, at the line of the key.
+                if file_valid.is_ok() {
+                    let texts: Vec<&str> = mine.iter().map(|o| o.text.as_str()).collect();
+                    bail!("--set {}: stage `{}`: {e}", texts.join(" "), s.name);
+                }
+                let line = error_key(&e.to_string()).and_then(|k| locate_key(&text, index, &k));
+                bail!(
+                    "{shown}{}: stage `{}`: {e}",
+                    line.map(|l| format!(":{l}")).unwrap_or_default(),
+                    s.name
+                );
+            }
+            // Every scale table is checked, whichever scale runs: a typo in
+            // [stage.full] must not wait for a full-scale run.
+            for (other, name) in [(Scale::Smoke, "smoke"), (Scale::Full, "full")] {
+                if other == scale {
+                    continue;
+                }
+                let mut t = s.params.clone();
+                merge(
+                    &mut t,
+                    if other == Scale::Smoke {
+                        &s.smoke
+                    } else {
+                        &s.full
+                    },
+                );
+                if let Err(e) = StageParams::parse(&kind, t).and_then(|p| p.validate()) {
+                    let msg = e.to_string();
+                    let table = error_table(&msg);
+                    let line = unknown_field(&msg)
+                        .or_else(|| error_key(&msg))
+                        .and_then(|k| locate_key_in(&text, index, table.as_deref(), &k));
+                    bail!(
+                        "{shown}{}: stage `{}` at {name} scale ([stage.{name}] merged over [stage.params]): {}",
+                        line.map(|l| format!(":{l}")).unwrap_or_default(),
+                        s.name,
+                        msg.trim()
+                    );
+                }
+            }
             stages.push(StageSpec {
                 label: s.name.clone(),
                 params,
