@@ -4,10 +4,10 @@
 //! (a) a sheared sample with contact forces (black compression, red bond
 //! tension), (b) stress ratio vs displacement, (c) peak shear stress vs
 //! normal stress with the Mohr–Coulomb fit per friction, (d) the fitted
-//! friction angle and cohesion vs inter-particle friction.
+//! friction angle and (e) the cohesion vs inter-particle friction.
 
 use super::plot::{line_figure, write_csv, Panel, Series};
-use super::scene_plot::{disks_of, scene_figure, ScenePlot, Segment};
+use super::scene_plot::{body_colour, disks_of, scene_figure, ScenePlot, Segment};
 use super::FigureContext;
 use crate::analysis::mohr_coulomb::MohrCoulomb;
 use crate::model::walls::{BOTTOM, LEFT, RIGHT, TOP};
@@ -128,7 +128,7 @@ pub fn shear_calibration(ctx: &FigureContext, id: &str) -> Result<()> {
             w[BOTTOM].position,
             w[TOP].position,
         ),
-        disks: disks_of(p, |_| RGBColor(215, 205, 185)),
+        disks: disks_of(p, |i| body_colour(p.clump[i], 0.5)),
         dashed: vec![],
         segments,
     };
@@ -207,23 +207,32 @@ pub fn shear_calibration(ctx: &FigureContext, id: &str) -> Result<()> {
         .map(|(f, m)| (*f, m.friction_angle_deg))
         .collect();
     let cohesion: Vec<(f64, f64)> = fits.iter().map(|(f, m)| (*f, m.cohesion / 1e3)).collect();
+    // One quantity per axis: the angle and the cohesion in two panels.
     let mut d = Panel {
-        title:
-            "(d) micro to macro: inter-particle friction → friction angle (°) and cohesion (kPa)"
-                .into(),
+        title: "(d) micro to macro: friction angle vs inter-particle friction".into(),
         x_label: "inter-particle friction μ".into(),
-        y_label: "friction angle (°) / cohesion (kPa)".into(),
+        y_label: "friction angle φ (°)".into(),
         x_range: (0.2, 0.8),
         series: vec![
-            Series::line("friction angle φ (°)", angle.clone(), PALETTE[2]),
+            Series::line("friction angle φ", angle.clone(), PALETTE[2]),
             Series::markers("", angle, PALETTE[2]),
-            Series::line("cohesion c (kPa)", cohesion.clone(), PALETTE[0]),
-            Series::markers("", cohesion, PALETTE[0]),
         ],
         ..Default::default()
     };
     d.fit_y(0.1);
-    line_figure(&ctx.out, &format!("{id}bcd"), &[b, c_panel, d])?;
+    let mut e = Panel {
+        title: "(e) micro to macro: cohesion vs inter-particle friction".into(),
+        x_label: "inter-particle friction μ".into(),
+        y_label: "cohesion c (kPa)".into(),
+        x_range: (0.2, 0.8),
+        series: vec![
+            Series::line("cohesion c", cohesion.clone(), PALETTE[0]),
+            Series::markers("", cohesion, PALETTE[0]),
+        ],
+        ..Default::default()
+    };
+    e.fit_y(0.1);
+    line_figure(&ctx.out, &format!("{id}bcde"), &[b, c_panel, d, e])?;
     let rows: Vec<Vec<f64>> = tests
         .iter()
         .map(|t| {

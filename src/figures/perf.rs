@@ -8,7 +8,6 @@ use super::plot::{line_figure, write_csv, Panel, Series};
 use super::FigureContext;
 use crate::analysis::stress::contact_stress;
 use crate::bench::cutoff_error;
-use crate::experiments::du_nouy::{ProbeLayers, TOPIC as DU_NOUY_TOPIC};
 use crate::experiments::shells::{ShellsResult, TOPIC as SHELLS_TOPIC};
 use crate::pipeline::{run_pipeline, RunOptions, Scale};
 use crate::telemetry::read_records;
@@ -131,69 +130,50 @@ fn shells_variant(ctx: &FigureContext, cutoff: Option<f64>) -> Result<ShellsCurv
     })
 }
 
-/// Seeds per du Noüy point of perf-pareto (a single run scatters by
-/// several per cent, so each point is a small ensemble). The smoke-scale
-/// figure, which the tests regenerate, takes one seed.
-fn du_nouy_seeds(ctx: &FigureContext) -> &'static [u64] {
-    match ctx.scale {
-        Scale::Full => &[1, 2, 3],
-        Scale::Smoke => &[1],
-    }
+/// A relative error in percent, or `None` for an exact zero (the
+/// reference run itself, which a log axis cannot show and is not a result).
+fn percent(e: f64) -> Option<f64> {
+    let v = 100.0 * e.abs();
+    (v > 0.0).then_some(v)
 }
 
-/// The du Noüy experiment at smoke scale (always: the numerical
-/// parameters, not the sample size, are studied) with extra settings, over
-/// [`du_nouy_seeds`]: (work, mean γ of the hold phase per seed, input γ).
-/// Work counts Mie pair evaluations: particle-steps × partners in reach.
-fn du_nouy_variant(ctx: &FigureContext, sets: &[String]) -> Result<(f64, Vec<f64>, f64)> {
-    let mut gammas = Vec::new();
-    let (mut work, mut input) = (0.0, f64::NAN);
-    let seeds = du_nouy_seeds(ctx);
-    for &seed in seeds {
-        let mut o = RunOptions::new(&ctx.cache, Scale::Smoke);
-        o.limits = ctx.limits;
-        o.threads = ctx.threads;
-        o.sets = sets.to_vec();
-        o.sets.push(format!("du_nouy.seed={seed}"));
-        let r = run_pipeline(&ctx.pipelines.join("du_nouy.toml"), &o, |_| {})?;
-        let id = FigureContext::stage_id(&r, "du_nouy")?;
-        let c = ctx.cache().load(&id)?;
-        let params: serde_json::Value = serde_json::from_str(&c.provenance.params_json)?;
-        let q = &params["DuNouy"];
-        let bottom = q["bottom_layers"].as_u64().unwrap_or(0) as usize;
-        input = q["gamma"].as_f64().unwrap_or(f64::NAN);
-        let partners = q["cutoff"]
-            .as_f64()
-            .map_or(c.scene.particles.len() as f64, |k| {
-                partners_within(k) as f64
-            });
-        let recs: Vec<ProbeLayers> = read_records(&ctx.cache().telemetry(&id)?, DU_NOUY_TOPIC)?;
-        let hold: Vec<f64> = recs
-            .iter()
-            .filter(|r| r.phase == "hold")
-            .map(|r| r.surface_energy(bottom).0)
-            .collect();
-        gammas.push(hold.iter().sum::<f64>() / hold.len().max(1) as f64);
-        work += c.scene.step as f64 * c.scene.particles.len() as f64 * partners;
-    }
-    Ok((work / seeds.len() as f64, gammas, input))
+/// A log axis range out to whole decades around [lo, hi], so decade ticks
+/// show even when the data span less than one.
+fn decades(lo: f64, hi: f64) -> (f64, f64) {
+    let l = lo.log10().floor();
+    let h = hi.log10().ceil().max(l + 1.0);
+    (10f64.powf(l), 10f64.powf(h))
 }
 
-/// log₁₀ of a relative error in percent (floored at 10⁻⁶ %).
-fn log_percent(e: f64) -> f64 {
-    (100.0 * e.abs()).max(1e-6).log10()
+/// The points no other point beats in both work and error, by work.
+fn pareto_front(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    let mut sorted = points.to_vec();
+    sorted.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    let mut front: Vec<(f64, f64)> = Vec::new();
+    for p in sorted {
+        if front.last().is_none_or(|l| p.1 < l.1) {
+            front.push(p);
+        }
+    }
+    front
 }
 
 /// perf-pareto: error against work for the compressed packing (time-step
-/// safety factor, mass scaling), the close-packed shells (Mie cutoff,
-/// probe step count) and the du Noüy experiment (cutoff, time step). Work is counted, not timed, so the figure is
+/// safety factor, mass scaling) and the close-packed shells (Mie cutoff,
+/// probe step count), on log–log axes with the Pareto front and the
+/// defaults marked. Work is counted, not timed, so the figure is
 /// byte-reproducible; wall time = work / the particle-steps per second that
 /// `make bench` measures. The compress sweep always runs the smoke-size
 /// oedometer sample (the parameters, not the sample size, are studied).
+/// The du Noüy sweep of earlier versions is gone: the seed-to-seed scatter
+/// of γ (standard error 2 % over 32 full-scale seeds, ±70 % per smoke seed)
+/// is larger than anything a cutoff or time step changes, so a panel of it
+/// plotted noise (README, Runtime against error).
 pub fn pareto(ctx: &FigureContext, id: &str) -> Result<()> {
     let target = 1.0e5; // the oedometer's final vertical stress, Pa
     let dts = [0.05, 0.1, 0.2, 0.4, 0.8];
     let masses = [1.0, 10.0, 100.0, 1000.0];
+    let (default_dt, default_mass) = (0.2, 1.0);
     let mut rows: Vec<SweepPoint> = Vec::new();
     let (_, n_ref, _) = compress_variant(ctx, 0.05, 1.0)?;
     let compress = |dt: f64, mass: f64| -> Result<SweepPoint> {
@@ -210,82 +190,82 @@ pub fn pareto(ctx: &FigureContext, id: &str) -> Result<()> {
         .collect::<Result<_>>()?;
     let by_mass: Vec<SweepPoint> = masses
         .iter()
-        .map(|&m| compress(0.2, m))
+        .map(|&m| compress(default_dt, m))
         .collect::<Result<_>>()?;
     let c_blue = RGBColor(30, 60, 170);
     let c_red = RGBColor(190, 50, 40);
     let c_green = RGBColor(30, 130, 60);
-    let c_grey = RGBColor(110, 110, 110);
+    let c_front = RGBColor(175, 175, 175);
+    let c_orange = RGBColor(210, 120, 20);
     let c_purple = RGBColor(120, 50, 150);
+    let c_black = RGBColor(0, 0, 0);
+    // (work, error %) of the points with a nonzero error, in knob order.
     let series = |pts: &[SweepPoint], k: usize| -> Vec<(f64, f64)> {
         pts.iter()
-            .map(|p| (p.work, log_percent(p.errors[k])))
+            .filter_map(|p| percent(p.errors[k]).map(|e| (p.work, e)))
             .collect()
     };
-    let label_dt = |pts: &[SweepPoint], k: usize| -> Vec<(f64, f64, String)> {
+    let labels = |pts: &[SweepPoint], k: usize, label: &dyn Fn(&SweepPoint) -> String, up: bool| {
         pts.iter()
-            .map(|p| {
-                (
-                    p.work * 1.08,
-                    log_percent(p.errors[k]) + 0.08,
-                    format!("{}", p.params[0]),
-                )
+            .filter_map(|p| {
+                percent(p.errors[k])
+                    .map(|e| (p.work * 1.08, if up { e * 1.35 } else { e / 1.5 }, label(p)))
             })
-            .collect()
-    };
-    let label_mass = |pts: &[SweepPoint], k: usize| -> Vec<(f64, f64, String)> {
-        pts.iter()
-            .map(|p| {
-                (
-                    p.work * 1.08,
-                    log_percent(p.errors[k]) - 0.18,
-                    format!("×{}", p.params[1]),
-                )
-            })
-            .collect()
+            .collect::<Vec<_>>()
     };
     let works: Vec<f64> = by_dt.iter().chain(&by_mass).map(|p| p.work).collect();
     let (wlo, whi) = works
         .iter()
         .fold((f64::MAX, f64::MIN), |(a, b), &w| (a.min(w), b.max(w)));
     let compress_panel = |k: usize, title: &str, y: &str| {
-        let mut notes = label_dt(&by_dt, k);
-        notes.extend(label_mass(&by_mass, k));
+        let mut notes = labels(&by_dt, k, &|p| format!("dt {}", p.params[0]), true);
+        notes.extend(labels(&by_mass, k, &|p| format!("×{}", p.params[1]), false));
+        let all: Vec<(f64, f64)> = series(&by_dt, k)
+            .into_iter()
+            .chain(series(&by_mass, k))
+            .collect();
+        let default: Vec<(f64, f64)> = by_dt
+            .iter()
+            .filter(|p| p.params[0] == default_dt && p.params[1] == default_mass)
+            .filter_map(|p| percent(p.errors[k]).map(|e| (p.work, e)))
+            .collect();
         let mut p = Panel {
             title: title.into(),
-            x_label: "work: particle-steps of the compress stage (∝ wall time), log".into(),
+            x_label: "work: particle-steps of the compress stage (∝ wall time)".into(),
             y_label: y.into(),
-            x_range: (wlo / 2.0, whi * 2.0),
+            x_range: decades(wlo, whi),
             series: vec![
-                Series::markers(
-                    "time-step safety factor (labels)",
+                Series::line("Pareto front", pareto_front(&all), c_front),
+                Series::line(
+                    "time-step safety factor dt (no mass scaling)",
                     series(&by_dt, k),
                     c_blue,
                 ),
-                Series::markers(
-                    "mass scaling at dt 0.2 (×labels)",
-                    series(&by_mass, k),
-                    c_red,
-                ),
+                Series::markers("", series(&by_dt, k), c_blue),
+                Series::line("mass scaling ×m at dt 0.2", series(&by_mass, k), c_red),
+                Series::markers("", series(&by_mass, k), c_red),
+                Series::markers("default: dt 0.2, no mass scaling", default, c_black),
             ],
             notes,
             log_x: true,
+            log_y: true,
             ..Default::default()
         };
-        p.fit_y(0.15);
+        p.fit_y(0.1);
         p
     };
     let pa = compress_panel(
         0,
-        "(a) compressed packing: porosity vs the dt 0.05 run",
-        "log₁₀ |porosity error| (%)",
+        "(a) compressed packing: porosity vs the dt 0.05 run (the reference, not drawn)",
+        "|porosity error| (%)",
     );
     let pb = compress_panel(
         1,
         "(b) compressed packing: contact stress σyy vs the 100 kPa target",
-        "log₁₀ |σyy error| (%)",
+        "|σyy error| (%)",
     );
-    // (c) shells: one series per cutoff, points over the probe step counts.
+    // (c) shells: one series per cutoff in cutoff order, points over the
+    // probe step counts.
     let ShellsCurve {
         energies: exact_pts,
         analytic: exact,
@@ -293,7 +273,9 @@ pub fn pareto(ctx: &FigureContext, id: &str) -> Result<()> {
     } = shells_variant(ctx, None)?;
     let mut shell_series = Vec::new();
     let mut notes = Vec::new();
-    let colours = [c_blue, c_green, c_purple, c_red, c_grey];
+    let mut all = Vec::new();
+    let mut default = Vec::new();
+    let colours = [c_blue, c_green, c_purple, c_red, c_orange];
     for (k, cutoff) in [None, Some(6.0), Some(4.0), Some(3.0), Some(2.5)]
         .into_iter()
         .enumerate()
@@ -308,134 +290,51 @@ pub fn pareto(ctx: &FigureContext, id: &str) -> Result<()> {
         let partners = cutoff.map_or(disks as f64, |c| {
             (0.5 * partners_within(c) as f64).min(disks as f64)
         });
-        let xy: Vec<(f64, f64)> = pts
-            .iter()
-            .map(|&(n, e)| (n as f64 * partners, log_percent((e - exact) / exact)))
-            .collect();
-        for (&(n, e), &(x, y)) in pts.iter().zip(&xy) {
+        let mut xy = Vec::new();
+        for &(n, e) in &pts {
+            let x = n as f64 * partners;
             rows.push(SweepPoint {
                 params: [0.0, 1.0, cutoff.unwrap_or(0.0), n as f64],
                 work: x,
                 errors: vec![(e - exact) / exact],
             });
+            let Some(y) = percent((e - exact) / exact) else {
+                continue;
+            };
+            xy.push((x, y));
             if k == 0 {
-                notes.push((x * 1.1, y + 0.1, format!("{n} steps")));
+                notes.push((x * 1.1, y * 1.3, format!("{n} steps")));
             }
         }
+        all.extend(xy.iter().copied());
+        if cutoff == Some(6.0) {
+            // The pipeline's default: 6σ at its largest step count.
+            default.extend(xy.last().copied());
+        }
         let name = cutoff.map_or("no cutoff".to_string(), |c| format!("cutoff {c}σ"));
-        shell_series.push(Series::line("", xy.clone(), c_grey));
-        shell_series.push(Series::markers(name, xy, colours[k]));
+        shell_series.push(Series::line(name, xy.clone(), colours[k]));
+        shell_series.push(Series::markers("", xy, colours[k]));
     }
+    shell_series.insert(0, Series::line("Pareto front", pareto_front(&all), c_front));
+    shell_series.push(Series::markers("default: cutoff 6σ", default, c_black));
     let (slo, shi) = rows.iter().fold((f64::MAX, f64::MIN), |(a, b), p| {
         (a.min(p.work), b.max(p.work))
     });
     let mut pc = Panel {
         title: "(c) close-packed shells: separation energy vs analytic (largest shell count)"
             .into(),
-        x_label: "work: probe steps × partners in reach (∝ wall time), log".into(),
-        y_label: "log₁₀ |energy error| (%)".into(),
-        x_range: (slo / 2.0, shi * 3.0),
+        x_label: "work: probe steps × partners in reach (∝ wall time)".into(),
+        y_label: "|energy error| (%)".into(),
+        x_range: decades(slo, shi),
         series: shell_series,
         notes,
         log_x: true,
+        log_y: true,
         ..Default::default()
     };
-    pc.fit_y(0.15);
-    // (d) du Noüy: seed-mean γ against the input, over cutoff and dt.
-    let mut dn_rows: Vec<SweepPoint> = Vec::new();
-    let mut dn_series = Vec::new();
-    let mut dn_seeds = Vec::new();
-    let mut dn_unstable: Vec<String> = Vec::new();
-    let mut dn_notes = Vec::new();
-    // The smoke figure (regenerated by the tests) keeps the ends of each sweep.
-    let (cutoffs, dts): (&[f64], &[f64]) = match ctx.scale {
-        Scale::Full => (&[2.5, 3.0, 4.0, 6.0], &[0.1, 0.3, 0.4]),
-        Scale::Smoke => (&[2.5, 6.0], &[0.1, 0.4]),
-    };
-    // (series name, (cutoff σ, dt_safety) per point, colour)
-    let variants = [
-        (
-            "cutoff (labels, σ) at dt 0.2",
-            cutoffs.iter().map(|&c| (c, 0.2)).collect::<Vec<_>>(),
-            c_blue,
-        ),
-        (
-            "time-step safety factor (labels) at 6σ",
-            dts.iter().map(|&d| (6.0, d)).collect(),
-            c_red,
-        ),
-    ];
-    for (k, (name, pts, colour)) in variants.into_iter().enumerate() {
-        let mut xy = Vec::new();
-        for (cutoff, dt) in pts {
-            let sets = vec![
-                format!("du_nouy.cutoff={cutoff}"),
-                format!("du_nouy.dt_safety={dt}"),
-            ];
-            let (work, gammas, input) = match du_nouy_variant(ctx, &sets) {
-                Ok(v) => v,
-                // A run the engine refuses as unstable is a result here:
-                // it is listed in the title, not plotted.
-                Err(e) if format!("{e:#}").contains("unstable") => {
-                    dn_unstable.push(format!("dt {dt} at {cutoff}σ"));
-                    continue;
-                }
-                Err(e) => return Err(e),
-            };
-            let mean = gammas.iter().sum::<f64>() / gammas.len() as f64;
-            let err = (mean - input) / input;
-            xy.push((work, log_percent(err)));
-            dn_notes.push((
-                work * 1.08,
-                log_percent(err) + if k == 0 { 0.08 } else { -0.18 },
-                if k == 0 {
-                    format!("{cutoff}")
-                } else {
-                    format!("{dt}")
-                },
-            ));
-            // Each seed's own error, so the scatter shows next to the mean.
-            dn_seeds.extend(
-                gammas
-                    .iter()
-                    .map(|g| (work, log_percent((g - input) / input))),
-            );
-            let mut errors = vec![err];
-            errors.extend(gammas.iter().map(|g| (g - input) / input));
-            dn_rows.push(SweepPoint {
-                params: [dt, 1.0, cutoff, 0.0],
-                work,
-                errors,
-            });
-        }
-        dn_series.push(Series::markers(name, xy, colour));
-    }
-    dn_series.insert(0, Series::markers("each seed", dn_seeds, c_grey));
-    let (dlo, dhi) = dn_rows.iter().fold((f64::MAX, f64::MIN), |(a, b), p| {
-        (a.min(p.work), b.max(p.work))
-    });
-    let mut pd = Panel {
-        title: format!(
-            "(d) du Noüy (smoke): γ of {} seeds (grey; blue/red: mean) vs input{}",
-            du_nouy_seeds(ctx).len(),
-            if dn_unstable.is_empty() {
-                String::new()
-            } else {
-                format!("; refused unstable: {}", dn_unstable.join(", "))
-            }
-        ),
-        x_label: "work: particle-steps × Mie partners in reach (∝ wall time), log".into(),
-        y_label: "log₁₀ |γ error| (%)".into(),
-        x_range: (dlo / 2.0, dhi * 3.0),
-        series: dn_series,
-        notes: dn_notes,
-        log_x: true,
-        ..Default::default()
-    };
-    pd.fit_y(0.15);
-    line_figure(&ctx.out, id, &[pa, pb, pc, pd])?;
-    // CSV: family 0 = compress (errors: porosity, σyy), 1 = shells (energy),
-    // 2 = du Noüy (below).
+    pc.fit_y(0.1);
+    line_figure(&ctx.out, id, &[pa, pb, pc])?;
+    // CSV: family 0 = compress (errors: porosity, σyy), 1 = shells (energy).
     let mut csv: Vec<Vec<f64>> = Vec::new();
     for p in by_dt.iter().chain(&by_mass) {
         let mut r = vec![0.0];
@@ -452,17 +351,6 @@ pub fn pareto(ctx: &FigureContext, id: &str) -> Result<()> {
         r.push(f64::NAN);
         csv.push(r);
     }
-    // Family 2 = du Noüy: the seed mean's error, then each seed's.
-    for p in &dn_rows {
-        for e in &p.errors {
-            let mut r = vec![2.0];
-            r.extend(p.params);
-            r.push(p.work);
-            r.push(*e);
-            r.push(f64::NAN);
-            csv.push(r);
-        }
-    }
     write_csv(
         &ctx.out,
         id,
@@ -478,4 +366,15 @@ pub fn pareto(ctx: &FigureContext, id: &str) -> Result<()> {
         ],
         &csv,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::pareto_front;
+
+    #[test]
+    fn pareto_front_keeps_the_unbeaten_points() {
+        let f = pareto_front(&[(1.0, 5.0), (2.0, 6.0), (3.0, 2.0), (4.0, 3.0), (5.0, 1.0)]);
+        assert_eq!(f, vec![(1.0, 5.0), (3.0, 2.0), (5.0, 1.0)]);
+    }
 }

@@ -4,30 +4,18 @@
 //! in one colour each, cycling through browns, yellows and greys.
 
 use super::plot::write_csv;
-use super::scene_plot::{disks_of, scene_figure, ScenePlot};
+use super::scene_plot::{body_colour, disks_of, scene_figure, ScenePlot};
 use super::FigureContext;
 use crate::analysis::Summary;
 use crate::model::walls::{BOTTOM, LEFT, RIGHT, TOP};
 use crate::model::Scene;
 use anyhow::Result;
-use plotters::style::RGBColor;
 
 const PIPELINE: &str = "plates.toml";
-const PLATE_COLOURS: [RGBColor; 6] = [
-    RGBColor(150, 80, 50),
-    RGBColor(205, 170, 60),
-    RGBColor(150, 150, 150),
-    RGBColor(185, 110, 70),
-    RGBColor(225, 205, 120),
-    RGBColor(110, 110, 110),
-];
 
 fn draw(ctx: &FigureContext, id: &str, title: String, s: &Scene) -> Result<()> {
     let p = &s.particles;
-    let disks = disks_of(p, |i| match p.clump[i] {
-        Some(c) => PLATE_COLOURS[c as usize % PLATE_COLOURS.len()],
-        None => RGBColor(190, 185, 175),
-    });
+    let disks = disks_of(p, |i| body_colour(p.clump[i], 1.0));
     let w = &s.walls.walls;
     let plot = ScenePlot {
         title,

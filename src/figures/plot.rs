@@ -4,9 +4,9 @@
 use crate::pipeline::cache::atomic_write;
 use anyhow::{anyhow, Result};
 use plotters::coord::ranged1d::{Ranged, ValueFormatter};
-use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
 use std::sync::Once;
 
@@ -74,6 +74,8 @@ pub struct Panel {
     pub marks: Vec<(f64, String)>,
     /// Logarithmic x axis.
     pub log_x: bool,
+    /// Logarithmic y axis (decade ticks; every y must be > 0).
+    pub log_y: bool,
     /// Text notes at data coordinates.
     pub notes: Vec<(f64, f64, String)>,
     /// Draw the y axis downwards (depth plots).
@@ -88,6 +90,16 @@ impl Panel {
             .iter()
             .flat_map(|s| s.points.iter().map(|p| p.1));
         let (lo, hi) = ys.fold((f64::MAX, f64::MIN), |(a, b), y| (a.min(y), b.max(y)));
+        if self.log_y {
+            // Padded in decades, out to whole decades so the ticks show.
+            let (l, h) = (lo.max(1e-300).log10(), hi.max(1e-300).log10());
+            let span = (h - l).max(1.0);
+            self.y_range = (
+                10f64.powf((l - pad * span).floor()),
+                10f64.powf((h + pad * span).ceil()),
+            );
+            return;
+        }
         let span = (hi - lo).max(1e-300);
         self.y_range = (lo - pad * span, hi + pad * span);
     }
@@ -109,32 +121,45 @@ where
     } else {
         p.y_range.0..p.y_range.1
     };
-    if p.log_x {
-        let mut chart = builder
-            .build_cartesian_2d((p.x_range.0..p.x_range.1).log_scale(), y)
-            .map_err(err)?;
-        fill_chart(&mut chart, p)
-    } else {
-        let mut chart = builder
-            .build_cartesian_2d(p.x_range.0..p.x_range.1, y)
-            .map_err(err)?;
-        fill_chart(&mut chart, p)
+    let x = p.x_range.0..p.x_range.1;
+    match (p.log_x, p.log_y) {
+        (true, true) => {
+            let mut c = builder
+                .build_cartesian_2d(x.log_scale(), y.log_scale())
+                .map_err(err)?;
+            fill_chart(&mut c, p)
+        }
+        (true, false) => {
+            let mut c = builder.build_cartesian_2d(x.log_scale(), y).map_err(err)?;
+            fill_chart(&mut c, p)
+        }
+        (false, true) => {
+            let mut c = builder.build_cartesian_2d(x, y.log_scale()).map_err(err)?;
+            fill_chart(&mut c, p)
+        }
+        (false, false) => {
+            let mut c = builder.build_cartesian_2d(x, y).map_err(err)?;
+            fill_chart(&mut c, p)
+        }
     }
 }
 
-fn fill_chart<'a, DB, XC>(
-    chart: &mut ChartContext<'a, DB, Cartesian2d<XC, RangedCoordf64>>,
+fn fill_chart<'a, DB, XC, YC>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<XC, YC>>,
     p: &Panel,
 ) -> Result<()>
 where
     DB: DrawingBackend + 'a,
     DB::ErrorType: 'static,
     XC: Ranged<ValueType = f64> + ValueFormatter<f64>,
+    YC: Ranged<ValueType = f64> + ValueFormatter<f64>,
 {
     let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("drawing: {e:?}");
     chart
         .configure_mesh()
         .x_labels(8)
+        .x_label_formatter(&|v| tidy(*v))
+        .y_label_formatter(&|v| tidy(*v))
         .x_desc(&p.x_label)
         .y_desc(&p.y_label)
         .label_style((FAMILY, 14))
@@ -154,41 +179,126 @@ where
     for s in &p.series {
         let color = s.color;
         if s.markers {
-            chart
+            let drawn = chart
                 .draw_series(s.points.iter().map(|&q| Circle::new(q, 4, color.filled())))
-                .map_err(err)?
-                .label(s.name.as_str())
-                .legend(move |(x, y)| Circle::new((x + 10, y), 4, color.filled()));
+                .map_err(err)?;
+            // An unnamed series (the markers on a named line) has no entry.
+            if !s.name.is_empty() {
+                drawn
+                    .label(s.name.as_str())
+                    .legend(move |(x, y)| Circle::new((x + 10, y), 4, color.filled()));
+            }
         } else {
-            chart
+            let drawn = chart
                 .draw_series(LineSeries::new(
                     s.points.iter().cloned(),
                     color.stroke_width(2),
                 ))
-                .map_err(err)?
-                .label(s.name.as_str())
-                .legend(move |(x, y)| {
+                .map_err(err)?;
+            if !s.name.is_empty() {
+                drawn.label(s.name.as_str()).legend(move |(x, y)| {
                     PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
                 });
+            }
         }
     }
     for (x, y, text) in &p.notes {
+        // A note in the right half of the frame ends at its point instead
+        // of starting there, so it stays inside the frame.
+        let right = p.log_x && *x > (p.x_range.0 * p.x_range.1).sqrt()
+            || !p.log_x && *x > 0.5 * (p.x_range.0 + p.x_range.1);
+        let style = TextStyle::from((FAMILY, 13).into_font()).pos(Pos::new(
+            if right { HPos::Right } else { HPos::Left },
+            VPos::Center,
+        ));
         chart
-            .draw_series(std::iter::once(Text::new(
-                text.clone(),
-                (*x, *y),
-                (FAMILY, 13),
-            )))
+            .draw_series(std::iter::once(Text::new(text.clone(), (*x, *y), style)))
             .map_err(err)?;
     }
     chart
         .configure_series_labels()
+        .position(emptiest_corner(p))
         .label_font((FAMILY, 14))
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
         .draw()
         .map_err(err)?;
     Ok(())
+}
+
+/// A tick label without trailing zeros ("0.5", "2", "1.5e7"): four
+/// significant digits at most, scientific beyond 10⁵ or below 10⁻³.
+pub fn tidy(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return if v == 0.0 { "0".into() } else { format!("{v}") };
+    }
+    let trim = |s: String| -> String {
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
+    };
+    let a = v.abs();
+    let e = a.log10().floor() as i32;
+    if !(1e-3..1e5).contains(&a) {
+        let m = v / 10f64.powi(e);
+        // Rounding can carry the mantissa to 10.
+        let (m, e) = if (m.abs() * 1000.0).round() >= 10_000.0 {
+            (m / 10.0, e + 1)
+        } else {
+            (m, e)
+        };
+        return format!("{}e{e}", trim(format!("{m:.3}")));
+    }
+    let decimals = (3 - e).clamp(0, 6) as usize;
+    trim(format!("{v:.decimals$}"))
+}
+
+/// The corner of the frame with the fewest data points, for the legend.
+fn emptiest_corner(p: &Panel) -> SeriesLabelPosition {
+    let (x0, x1) = p.x_range;
+    let (y0, y1) = p.y_range;
+    let fx = |x: f64| {
+        if p.log_x && x > 0.0 && x0 > 0.0 {
+            (x / x0).ln() / (x1 / x0).ln()
+        } else {
+            (x - x0) / (x1 - x0)
+        }
+    };
+    let mut count = [0usize; 4]; // upper right, upper left, lower right, lower left
+    for s in &p.series {
+        for &(x, y) in &s.points {
+            let fy = if p.log_y && y > 0.0 && y0 > 0.0 {
+                (y / y0).ln() / (y1 / y0).ln()
+            } else {
+                (y - y0) / (y1 - y0)
+            };
+            let (u, mut w) = (fx(x), fy);
+            if p.flip_y {
+                w = 1.0 - w;
+            }
+            if !(0.0..=1.0).contains(&u) || !(0.0..=1.0).contains(&w) {
+                continue;
+            }
+            // The legend box covers about the outer 45 % × 40 % of a corner.
+            let (right, left, up, down) = (u > 0.55, u < 0.45, w > 0.6, w < 0.4);
+            for (k, hit) in [right && up, left && up, right && down, left && down]
+                .into_iter()
+                .enumerate()
+            {
+                count[k] += hit as usize;
+            }
+        }
+    }
+    let corners = [
+        SeriesLabelPosition::UpperRight,
+        SeriesLabelPosition::UpperLeft,
+        SeriesLabelPosition::LowerRight,
+        SeriesLabelPosition::LowerLeft,
+    ];
+    let k = (0..4).min_by_key(|&k| count[k]).unwrap_or(0);
+    corners[k].clone()
 }
 
 fn draw_all<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, panels: &[Panel]) -> Result<()>
@@ -249,4 +359,23 @@ pub fn write_csv(out: &Path, id: &str, header: &[&str], rows: &[Vec<f64>]) -> Re
         s.push('\n');
     }
     atomic_write(&out.join(format!("{id}.csv")), s.as_bytes())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::tidy;
+
+    #[test]
+    fn tick_labels_have_no_trailing_zeros() {
+        assert_eq!(tidy(2.0), "2");
+        assert_eq!(tidy(0.5), "0.5");
+        assert_eq!(tidy(100000.0), "1e5");
+        assert_eq!(tidy(1e7), "1e7");
+        assert_eq!(tidy(1.5e7), "1.5e7");
+        assert_eq!(tidy(-0.25), "-0.25");
+        assert_eq!(tidy(2.5e-5), "2.5e-5");
+        assert_eq!(tidy(0.0), "0");
+        assert_eq!(tidy(9.9996e6), "1e7");
+        assert_eq!(tidy(1234.6), "1235");
+    }
 }

@@ -26,6 +26,26 @@ pub fn disks_of(p: &crate::model::Particles, fill: impl Fn(usize) -> RGBColor) -
         .collect()
 }
 
+/// Sediment bodies (clay plates) coloured per clump, as in the thesis'
+/// p3 figures; a free disk is grey. `strength` < 1 pales the colour
+/// towards white (so force lines drawn over it stay readable).
+pub fn body_colour(clump: Option<u32>, strength: f64) -> RGBColor {
+    const BODIES: [RGBColor; 6] = [
+        RGBColor(150, 80, 50),
+        RGBColor(205, 170, 60),
+        RGBColor(150, 150, 150),
+        RGBColor(185, 110, 70),
+        RGBColor(225, 205, 120),
+        RGBColor(110, 110, 110),
+    ];
+    let c = match clump {
+        Some(c) => BODIES[c as usize % BODIES.len()],
+        None => RGBColor(190, 185, 175),
+    };
+    let pale = |v: u8| (255.0 - (255.0 - v as f64) * strength).round() as u8;
+    RGBColor(pale(c.0), pale(c.1), pale(c.2))
+}
+
 /// A segment in metres with a width in units of the mean disk radius in
 /// pixels (0 = one pixel).
 pub struct Segment {
