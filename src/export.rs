@@ -74,16 +74,16 @@ fn array<T: std::fmt::Display>(
     out.push_str("\n        </DataArray>\n");
 }
 
-/// The particles as a PolyData of vertices.
-pub fn particles_vtp(scene: &Scene) -> String {
+/// The file header, the piece with its counts and the particle centres as
+/// its points (both files share them).
+fn piece_with_points(scene: &Scene, verts: usize, lines: usize) -> String {
     let p = &scene.particles;
-    let n = p.len();
-    let force = contact_forces(scene);
     let mut s = String::new();
     s.push_str("<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n  <PolyData>\n");
     let _ = writeln!(
         s,
-        "    <Piece NumberOfPoints=\"{n}\" NumberOfVerts=\"{n}\" NumberOfLines=\"0\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">"
+        "    <Piece NumberOfPoints=\"{}\" NumberOfVerts=\"{verts}\" NumberOfLines=\"{lines}\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">",
+        p.len()
     );
     s.push_str("      <Points>\n");
     array(
@@ -93,7 +93,17 @@ pub fn particles_vtp(scene: &Scene) -> String {
         3,
         p.pos.iter().flat_map(|c| [c.x, c.y, 0.0]),
     );
-    s.push_str("      </Points>\n      <Verts>\n");
+    s.push_str("      </Points>\n");
+    s
+}
+
+/// The particles as a PolyData of vertices.
+pub fn particles_vtp(scene: &Scene) -> String {
+    let p = &scene.particles;
+    let n = p.len();
+    let force = contact_forces(scene);
+    let mut s = piece_with_points(scene, n, 0);
+    s.push_str("      <Verts>\n");
     array(&mut s, "Int64", "connectivity", 1, 0..n as i64);
     array(&mut s, "Int64", "offsets", 1, 1..=n as i64);
     s.push_str("      </Verts>\n      <PointData Scalars=\"radius\" Vectors=\"velocity\">\n");
@@ -141,7 +151,6 @@ pub fn particles_vtp(scene: &Scene) -> String {
 
 /// Pair contacts and bonds as a PolyData of lines.
 pub fn contacts_vtp(scene: &Scene) -> String {
-    let p = &scene.particles;
     // One line per pair; a bond and the contact of the same pair are one
     // line carrying the bond's forces.
     let mut lines: BTreeMap<(u32, u32), (f64, f64, u8)> = BTreeMap::new();
@@ -152,22 +161,8 @@ pub fn contacts_vtp(scene: &Scene) -> String {
         lines.insert((b.i, b.j), (b.fn_, b.fs, 1));
     }
     let m = lines.len();
-    let mut s = String::new();
-    s.push_str("<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n  <PolyData>\n");
-    let _ = writeln!(
-        s,
-        "    <Piece NumberOfPoints=\"{}\" NumberOfVerts=\"0\" NumberOfLines=\"{m}\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">",
-        p.len()
-    );
-    s.push_str("      <Points>\n");
-    array(
-        &mut s,
-        "Float64",
-        "Points",
-        3,
-        p.pos.iter().flat_map(|c| [c.x, c.y, 0.0]),
-    );
-    s.push_str("      </Points>\n      <Lines>\n");
+    let mut s = piece_with_points(scene, 0, m);
+    s.push_str("      <Lines>\n");
     array(
         &mut s,
         "Int64",

@@ -11,32 +11,7 @@ use std::process::Command;
 
 /// A Python with `vtk` importable, or `None` (with the reason printed).
 fn python_with_vtk() -> Option<PathBuf> {
-    let venv = common::root().join("target/py-vtk");
-    let py = venv.join("bin/python");
-    let ok = |py: &PathBuf| {
-        Command::new(py)
-            .args(["-c", "import vtk"])
-            .output()
-            .is_ok_and(|o| o.status.success())
-    };
-    if ok(&py) {
-        return Some(py);
-    }
-    let made = Command::new("python3")
-        .args(["-m", "venv"])
-        .arg(&venv)
-        .status()
-        .is_ok_and(|s| s.success())
-        && Command::new(venv.join("bin/pip"))
-            .args(["install", "-q", "vtk"])
-            .status()
-            .is_ok_and(|s| s.success());
-    if made && ok(&py) {
-        Some(py)
-    } else {
-        eprintln!("skipped: could not make a Python virtual environment with `vtk` from PyPI");
-        None
-    }
+    common::python_tool("py-vtk", "vtk", "python", &["-c", "import vtk"])
 }
 
 const READ_BACK: &str = r#"

@@ -11,32 +11,7 @@ use std::path::PathBuf;
 use std::process::Command;
 
 fn snakemake() -> Option<PathBuf> {
-    let venv = common::root().join("target/py-snakemake");
-    let bin = venv.join("bin/snakemake");
-    let works = |b: &PathBuf| {
-        Command::new(b)
-            .arg("--version")
-            .output()
-            .is_ok_and(|o| o.status.success())
-    };
-    if works(&bin) {
-        return Some(bin);
-    }
-    let made = Command::new("python3")
-        .args(["-m", "venv"])
-        .arg(&venv)
-        .status()
-        .is_ok_and(|s| s.success())
-        && Command::new(venv.join("bin/pip"))
-            .args(["install", "-q", "snakemake"])
-            .status()
-            .is_ok_and(|s| s.success());
-    if made && works(&bin) {
-        Some(bin)
-    } else {
-        eprintln!("skipped: could not make a Python virtual environment with Snakemake from PyPI");
-        None
-    }
+    common::python_tool("py-snakemake", "snakemake", "snakemake", &["--version"])
 }
 
 #[test]

@@ -84,3 +84,38 @@ pub fn names(dir: &Path) -> Vec<String> {
     v.sort();
     v
 }
+
+/// A Python virtual environment under `target/<name>` with `package` from
+/// PyPI, made on first use and reused; `Some(bin/<exe>)` when `probe`
+/// (arguments to that executable) succeeds, else `None` with the reason
+/// printed (tests that need it then pass unchecked).
+pub fn python_tool(name: &str, package: &str, exe: &str, probe: &[&str]) -> Option<PathBuf> {
+    let venv = root().join("target").join(name);
+    let bin = venv.join("bin").join(exe);
+    let works = |b: &PathBuf| {
+        Command::new(b)
+            .args(probe)
+            .output()
+            .is_ok_and(|o| o.status.success())
+    };
+    if works(&bin) {
+        return Some(bin);
+    }
+    let made = Command::new("python3")
+        .args(["-m", "venv"])
+        .arg(&venv)
+        .status()
+        .is_ok_and(|s| s.success())
+        && Command::new(venv.join("bin/pip"))
+            .args(["install", "-q", package])
+            .status()
+            .is_ok_and(|s| s.success());
+    if made && works(&bin) {
+        Some(bin)
+    } else {
+        eprintln!(
+            "skipped: could not make a Python virtual environment with `{package}` from PyPI"
+        );
+        None
+    }
+}
