@@ -125,35 +125,39 @@ pub fn parse_bytes(s: &str) -> Result<f64> {
     Ok(v * m)
 }
 
+fn over(msg: String) -> anyhow::Error {
+    crate::error::Error::OverBudget(msg).into()
+}
+
 /// Refuse `need` beyond `limits`, naming the stage and the keys.
 pub fn check(stage: &str, need: &Need, limits: &Limits) -> Result<()> {
     let memory = need.particles * BYTES_PER_PARTICLE;
     // NaN (an estimate from absurd params) fails every `within`.
     let within = |v: f64, limit: f64| v.partial_cmp(&limit).is_some_and(|o| o.is_le());
     if !within(need.particles, limits.max_particles) {
-        bail!(
+        return Err(over(format!(
             "stage `{stage}` would hold ≈ {:.3e} particles (set by {}), above the limit of {:.3e} (raise it with --max-particles if you mean it)",
             need.particles,
             need.particles_from,
             limits.max_particles
-        );
+        )));
     }
     if !within(memory, limits.max_memory) {
-        bail!(
+        return Err(over(format!(
             "stage `{stage}` would need ≈ {} for ≈ {:.3e} particles (set by {}), above the limit of {} (raise it with --max-memory if you mean it)",
             human_bytes(memory),
             need.particles,
             need.particles_from,
             human_bytes(limits.max_memory)
-        );
+        )));
     }
     if !within(need.steps, limits.max_steps) {
-        bail!(
+        return Err(over(format!(
             "stage `{stage}` may take ≈ {:.3e} steps (set by {}), above the limit of {:.3e} (raise it with --max-steps if you mean it)",
             need.steps,
             need.steps_from,
             limits.max_steps
-        );
+        )));
     }
     Ok(())
 }

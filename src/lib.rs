@@ -11,6 +11,7 @@ pub mod bench;
 pub mod budget;
 pub mod check;
 pub mod engine;
+pub mod error;
 pub mod experiments;
 pub mod export;
 pub mod figures;

@@ -263,7 +263,12 @@ impl Cache {
                 fs::read(p).with_context(|| format!("reading checkpoint {}", p.display()))?;
             let id = Checkpoint::id_of(&bytes);
             if Checkpoint::decode(&bytes).is_err() {
-                bail!("{} {}", p.display(), what_it_is(&bytes, &id, None, None));
+                return Err(crate::error::Error::Cache(format!(
+                    "{} {}",
+                    p.display(),
+                    what_it_is(&bytes, &id, None, None)
+                ))
+                .into());
             }
             return Ok((bytes, id));
         }
@@ -304,11 +309,12 @@ fn read_verified_file(path: &Path, id: &str) -> Result<Vec<u8>> {
     let bytes = fs::read(path).with_context(|| format!("reading checkpoint {}", path.display()))?;
     let actual = Checkpoint::id_of(&bytes);
     if actual != id {
-        bail!(
+        return Err(crate::error::Error::Cache(format!(
             "checkpoint {} {}; refusing to use it",
             path.display(),
             what_it_is(&bytes, &actual, Some(id), path.parent())
-        );
+        ))
+        .into());
     }
     Ok(bytes)
 }

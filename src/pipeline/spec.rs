@@ -195,6 +195,11 @@ impl PipelineSpec {
     /// Read, merge the scale and the overrides, type-check and validate every
     /// stage. All bad input is reported here, before any stepping.
     pub fn load(path: &Path, scale: Scale, overrides: &[Override]) -> Result<Self> {
+        Self::load_checked(path, scale, overrides)
+            .map_err(|e| crate::error::Error::BadInput(format!("{e:#}")).into())
+    }
+
+    fn load_checked(path: &Path, scale: Scale, overrides: &[Override]) -> Result<Self> {
         let text = std::fs::read_to_string(path)
             .with_context(|| format!("reading pipeline {}", path.display()))?;
         let shown = path.display();

@@ -1,0 +1,43 @@
+//! The kinds of failure a caller (or a test) can tell apart without reading
+//! the message: bad input, a budget exceeded, an untrustworthy cache file,
+//! and — from the engine — an unstable simulation
+//! (`crate::engine::Instability`). Errors travel as `anyhow::Error` with
+//! context added on the way up; [`kind`] finds the typed one in the chain.
+
+/// A typed failure; the message names the file, key or value.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A pipeline file, a `--set` or a parameter value that cannot run.
+    #[error("{0}")]
+    BadInput(String),
+    /// The run would exceed a particle, memory or step limit.
+    #[error("{0}")]
+    OverBudget(String),
+    /// A cached or given file that is corrupt, misnamed or not a checkpoint.
+    #[error("{0}")]
+    Cache(String),
+}
+
+/// What went wrong, as a kind.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    BadInput,
+    OverBudget,
+    Cache,
+    Unstable,
+}
+
+/// The kind of the first typed error in `e`'s chain, if any.
+pub fn kind(e: &anyhow::Error) -> Option<Kind> {
+    e.chain().find_map(|c| {
+        if let Some(t) = c.downcast_ref::<Error>() {
+            return Some(match t {
+                Error::BadInput(_) => Kind::BadInput,
+                Error::OverBudget(_) => Kind::OverBudget,
+                Error::Cache(_) => Kind::Cache,
+            });
+        }
+        c.downcast_ref::<crate::engine::Instability>()
+            .map(|_| Kind::Unstable)
+    })
+}
