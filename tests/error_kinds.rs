@@ -1,6 +1,6 @@
 //! Errors are typed (issue 11, item 6): a caller tells bad input, a budget
-//! exceeded and an untrustworthy cache file apart by kind, not by the
-//! words of the message.
+//! exceeded, an untrustworthy cache file and an unstable simulation apart
+//! by kind, not by the words of the message.
 
 mod common;
 
@@ -28,6 +28,9 @@ fn failures_have_kinds() {
     }
     let e = run_err(&[], |o| o.limits.max_steps = 10.0);
     assert_eq!(kind(&e), Some(Kind::OverBudget), "{e:#}");
+    // Far beyond the critical time step the explicit scheme diverges.
+    let e = run_err(&["prepare.dt_safety=8"], |_| {});
+    assert_eq!(kind(&e), Some(Kind::Unstable), "{e:#}");
 
     let d = tempfile::tempdir().unwrap();
     let cache = d.path().join("cache");
@@ -39,6 +42,8 @@ fn failures_have_kinds() {
     std::fs::write(&path, &bytes).unwrap();
     let e = Cache::new(&cache).load(&r[1].id).expect_err("corrupt");
     assert_eq!(kind(&e), Some(Kind::Cache), "{e:#}");
-    let e = Cache::new(&cache).resolve("/etc/passwd").expect_err("not a checkpoint");
+    let e = Cache::new(&cache)
+        .resolve("/etc/passwd")
+        .expect_err("not a checkpoint");
     assert_eq!(kind(&e), Some(Kind::Cache), "{e:#}");
 }

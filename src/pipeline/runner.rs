@@ -11,7 +11,7 @@ use super::{sha256_hex, CODE_FINGERPRINT};
 use crate::budget::{self, Limits};
 use crate::registry::StageParams;
 use crate::telemetry::TelemetryWriter;
-use anyhow::{anyhow, bail, Context, Result};
+use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};
 
 /// Version of the cache-key scheme itself (v2: the params bytes are the
@@ -181,9 +181,11 @@ pub fn run_pipeline(
                         .params
                         .run(parent.as_ref().map(|c| &c.scene), &mut tel);
                     crate::progress::end();
-                    let scene = ran.map_err(|e| {
-                        anyhow!(
-                            "{}: stage `{}` failed: {e:#}; no checkpoint written",
+                    // Context, not a new error: the cause keeps its type
+                    // (an `Instability` stays one for `error::kind`).
+                    let scene = ran.with_context(|| {
+                        format!(
+                            "{}: stage `{}` failed, no checkpoint written",
                             path.display(),
                             stage.label
                         )
