@@ -56,3 +56,15 @@ pub fn cutoff(c: Option<f64>) -> Result<()> {
     }
     Ok(())
 }
+
+/// The stage-scoped integration knobs (`damping` in [0, 1), `dt_safety` in
+/// [1e-6, 10]), when a stage overrides them.
+pub fn stage_knobs(damping: Option<f64>, dt_safety: Option<f64>) -> Result<()> {
+    if let Some(d) = damping {
+        in_range("damping", d, 0.0, 1.0)?;
+    }
+    if let Some(s) = dt_safety {
+        in_range("dt_safety", s, 1e-6, 10.0 + f64::EPSILON)?;
+    }
+    Ok(())
+}

@@ -55,6 +55,18 @@ pub struct Settings {
     pub max_overlap_ratio: f64,
 }
 
+impl Settings {
+    /// These settings with a stage's own `damping` / `dt_safety` where it
+    /// gives them (the stage's output restores the input's).
+    pub fn with_knobs(&self, damping: Option<f64>, dt_safety: Option<f64>) -> Settings {
+        Settings {
+            damping: damping.unwrap_or(self.damping),
+            dt_safety: dt_safety.unwrap_or(self.dt_safety),
+            ..self.clone()
+        }
+    }
+}
+
 impl Default for Settings {
     fn default() -> Self {
         Settings {

@@ -140,12 +140,7 @@ impl CompressParams {
             bail!("`gain` = {} is out of range (0, 1]", self.gain);
         }
         check::positive("max_wall_step", self.max_wall_step)?;
-        if let Some(d) = self.damping {
-            check::in_range("damping", d, 0.0, 1.0)?;
-        }
-        if let Some(s) = self.dt_safety {
-            check::in_range("dt_safety", s, 1e-6, 10.0 + f64::EPSILON)?;
-        }
+        check::stage_knobs(self.damping, self.dt_safety)?;
         if let Some(m) = self.mass_scale {
             check::in_range("mass_scale", m, 1e-6, 1e6 + 1.0)?;
         }
@@ -187,12 +182,7 @@ pub fn run(input: &Scene, p: &CompressParams, tel: &mut TelemetryWriter) -> Resu
     // the input's settings, so a later stage (shear, grow) is not changed
     // by a `--set compress.dt_safety=…`.
     let settings = scene.settings.clone();
-    if let Some(d) = p.damping {
-        scene.settings.damping = d;
-    }
-    if let Some(s) = p.dt_safety {
-        scene.settings.dt_safety = s;
-    }
+    scene.settings = scene.settings.with_knobs(p.damping, p.dt_safety);
     let densities = scene.particles.density.clone();
     if let Some(m) = p.mass_scale {
         if !scene.clumps.is_empty() {

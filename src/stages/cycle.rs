@@ -50,12 +50,7 @@ impl CycleParams {
         if let Some(t) = self.ufr_tolerance {
             check::positive("ufr_tolerance", t)?;
         }
-        if let Some(d) = self.damping {
-            check::in_range("damping", d, 0.0, 1.0)?;
-        }
-        if let Some(s) = self.dt_safety {
-            check::in_range("dt_safety", s, 1e-6, 10.0 + f64::EPSILON)?;
-        }
+        check::stage_knobs(self.damping, self.dt_safety)?;
         if self.telemetry_every == 0 {
             bail!("`telemetry_every` = 0 must be ≥ 1");
         }
@@ -67,12 +62,7 @@ impl CycleParams {
 pub fn run(input: &Scene, p: &CycleParams, tel: &mut TelemetryWriter) -> Result<Scene> {
     let mut scene = input.clone();
     let settings = scene.settings.clone();
-    if let Some(d) = p.damping {
-        scene.settings.damping = d;
-    }
-    if let Some(s) = p.dt_safety {
-        scene.settings.dt_safety = s;
-    }
+    scene.settings = scene.settings.with_knobs(p.damping, p.dt_safety);
     let dt = time_step(&scene).context("cycle: no free particle to integrate")?;
     let tol = p.ufr_tolerance;
     let (steps, met) = cycle(&mut scene, dt, p.steps, p.telemetry_every, tel, |_, s| {

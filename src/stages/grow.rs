@@ -292,12 +292,7 @@ impl GrowParams {
             bail!("`gain` = {} is out of range (0, 1]", self.gain);
         }
         check::positive("max_wall_step", self.max_wall_step)?;
-        if let Some(d) = self.damping {
-            check::in_range("damping", d, 0.0, 1.0)?;
-        }
-        if let Some(s) = self.dt_safety {
-            check::in_range("dt_safety", s, 1e-6, 10.0 + f64::EPSILON)?;
-        }
+        check::stage_knobs(self.damping, self.dt_safety)?;
         check::positive("max_overlap_ratio", self.max_overlap_ratio)?;
         if self.max_steps == 0 {
             bail!("`max_steps` = 0 must be ≥ 1");
@@ -714,12 +709,7 @@ pub fn run(input: &Scene, p: &GrowParams, tel: &mut TelemetryWriter) -> Result<S
     let (material, r_max) = install_hydrate(&mut scene, p)?;
     let settings = scene.settings.clone();
     let servos: Vec<Option<Servo>> = scene.walls.walls.iter().map(|w| w.servo.clone()).collect();
-    if let Some(d) = p.damping {
-        scene.settings.damping = d;
-    }
-    if let Some(s) = p.dt_safety {
-        scene.settings.dt_safety = s;
-    }
+    scene.settings = scene.settings.with_knobs(p.damping, p.dt_safety);
     scene.settings.max_overlap_ratio = p.max_overlap_ratio;
     let box_area = scene.box_area();
     if p.nuclei == 0 {
