@@ -161,22 +161,16 @@ pub fn run_pipeline(
                         Some(id) => Some(cache.load(id)?),
                         None => None,
                     };
-                    if let Some(c) = &parent {
-                        let need = stage
-                            .params
-                            .need(c.scene.particles.len() as f64, Some(&c.scene));
+                    // The budget again, now that the input scene exists.
+                    let input_scene = parent.as_ref().map(|c| &c.scene);
+                    let n_in = input_scene.map_or(0.0, |s| s.particles.len() as f64);
+                    let need = stage.params.need(n_in, input_scene);
+                    if input_scene.is_some() {
                         budget::check(&stage.label, &need, &opts.limits)
                             .with_context(|| format!("{}", path.display()))?;
                     }
                     let mut tel = TelemetryWriter::new(stage.params.kind())?;
-                    let n_in = parent
-                        .as_ref()
-                        .map_or(0.0, |c| c.scene.particles.len() as f64);
-                    let budget_steps = stage
-                        .params
-                        .need(n_in, parent.as_ref().map(|c| &c.scene))
-                        .steps;
-                    crate::progress::begin(&stage.label, budget_steps);
+                    crate::progress::begin(&stage.label, need.steps);
                     let ran = stage
                         .params
                         .run(parent.as_ref().map(|c| &c.scene), &mut tel);
