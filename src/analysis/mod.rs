@@ -1,5 +1,6 @@
 //! Derived quantities of a scene: stress tensors, coordination, summaries.
 
+pub mod fabric;
 pub mod hydrate_shape;
 pub mod hydrate_stability;
 pub mod mohr_coulomb;
