@@ -12,45 +12,14 @@ use std::arch::x86_64::*;
 const _: () = assert!(LANES == 4, "the AVX2 kernel holds four f64 lanes");
 
 /// Sum the Mie forces on member `m` over its half row and write each pair's
-/// reaction into its slot (see [`super::row_sums`]).
+/// reaction into its slot (see [`super::row_sums`]); with `RECORD` also
+/// each disk's attractive force and the pair energies.
 ///
 /// # Safety
 /// The CPU must have AVX2; the length of `row` is a multiple of
 /// [`LANES`] and its entries are members above the task's base.
 #[target_feature(enable = "avx2")]
-pub(super) unsafe fn row_sums(
-    c: Columns,
-    m: usize,
-    row: &[u32],
-    acc: &mut Acc,
-    gamma: f64,
-    cutoff: f64,
-) -> RowSums {
-    // SAFETY: passed on from the caller.
-    unsafe { kernel::<false>(c, m, row, acc, gamma, cutoff) }
-}
-
-/// [`row_sums`] that also records each disk's attractive force and the
-/// pair energies (see [`super::row_sums`]).
-///
-/// # Safety
-/// As [`row_sums`].
-#[target_feature(enable = "avx2")]
-pub(super) unsafe fn row_sums_recording(
-    c: Columns,
-    m: usize,
-    row: &[u32],
-    acc: &mut Acc,
-    gamma: f64,
-    cutoff: f64,
-) -> RowSums {
-    // SAFETY: passed on from the caller.
-    unsafe { kernel::<true>(c, m, row, acc, gamma, cutoff) }
-}
-
-#[target_feature(enable = "avx2")]
-#[inline]
-unsafe fn kernel<const RECORD: bool>(
+pub(super) unsafe fn row_sums<const RECORD: bool>(
     c: Columns,
     m: usize,
     row: &[u32],

@@ -394,12 +394,12 @@ fn row_kernel(portable: bool, record: bool) -> RowKernel {
             if record {
                 return |c, m, row, acc, g, cut, _| {
                     // SAFETY: the CPU was just checked to have AVX2.
-                    unsafe { avx2::row_sums_recording(c, m, row, acc, g, cut) }
+                    unsafe { avx2::row_sums::<true>(c, m, row, acc, g, cut) }
                 };
             }
             return |c, m, row, acc, g, cut, _| {
                 // SAFETY: the CPU was just checked to have AVX2.
-                unsafe { avx2::row_sums(c, m, row, acc, g, cut) }
+                unsafe { avx2::row_sums::<false>(c, m, row, acc, g, cut) }
             };
         }
     }
