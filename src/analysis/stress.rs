@@ -45,18 +45,24 @@ fn body_centre(scene: &Scene, i: usize) -> Vector2<f64> {
     }
 }
 
-/// Love–Weber average stress from all contact forces, Pa.
+/// Love–Weber average stress from all contact and bond forces, Pa (the
+/// hydrate's own Mie attraction between its disks is not included: this is
+/// the stress the grains, walls and hydrate–grain contacts carry).
 pub fn contact_stress(scene: &Scene) -> Matrix2<f64> {
     let p = &scene.particles;
     let mut s = Matrix2::zeros();
-    for c in &scene.contacts.pairs {
-        let (i, j) = (c.i as usize, c.j as usize);
+    // Contacts and intact bonds (a bonded pair is not in the contact list:
+    // its force is the bond's, with the same sign conventions).
+    let pairs = scene.contacts.pairs.iter().map(|c| (c.i, c.j, c.fn_, c.fs));
+    let bonds = scene.bonds.iter().map(|b| (b.i, b.j, b.fn_, b.fs));
+    for (i, j, fn_, fs) in pairs.chain(bonds) {
+        let (i, j) = (i as usize, j as usize);
         let d = p.pos[j] - p.pos[i];
         let n = d / d.norm();
         let l = body_centre(scene, j) - body_centre(scene, i);
         let t = Vector2::new(-n.y, n.x);
         // Force on j is minus the force on i (−F_n n + F_s t).
-        let f_on_j = c.fn_ * n - c.fs * t;
+        let f_on_j = fn_ * n - fs * t;
         s += f_on_j * l.transpose();
     }
     for c in &scene.contacts.walls {

@@ -114,8 +114,10 @@ impl GrainGrid {
     }
 }
 
-/// The maximum radius of each disk of `kind` (0 for other disks).
-pub fn max_radii(scene: &Scene, kind: ParticleKind, ratio: f64, fallback: Option<f64>) -> Vec<f64> {
+/// The maximum radius of each disk of `kind` (0 for other disks): `fixed`
+/// if given, else the smallest grain within two largest-grain radii over
+/// `ratio` (infinite without grains).
+pub fn max_radii(scene: &Scene, kind: ParticleKind, ratio: f64, fixed: Option<f64>) -> Vec<f64> {
     let p = &scene.particles;
     let grains = (0..p.len()).filter(|&i| p.kind[i] != kind);
     let smallest = grains
@@ -124,8 +126,8 @@ pub fn max_radii(scene: &Scene, kind: ParticleKind, ratio: f64, fallback: Option
         .fold(f64::INFINITY, f64::min);
     let largest = grains.map(|i| p.radius[i]).fold(0.0_f64, f64::max);
     let mut out = vec![0.0; p.len()];
-    if largest == 0.0 {
-        let f = fallback.unwrap_or(f64::INFINITY);
+    if largest == 0.0 || fixed.is_some() {
+        let f = fixed.unwrap_or(f64::INFINITY);
         for (i, o) in out.iter_mut().enumerate() {
             if p.kind[i] == kind {
                 *o = f;
@@ -158,10 +160,10 @@ pub fn split_oversized(
     scene: &mut Scene,
     kind: ParticleKind,
     ratio: f64,
-    fallback: Option<f64>,
+    fixed: Option<f64>,
     seed: u64,
 ) -> Result<Vec<Split>> {
-    let limit = max_radii(scene, kind, ratio, fallback);
+    let limit = max_radii(scene, kind, ratio, fixed);
     let p = &scene.particles;
     let parents: Vec<usize> = (0..p.len())
         .filter(|&i| {

@@ -70,8 +70,9 @@ pub fn jobs(path: &Path, scale: Scale, members: &[Vec<String>]) -> Result<Vec<Jo
         let mut opts = RunOptions::new("", scale);
         opts.sets = m.clone();
         let spec = load_spec(path, &opts)?;
-        let mut parent: Option<String> = None;
-        for stage in &spec.stages {
+        let mut keys: Vec<String> = Vec::new();
+        for (i, stage) in spec.stages.iter().enumerate() {
+            let parent = spec.input_of(i).map(|j| keys[j].clone());
             let key = sha256_hex(&[
                 CHAIN_SCHEME,
                 parent.as_deref().unwrap_or("").as_bytes(),
@@ -87,7 +88,7 @@ pub fn jobs(path: &Path, scale: Scale, members: &[Vec<String>]) -> Result<Vec<Jo
                     sets: m.clone(),
                 });
             }
-            parent = Some(key);
+            keys.push(key);
         }
     }
     Ok(out)

@@ -101,20 +101,33 @@ pub fn run_pipeline(
     mut report: impl FnMut(&StageResult) + Send,
 ) -> Result<Vec<StageResult>> {
     let spec = load_spec(path, opts)?;
-    if let Some(u) = &opts.until {
-        if !spec.stages.iter().any(|s| &s.label == u) {
-            bail!("--until `{u}`: no stage of that name in {}", path.display());
+    // With `--until`, only that stage and the stages it descends from (a
+    // branched pipeline's other branches are not run).
+    let wanted: Vec<bool> = match &opts.until {
+        None => vec![true; spec.stages.len()],
+        Some(u) => {
+            let Some(last) = spec.stages.iter().position(|s| &s.label == u) else {
+                bail!("--until `{u}`: no stage of that name in {}", path.display());
+            };
+            let mut w = vec![false; spec.stages.len()];
+            let mut at = Some(last);
+            while let Some(i) = at {
+                w[i] = true;
+                at = spec.input_of(i);
+            }
+            w
         }
-    }
+    };
     // The plan's budget, before anything steps: each stage's estimate from
     // its params and the previous stage's particle count (stages that need
     // their input scene for part of it are checked again when it exists).
-    let mut particles = 0.0;
-    for stage in &spec.stages {
-        let need = stage.params.need(particles, None);
+    let mut particles: Vec<f64> = Vec::new();
+    for (i, stage) in spec.stages.iter().enumerate() {
+        let n_in = spec.input_of(i).map_or(0.0, |j| particles[j]);
+        let need = stage.params.need(n_in, None);
         budget::check(&stage.label, &need, &opts.limits)
             .with_context(|| format!("{}", path.display()))?;
-        particles = need.particles;
+        particles.push(need.particles);
     }
     let pool = {
         let mut b = rayon::ThreadPoolBuilder::new();
@@ -141,9 +154,13 @@ pub fn run_pipeline(
         );
     }
     pool.install(|| {
-        let mut results = Vec::new();
-        let mut input: Option<String> = None;
-        for stage in &spec.stages {
+        let mut results: Vec<StageResult> = Vec::new();
+        let mut ids: Vec<Option<String>> = vec![None; spec.stages.len()];
+        for (i, stage) in spec.stages.iter().enumerate() {
+            if !wanted[i] {
+                continue;
+            }
+            let input: Option<String> = spec.input_of(i).and_then(|j| ids[j].clone());
             let key = cache_key(&stage.params, input.as_deref());
             let provenance = provenance_of(&stage.params, input.clone());
             // A miss takes the key's lock and looks again: a concurrent run
@@ -196,8 +213,8 @@ pub fn run_pipeline(
                 id: id.clone(),
             };
             report(&r);
+            ids[i] = Some(id);
             results.push(r);
-            input = Some(id);
             if opts.until.as_deref() == Some(stage.label.as_str()) {
                 break;
             }

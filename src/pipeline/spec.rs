@@ -12,7 +12,16 @@
 //! width = 0.004
 //! [stage.smoke]             # merged over params at --scale smoke
 //! width = 0.002
+//!
+//! [[stage]]
+//! name = "late_load"
+//! kind = "compress"
+//! after = "settle"          # input: that earlier stage, not the previous one
 //! ```
+//!
+//! A stage's input is the stage before it unless `after` names an earlier
+//! stage: a pipeline is then a tree whose branches share their common
+//! stages through the cache (the oedometer's early and late growth).
 
 use crate::registry::StageParams;
 use anyhow::{anyhow, bail, Context, Result};
@@ -49,6 +58,7 @@ struct RawPipeline {
 struct RawStage {
     name: String,
     kind: Option<String>,
+    after: Option<String>,
     #[serde(default)]
     params: toml::Table,
     #[serde(default)]
@@ -62,6 +72,9 @@ struct RawStage {
 pub struct StageSpec {
     pub label: String,
     pub params: StageParams,
+    /// Index of the stage whose output is this one's input (`after`);
+    /// `None` = the stage before it.
+    pub after: Option<usize>,
 }
 
 #[derive(Clone, Debug)]
@@ -192,6 +205,12 @@ fn unknown_field(msg: &str) -> Option<String> {
 }
 
 impl PipelineSpec {
+    /// Index of the stage whose output stage `i` takes as input (`None`
+    /// for the first stage).
+    pub fn input_of(&self, i: usize) -> Option<usize> {
+        self.stages[i].after.or(i.checked_sub(1))
+    }
+
     /// Read, merge the scale and the overrides, type-check and validate every
     /// stage. All bad input is reported here, before any stepping.
     pub fn load(path: &Path, scale: Scale, overrides: &[Override]) -> Result<Self> {
@@ -323,9 +342,27 @@ impl PipelineSpec {
                     );
                 }
             }
+            let after = match &s.after {
+                None => None,
+                Some(a) => match raw.stages[..index].iter().position(|t| &t.name == a) {
+                    Some(j) if params.needs_input() => Some(j),
+                    Some(_) => bail!(
+                        "{shown}{}: stage `{}` has `after` = \"{a}\", but a `{kind}` stage takes no input",
+                        locate_key(&text, index, "after").map(|l| format!(":{l}")).unwrap_or_default(),
+                        s.name
+                    ),
+                    None => bail!(
+                        "{shown}{}: stage `{}` has `after` = \"{a}\", which is not an earlier stage (earlier: {})",
+                        locate_key(&text, index, "after").map(|l| format!(":{l}")).unwrap_or_default(),
+                        s.name,
+                        if index == 0 { "none".to_string() } else { labels[..index].join(", ") }
+                    ),
+                },
+            };
             stages.push(StageSpec {
                 label: s.name.clone(),
                 params,
+                after,
             });
         }
         if stages.is_empty() {

@@ -150,9 +150,14 @@ pub fn status(path: &Path, opts: &RunOptions) -> Result<Vec<StageStatus>> {
     let cache = Cache::new(&opts.cache);
     let mut cached = None;
     let mut out = Vec::new();
-    let mut input: Option<String> = None;
-    let mut blocked: Option<String> = None;
-    for stage in &spec.stages {
+    // Per stage: its cached id, or the label of the miss that blocks it.
+    let mut found: Vec<Result<String, String>> = Vec::new();
+    for (i, stage) in spec.stages.iter().enumerate() {
+        let (input, blocked) = match spec.input_of(i).map(|j| &found[j]) {
+            None => (None, None),
+            Some(Ok(id)) => (Some(id.clone()), None),
+            Some(Err(b)) => (None, Some(b.clone())),
+        };
         let line = if let Some(b) = &blocked {
             StageStatus {
                 label: stage.label.clone(),
@@ -163,17 +168,13 @@ pub fn status(path: &Path, opts: &RunOptions) -> Result<Vec<StageStatus>> {
             let wanted = provenance_of(&stage.params, input.clone());
             let key = cache_key(&stage.params, input.as_deref());
             match cache.lookup(&key, &wanted)? {
-                Some(id) => {
-                    input = Some(id.clone());
-                    StageStatus {
-                        label: stage.label.clone(),
-                        hit: Some(id),
-                        reason: String::new(),
-                    }
-                }
+                Some(id) => StageStatus {
+                    label: stage.label.clone(),
+                    hit: Some(id),
+                    reason: String::new(),
+                },
                 None => {
                     let all = cached.get_or_insert_with(|| cached_provenance(&cache));
-                    blocked = Some(stage.label.clone());
                     StageStatus {
                         label: stage.label.clone(),
                         hit: None,
@@ -182,6 +183,11 @@ pub fn status(path: &Path, opts: &RunOptions) -> Result<Vec<StageStatus>> {
                 }
             }
         };
+        found.push(match (&line.hit, blocked) {
+            (Some(id), _) => Ok(id.clone()),
+            (None, Some(b)) => Err(b),
+            (None, None) => Err(stage.label.clone()),
+        });
         out.push(line);
         if opts.until.as_deref() == Some(stage.label.as_str()) {
             break;

@@ -76,6 +76,15 @@ pub struct CompressParams {
     /// Upper bound on the mean unbalanced-force ratio at convergence.
     #[serde(default = "d_ufr")]
     pub ufr_tolerance: f64,
+    /// Whole-sample balance at convergence: opposite walls' stresses
+    /// (top–bottom; in isotropic mode also right–left) within this
+    /// fraction of the target. Off by default. For samples with agitated
+    /// hydrate, whose jitter keeps the unbalanced-force ratio high by
+    /// design: with the ratio test off (a large `ufr_tolerance`), a fast
+    /// platen reads its target while the load has not reached the far
+    /// wall — this test waits until it has.
+    #[serde(default)]
+    pub balance_tolerance: Option<f64>,
     /// Servo relaxation factor α, 0 < α ≤ 1.
     #[serde(default = "d_gain")]
     pub gain: f64,
@@ -136,6 +145,9 @@ impl CompressParams {
         }
         check::in_range("tolerance", self.tolerance, 1e-9, 1.0)?;
         check::positive("ufr_tolerance", self.ufr_tolerance)?;
+        if let Some(b) = self.balance_tolerance {
+            check::in_range("balance_tolerance", b, 1e-9, 1.0)?;
+        }
         if !(self.gain > 0.0 && self.gain <= 1.0) {
             bail!("`gain` = {} is out of range (0, 1]", self.gain);
         }
@@ -225,7 +237,17 @@ pub fn run(input: &Scene, p: &CompressParams, tel: &mut TelemetryWriter) -> Resu
                 let at_target = servos
                     .iter()
                     .all(|&(w, t)| ((s.wall_stress[w] - t) / t).abs() < tol);
-                held = if at_target && s.unbalanced_ratio() < ufr_tol {
+                let balanced = p.balance_tolerance.is_none_or(|b| {
+                    servos.iter().all(|&(w, t)| {
+                        let opposite = if w == walls::TOP {
+                            walls::BOTTOM
+                        } else {
+                            walls::LEFT
+                        };
+                        ((s.wall_stress[w] - s.wall_stress[opposite]) / t).abs() < b
+                    })
+                });
+                held = if at_target && balanced && s.unbalanced_ratio() < ufr_tol {
                     held + 1
                 } else {
                     0

@@ -48,6 +48,23 @@ use std::f64::consts::PI;
 pub const TOPIC: &str = "/clathrate/growth";
 const SCHEMA: &str = r#"{"$schema":"https://json-schema.org/draft/2020-12/schema","title":"clathrate.Growth","type":"object","properties":{"step":{"type":"integer"},"time":{"type":"number","description":"s"},"dt":{"type":"number","description":"time step, s"},"hydrate_area":{"type":"number","description":"m^2 per m depth"},"hydrate_fraction":{"type":"number","description":"hydrate area / box area"},"hydrate_disks":{"type":"integer"},"splits":{"type":"integer","description":"since the last record"},"by_rate":{"type":"integer","description":"increments set by the area rate since the last record"},"by_energy":{"type":"integer","description":"increments cut to the energy limit"},"by_motion":{"type":"integer","description":"increments cut to the motion limit"},"stress_xx":{"type":"number","description":"right wall, Pa"},"stress_yy":{"type":"number","description":"top wall, Pa"},"porosity":{"type":"number"},"void_ratio":{"type":"number"}}}"#;
 
+/// What `target_area_fraction` is a fraction of.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TargetOf {
+    /// The box area as it is at each step.
+    Box,
+    /// The grains' area (Σ π r² of every non-hydrate disk; constant while
+    /// the sample compacts or dilates): two samples of the same sediment
+    /// grow the same hydrate amount whatever their volume (the oedometer's
+    /// early and late growth).
+    Grains,
+}
+
+fn d_target_of() -> TargetOf {
+    TargetOf::Box
+}
+
 /// How the box walls behave while the hydrate grows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -128,8 +145,12 @@ pub struct GrowParams {
     /// a function of the state, so a resumed run continues exactly — unless the Δr
     /// limits cut it (early growth, few disks). Required.
     pub area_rate: f64,
-    /// Stop when hydrate area / box area reaches this (0 < f < 1). Required.
+    /// Stop when hydrate area / (box or grain area, `target_of`) reaches
+    /// this (0 < f < 1). Required.
     pub target_area_fraction: f64,
+    /// "box" (default) or "grains": what the target is a fraction of.
+    #[serde(default = "d_target_of")]
+    pub target_of: TargetOf,
     /// Seed of the nucleation, split-orientation and agitation draws
     /// (counter-based streams keyed by purpose, step and particle id).
     /// Default 1.
@@ -168,8 +189,10 @@ pub struct GrowParams {
     /// Default 30 (thesis).
     #[serde(default = "d_ratio")]
     pub split_ratio: f64,
-    /// Maximum hydrate radius for a scene with no grains, m (required then;
-    /// ignored otherwise).
+    /// Maximum hydrate radius, m, the same for every disk: required for a
+    /// scene with no grains; with grains it replaces the grain-size rule
+    /// (`split_ratio`), so that samples whose grains differ in size (plates
+    /// of different member counts) grow hydrate disks of one size.
     #[serde(default)]
     pub max_radius: Option<f64>,
     /// Hydrate density, kg/m³. Default 920 (methane hydrate, 0.91–0.93 g/cm³).
@@ -179,7 +202,8 @@ pub struct GrowParams {
     /// walls, N/m. Default: the larger of the Mie overlap spring
     /// 4 · 42 γ_eff/σ of two disks of the maximum radius, and the stiffness
     /// with which a grain carrying the sample stress (F ≈ σ · 2 r̄, σ the
-    /// largest servo target: `stress` or the input's) indents a disk of the
+    /// largest servo target: `stress` or the input's; r̄ the mean grain
+    /// radius, a plate's member radius × members) indents a disk of the
     /// maximum radius by a tenth of its radius. So a hydrate disk caught
     /// between grains is not run through, while the time step stays set by
     /// the hydrate, not by a quartz-like stiffness on a disk 30 times
@@ -394,6 +418,15 @@ struct StageHooks<'a> {
     counts: GrowthCounts,
     splits: u64,
     area: f64,
+    /// The grains' area with `target_of` = "grains" (else the box's, read
+    /// each step).
+    grain_area: Option<f64>,
+}
+
+impl StageHooks<'_> {
+    fn target(&self, scene: &Scene) -> f64 {
+        self.growth.p.target_area_fraction * self.grain_area.unwrap_or_else(|| scene.box_area())
+    }
 }
 
 impl Hooks for StageHooks<'_> {
@@ -421,13 +454,11 @@ impl Hooks for StageHooks<'_> {
             )?;
         }
         self.area = hydrate_area(scene);
-        Ok(
-            if self.area >= self.growth.p.target_area_fraction * scene.box_area() {
-                Flow::Stop
-            } else {
-                Flow::Continue
-            },
-        )
+        Ok(if self.area >= self.target(scene) {
+            Flow::Stop
+        } else {
+            Flow::Continue
+        })
     }
 
     fn output(&mut self, scene: &Scene, stats: &StepStats, _k: u64, dt: f64) -> Result<()> {
@@ -550,19 +581,24 @@ fn install_hydrate(scene: &mut Scene, p: &GrowParams) -> Result<(u32, f64)> {
         .iter()
         .map(|&i| parts.radius[i])
         .fold(f64::INFINITY, f64::min);
-    let r_max = if grain_min.is_finite() {
-        grain_min / p.split_ratio
-    } else {
-        p.max_radius
-            .context("a scene without grains needs `max_radius` (m) for the hydrate disks")?
+    let r_max = match (p.max_radius, grain_min.is_finite()) {
+        (Some(r), _) => r,
+        (None, true) => grain_min / p.split_ratio,
+        (None, false) => {
+            bail!("a scene without grains needs `max_radius` (m) for the hydrate disks")
+        }
     };
     let k = p.stiffness.unwrap_or_else(|| {
         let mie = OVERLAP_STIFFNESS_FACTOR * 42.0 * g_eff / (2.0 * r_max);
         // A grain pressing with the force it carries at the sample stress,
         // F ≈ σ · 2 r̄ (per metre depth), indents a disk of r_max by at most
-        // a tenth of its radius.
-        let r_mean =
-            grain.iter().map(|&i| parts.radius[i]).sum::<f64>() / grain.len().max(1) as f64;
+        // a tenth of its radius. A rigid plate carries the force of its
+        // whole length: its member radius times its member count.
+        let body_radius = |i: usize| match parts.clump[i] {
+            Some(c) => parts.radius[i] * scene.clumps[c as usize].members.len() as f64,
+            None => parts.radius[i],
+        };
+        let r_mean = grain.iter().map(|&i| body_radius(i)).sum::<f64>() / grain.len().max(1) as f64;
         let stress = p.stress.unwrap_or(0.0).max(
             scene
                 .walls
@@ -728,7 +764,20 @@ pub fn run(input: &Scene, p: &GrowParams, tel: &mut TelemetryWriter) -> Result<S
     scene.check_interactions()?;
     let dt0 = time_step(&scene).context("grow: no free particle to integrate")?;
     let area_rate = p.area_rate * box_area;
-    let target = p.target_area_fraction * box_area;
+    let grain_area = match p.target_of {
+        TargetOf::Box => None,
+        TargetOf::Grains => {
+            let a: f64 = grains(&scene)
+                .into_iter()
+                .map(|i| PI * scene.particles.radius[i] * scene.particles.radius[i])
+                .sum();
+            if a == 0.0 {
+                bail!("`target_of` = \"grains\" needs grains in the scene");
+            }
+            Some(a)
+        }
+    };
+    let target = p.target_area_fraction * grain_area.unwrap_or(box_area);
     let most = sustainable_rate(target, r_max, p, dt0);
     if area_rate > most {
         bail!(
@@ -782,6 +831,7 @@ pub fn run(input: &Scene, p: &GrowParams, tel: &mut TelemetryWriter) -> Result<S
         counts: GrowthCounts::default(),
         splits: 0,
         area: 0.0,
+        grain_area,
     };
     let (steps, done) = stepping::run(
         &mut scene,
@@ -796,10 +846,10 @@ pub fn run(input: &Scene, p: &GrowParams, tel: &mut TelemetryWriter) -> Result<S
     let area = hydrate_area(&scene);
     if !done {
         bail!(
-            "grow did not reach `target_area_fraction` = {} within `max_steps` = {} (hydrate area fraction {:.4e}): raise `max_steps` or `area_rate`",
+            "grow did not reach `target_area_fraction` = {} within `max_steps` = {} (hydrate area {:.4e} of the target): raise `max_steps` or `area_rate`",
             p.target_area_fraction,
             p.max_steps,
-            area / scene.box_area()
+            area / target
         );
     }
     tel.event(
@@ -807,6 +857,7 @@ pub fn run(input: &Scene, p: &GrowParams, tel: &mut TelemetryWriter) -> Result<S
         "stop",
         serde_json::json!({
             "reason": "target_area_fraction",
+            "target_area": target,
             "steps": steps,
             "hydrate_area": area,
             "hydrate_fraction": area / scene.box_area(),

@@ -1,0 +1,179 @@
+//! Issue 12 at smoke scale: the branched oedometer pipeline (early and
+//! late growth share the cached trunk), the fabric pipeline, byte-identical
+//! reruns and 1 vs 2 threads, and the `after` key's errors.
+
+mod common;
+
+use clathrate::model::ParticleKind;
+use clathrate::pipeline::{PipelineSpec, Scale};
+use common::{load, root, run, tree};
+
+fn oedometer_hydrate() -> std::path::PathBuf {
+    root().join("pipeline/oedometer_hydrate.toml")
+}
+
+fn fabric() -> std::path::PathBuf {
+    root().join("pipeline/fabric.toml")
+}
+
+fn id<'a>(r: &'a [clathrate::pipeline::StageResult], label: &str) -> &'a str {
+    &r.iter().find(|s| s.label == label).expect(label).id
+}
+
+fn hydrate_area(c: &clathrate::pipeline::Checkpoint) -> f64 {
+    let p = &c.scene.particles;
+    (0..p.len())
+        .filter(|&i| p.kind[i] == ParticleKind::Hydrate)
+        .map(|i| std::f64::consts::PI * p.radius[i] * p.radius[i])
+        .sum()
+}
+
+#[test]
+fn oedometer_branches_share_the_trunk_and_end_with_the_same_hydrate() {
+    let dir = tempfile::tempdir().unwrap();
+    let all = run(&oedometer_hydrate(), dir.path(), Some(2), &[], None);
+    // The late branch's first load continues from `nucleate`, the
+    // reference from `settle` (not from the stage before them in the file).
+    let parent = |label: &str| {
+        load(dir.path(), id(&all, label))
+            .provenance
+            .parent
+            .expect("has a parent")
+    };
+    assert_eq!(parent("late_load_1"), id(&all, "nucleate"));
+    assert_eq!(parent("early_grow_1"), id(&all, "nucleate"));
+    assert_eq!(parent("reference_load_1"), id(&all, "settle"));
+    assert_eq!(parent("late_grow_1"), id(&all, "late_load_4"));
+    // Same hydrate amount at the end of both branches (each grow stage stops
+    // at its target area; the loads do not change it).
+    let early = hydrate_area(&load(dir.path(), id(&all, "early_load_4")));
+    let late = hydrate_area(&load(dir.path(), id(&all, "late_grow_4")));
+    assert!(
+        early > 0.0 && (early - late).abs() < 0.01 * early,
+        "{early} vs {late}"
+    );
+    let reference = load(dir.path(), id(&all, "reference_load_4"));
+    assert_eq!(hydrate_area(&reference), 0.0);
+
+    // Running one branch alone (--until) reuses every cached trunk stage
+    // and runs only that branch's ancestors.
+    let late = run(
+        &oedometer_hydrate(),
+        dir.path(),
+        Some(1),
+        &[],
+        Some("late_grow_4"),
+    );
+    assert!(late.iter().all(|s| s.hit), "{late:?}");
+    assert!(!late.iter().any(|s| s.label.starts_with("early")));
+    assert_eq!(late.first().unwrap().label, "prepare");
+
+    // A changed late growth reruns the late growth only: the trunk, both
+    // loads and the early branch hit.
+    let changed = run(
+        &oedometer_hydrate(),
+        dir.path(),
+        Some(2),
+        &["late_grow_4.seed=2"],
+        None,
+    );
+    for s in &changed {
+        assert_eq!(s.hit, s.label != "late_grow_4", "{}", s.label);
+    }
+}
+
+#[test]
+fn both_hydrate_pipelines_rerun_byte_identically_on_1_and_2_threads() {
+    for path in [oedometer_hydrate(), fabric()] {
+        let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+        let ra = run(&path, a.path(), Some(1), &[], None);
+        let rb = run(&path, b.path(), Some(2), &[], None);
+        assert_eq!(ra, rb, "{}", path.display());
+        let files = |d: &std::path::Path| {
+            tree(&d.join("checkpoints"))
+                .into_iter()
+                .chain(tree(&d.join("telemetry")))
+                .collect::<Vec<_>>()
+        };
+        assert!(files(a.path()) == files(b.path()), "{}", path.display());
+        // A rerun is all hits, same ids.
+        let again = run(&path, a.path(), Some(2), &[], None);
+        assert!(again.iter().all(|s| s.hit));
+        assert_eq!(
+            again.iter().map(|s| &s.id).collect::<Vec<_>>(),
+            ra.iter().map(|s| &s.id).collect::<Vec<_>>()
+        );
+    }
+}
+
+#[test]
+fn fabric_growth_reaches_each_recorded_area_with_a_fixed_disk_size() {
+    let dir = tempfile::tempdir().unwrap();
+    let all = run(&fabric(), dir.path(), Some(2), &["plates.length=5"], None);
+    let spec = PipelineSpec::load(&fabric(), Scale::Smoke, &[]).unwrap();
+    let mut last = 0.0;
+    for s in spec.stages.iter().filter(|s| s.label.starts_with("grow_")) {
+        let c = load(dir.path(), id(&all, &s.label));
+        let box_area = c.scene.box_area();
+        let clathrate::registry::StageParams::Grow(g) = &s.params else {
+            panic!("grow stage")
+        };
+        let f = hydrate_area(&c) / box_area;
+        assert!(f >= g.target_area_fraction && f > last, "{}: {f}", s.label);
+        last = f;
+        // Disk size from `max_radius`, not from the 5-member plates' grains.
+        let p = &c.scene.particles;
+        let rmax = (0..p.len())
+            .filter(|&i| p.kind[i] == ParticleKind::Hydrate)
+            .map(|i| p.radius[i])
+            .fold(0.0, f64::max);
+        assert!(
+            rmax <= 3.0e-7 * (1.0 + 1e-6) && rmax > 0.4 * 3.0e-7,
+            "{rmax}"
+        );
+    }
+}
+
+#[test]
+fn after_must_name_an_earlier_stage_that_gives_an_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let write = |body: &str| {
+        let p = dir.path().join("p.toml");
+        std::fs::write(&p, format!("name = \"t\"\n{body}")).unwrap();
+        p
+    };
+    let prepare = "[[stage]]\nname = \"prepare\"\n[stage.params]\nwidth = 1e-3\nheight = 1e-3\nr_min = 4e-5\nr_max = 5e-5\n[stage.params.material]\nkn = 1e8\nks = 1e8\nfriction = 0.5\ndensity = 2650.0\n[stage.params.wall]\nkn = 1e8\n";
+    let err = |p: &std::path::Path| {
+        format!(
+            "{:#}",
+            PipelineSpec::load(p, Scale::Smoke, &[]).unwrap_err()
+        )
+    };
+    let later = write(&format!(
+        "{prepare}[[stage]]\nname = \"a\"\nkind = \"cycle\"\nafter = \"b\"\n[stage.params]\nsteps = 1\n[[stage]]\nname = \"b\"\nkind = \"cycle\"\n[stage.params]\nsteps = 1\n"
+    ));
+    let m = err(&later);
+    assert!(
+        m.contains("`a`")
+            && m.contains("\"b\"")
+            && m.contains("not an earlier stage")
+            && m.contains("p.toml:"),
+        "{m}"
+    );
+    let no_input = write(&format!(
+        "{prepare}{}",
+        prepare.replace(
+            "name = \"prepare\"",
+            "name = \"again\"\nkind = \"prepare\"\nafter = \"prepare\""
+        )
+    ));
+    let m = err(&no_input);
+    assert!(m.contains("takes no input"), "{m}");
+    let ok = write(&format!(
+        "{prepare}[[stage]]\nname = \"a\"\nkind = \"cycle\"\n[stage.params]\nsteps = 1\n[[stage]]\nname = \"b\"\nkind = \"cycle\"\nafter = \"prepare\"\n[stage.params]\nsteps = 2\n"
+    ));
+    let spec = PipelineSpec::load(&ok, Scale::Smoke, &[]).unwrap();
+    assert_eq!(spec.input_of(2), Some(0));
+    assert_eq!(spec.input_of(1), Some(0));
+    assert_eq!(spec.input_of(0), None);
+}
