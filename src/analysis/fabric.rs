@@ -117,6 +117,43 @@ impl Raster {
         labels.pixels().map(|p| p.0[0]).max().unwrap_or(0) as usize
     }
 
+    /// Only the largest connected region (8-connectivity; the first label
+    /// on a tie): the hydrate body, without disks that drifted off it.
+    pub fn largest_region(&self) -> Raster {
+        let labels = imageproc::region_labelling::connected_components(
+            &self.image,
+            imageproc::region_labelling::Connectivity::Eight,
+            Luma([0u8]),
+        );
+        let mut sizes: Vec<usize> = Vec::new();
+        for p in labels.pixels() {
+            let l = p.0[0] as usize;
+            if l > 0 {
+                if sizes.len() < l {
+                    sizes.resize(l, 0);
+                }
+                sizes[l - 1] += 1;
+            }
+        }
+        let keep = sizes
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1.cmp(b.1).then(b.0.cmp(&a.0)))
+            .map_or(0, |(i, _)| i as u32 + 1);
+        let mut image = GrayImage::new(self.image.width(), self.image.height());
+        for (i, j, p) in labels.enumerate_pixels() {
+            if keep > 0 && p.0[0] == keep {
+                image.put_pixel(i, j, Luma([255]));
+            }
+        }
+        Raster {
+            image,
+            x0: self.x0,
+            y0: self.y0,
+            h: self.h,
+        }
+    }
+
     /// The ellipse of the same second moments as the set pixels (`None`
     /// for fewer than three).
     pub fn ellipse(&self) -> Option<Fabric> {
@@ -171,8 +208,14 @@ impl Raster {
 }
 
 /// The fabric of the `kind` disks of a scene: rasterised with pixel `h`,
-/// voids closed with a disk of `closing` pixels, ellipse fitted.
+/// voids closed with a disk of `closing` pixels, the largest connected
+/// body kept, ellipse fitted.
 pub fn fabric_of(scene: &Scene, kind: ParticleKind, h: f64, closing: u8) -> Option<Fabric> {
+    body_of(scene, kind, h, closing).map(|(_, f)| f)
+}
+
+/// As [`fabric_of`], with the closed raster of the body (for drawing).
+pub fn body_of(scene: &Scene, kind: ParticleKind, h: f64, closing: u8) -> Option<(Raster, Fabric)> {
     let p = &scene.particles;
     let disks: Vec<(f64, f64, f64)> = (0..p.len())
         .filter(|&i| p.kind[i] == kind)
@@ -187,7 +230,9 @@ pub fn fabric_of(scene: &Scene, kind: ParticleKind, h: f64, closing: u8) -> Opti
     }
     let mut raster = Raster::covering(bounds, h, closing as u32 + 2);
     raster.fill_disks(&disks);
-    raster.closed(closing).ellipse()
+    let body = raster.closed(closing).largest_region();
+    let f = body.ellipse()?;
+    Some((body, f))
 }
 
 #[cfg(test)]
@@ -261,5 +306,30 @@ mod tests {
         // closing: the ring stays a ring.
         let (w, h) = closed.image.dimensions();
         assert_eq!(closed.image.get_pixel(w / 2, h / 2).0[0], 0);
+    }
+
+    #[test]
+    fn a_drifted_disk_does_not_bend_the_body() {
+        // A body of R = 3 at 30° plus one small disk far off its axis: the
+        // largest region alone is fitted.
+        let (c, sn) = (30f64.to_radians().cos(), 30f64.to_radians().sin());
+        let mut r = raster();
+        r.fill(|x, y| {
+            let (u, v) = (x * c + y * sn, -x * sn + y * c);
+            (u / 3.0).powi(2) + v * v <= 1.0 || (x + 3.5).powi(2) + (y - 3.5).powi(2) <= 0.25
+        });
+        assert_eq!(r.regions(), 2);
+        let all = r.ellipse().unwrap();
+        let body = r.largest_region();
+        assert_eq!(body.regions(), 1);
+        let f = body.ellipse().unwrap();
+        assert!(
+            (f.ratio - 3.0).abs() < 0.02 && (f.angle_deg - 30.0).abs() < 0.2,
+            "{f:?}"
+        );
+        assert!(
+            (all.ratio - 3.0).abs() > 0.1,
+            "the stray disk moves the fit of all pixels: {all:?}"
+        );
     }
 }

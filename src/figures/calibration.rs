@@ -7,7 +7,7 @@
 //! friction angle and (e) the cohesion vs inter-particle friction.
 
 use super::plot::{line_figure, write_csv, Panel, Series};
-use super::scene_plot::{body_colour, disks_of, scene_figure, ScenePlot, Segment};
+use super::scene_plot::{body_colour, disks_of, force_segments, scene_figure, ScenePlot};
 use super::FigureContext;
 use crate::analysis::mohr_coulomb::MohrCoulomb;
 use crate::model::walls::{BOTTOM, LEFT, RIGHT, TOP};
@@ -85,35 +85,7 @@ pub fn shear_calibration(ctx: &FigureContext, id: &str) -> Result<()> {
     let c = ctx.cache().load(&shown.id)?;
     let s = &c.scene;
     let p = &s.particles;
-    let fmax = s
-        .contacts
-        .pairs
-        .iter()
-        .map(|k| k.fn_.abs())
-        .chain(s.bonds.iter().map(|b| b.fn_.abs()))
-        .fold(0.0, f64::max)
-        .max(1e-300);
-    let line = |i: u32, j: u32, f: f64| {
-        let (a, b) = (p.pos[i as usize], p.pos[j as usize]);
-        Segment {
-            a: (a.x, a.y),
-            b: (b.x, b.y),
-            color: if f < 0.0 {
-                RGBColor(210, 30, 30)
-            } else {
-                RGBColor(0, 0, 0)
-            },
-            width: 0.8 * f.abs() / fmax,
-        }
-    };
-    let mut segments: Vec<Segment> = s
-        .contacts
-        .pairs
-        .iter()
-        .filter(|k| k.fn_ > 0.0)
-        .map(|k| line(k.i, k.j, k.fn_))
-        .collect();
-    segments.extend(s.bonds.iter().map(|b| line(b.i, b.j, b.fn_)));
+    let segments = force_segments(s, 0.8);
     let w = &s.walls.walls;
     let plot = ScenePlot {
         title: format!(

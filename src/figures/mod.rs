@@ -7,8 +7,10 @@ mod calculations;
 mod calibration;
 mod compression;
 mod du_nouy;
+mod fabric;
 pub mod hydrate_growth;
 mod mie_potential;
+mod oedometer_hydrate;
 mod perf;
 mod plates;
 pub mod plot;
@@ -82,6 +84,13 @@ impl FigureContext {
         o.sets = sets.to_vec();
         self.slots
             .run(|| run_pipeline(&self.pipelines.join(file), &o, |_| {}))
+            .with_context(|| {
+                if sets.is_empty() {
+                    String::new()
+                } else {
+                    format!("sweep member --set {}", sets.join(" --set "))
+                }
+            })
     }
 
     /// Several independent members of a sweep, `jobs` at a time; results
@@ -249,6 +258,31 @@ pub const FIGURES: &[Figure] = &[
         make: hydrate_growth::sand_and_silt,
     },
     Figure {
+        id: "p1-f6",
+        caption: "Virtual oedometer after late hydrate growth: grains, hydrate, contact forces (pipeline oedometer_hydrate)",
+        make: oedometer_hydrate::sample,
+    },
+    Figure {
+        id: "p1-f7",
+        caption: "Void ratio vs vertical stress, hydrate grown before vs after consolidation, and a hydrate-free reference",
+        make: oedometer_hydrate::void_ratio_path,
+    },
+    Figure {
+        id: "p1-f8",
+        caption: "Deviatoric vs mean stress for the same paths",
+        make: oedometer_hydrate::stress_path,
+    },
+    Figure {
+        id: "p1-principal",
+        caption: "Major principal stress direction (contacts, Love-Weber) along the early and late paths",
+        make: oedometer_hydrate::principal_direction,
+    },
+    Figure {
+        id: "p1-seeds",
+        caption: "The oedometer claims over packing and growth seeds 1..4: mean, sd, 95 % interval (make figures-sweep)",
+        make: oedometer_hydrate::seeds,
+    },
+    Figure {
         id: "perf-mie-cutoff",
         caption: "Mie cutoff: interaction partners per disk (cost) vs separation-energy error",
         make: perf::cutoff_tradeoff,
@@ -269,6 +303,31 @@ pub const FIGURES: &[Figure] = &[
         make: calibration::shear_calibration,
     },
     Figure {
+        id: "p3-f5",
+        caption: "Plate sample with hydrate grown at the centre; contact forces black compression, red tension; plates coloured per body",
+        make: fabric::sample,
+    },
+    Figure {
+        id: "p3-f6",
+        caption: "Ellipses fitted to the closed hydrate body at four hydrate areas",
+        make: fabric::ellipses,
+    },
+    Figure {
+        id: "p3-f7",
+        caption: "Aspect ratio vs hydrate area during growth for plate lengths 1, 3, 5 at 50, 100, 200 kPa",
+        make: fabric::ratio_vs_area,
+    },
+    Figure {
+        id: "p3-f8",
+        caption: "Final aspect ratio vs plate length and vs stress (reduced sweep: lengths 1, 3, 5, two seeds), fitted slopes with 95 % intervals",
+        make: fabric::final_ratio,
+    },
+    Figure {
+        id: "p3-f8-sweep",
+        caption: "p3-f8 over the full sweep: plate lengths 1..5 x three stresses x four seeds (make figures-sweep)",
+        make: fabric::final_ratio_full_sweep,
+    },
+    Figure {
         id: "c-compress",
         caption: "Void ratio vs vertical stress during oedometric servo compression (pipeline oedometer)",
         make: compression::void_ratio_vs_stress,
@@ -280,7 +339,11 @@ pub const FIGURES: &[Figure] = &[
     },
 ];
 
-/// Make the figures named in `only` (all when empty).
+/// Figures made only when named (`make figures-sweep`): their sweeps do
+/// not fit the full-scale budget of `make figures`.
+pub const ON_REQUEST: &[&str] = &["p1-seeds", "p3-f8-sweep"];
+
+/// Make the figures named in `only` (all but [`ON_REQUEST`] when empty).
 pub fn generate(ctx: &FigureContext, only: &[String], mut report: impl FnMut(&str)) -> Result<()> {
     for id in only {
         if !FIGURES.iter().any(|f| f.id == id) {
@@ -291,7 +354,13 @@ pub fn generate(ctx: &FigureContext, only: &[String], mut report: impl FnMut(&st
     std::fs::create_dir_all(&ctx.out).with_context(|| format!("creating {}", ctx.out.display()))?;
     let chosen: Vec<&Figure> = FIGURES
         .iter()
-        .filter(|f| only.is_empty() || only.iter().any(|o| o == f.id))
+        .filter(|f| {
+            if only.is_empty() {
+                !ON_REQUEST.contains(&f.id)
+            } else {
+                only.iter().any(|o| o == f.id)
+            }
+        })
         .collect();
     if ctx.jobs <= 1 {
         for f in chosen {

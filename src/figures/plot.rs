@@ -361,6 +361,27 @@ pub fn write_csv(out: &Path, id: &str, header: &[&str], rows: &[Vec<f64>]) -> Re
     atomic_write(&out.join(format!("{id}.csv")), s.as_bytes())
 }
 
+/// A table of text cells as CSV (labelled rows, e.g. the claims of a
+/// study with their numbers).
+pub fn write_table(out: &Path, id: &str, header: &[&str], rows: &[Vec<String>]) -> Result<()> {
+    // RFC 4180: a cell with a comma, quote or newline is quoted.
+    let cell = |c: &str| {
+        if c.contains([',', '"', '\n']) {
+            format!("\"{}\"", c.replace('"', "\"\""))
+        } else {
+            c.to_string()
+        }
+    };
+    let line = |r: &mut dyn Iterator<Item = &str>| r.map(cell).collect::<Vec<_>>().join(",");
+    let mut s = line(&mut header.iter().copied());
+    s.push('\n');
+    for r in rows {
+        s.push_str(&line(&mut r.iter().map(String::as_str)));
+        s.push('\n');
+    }
+    atomic_write(&out.join(format!("{id}.csv")), s.as_bytes())
+}
+
 #[cfg(test)]
 mod tests {
     use super::tidy;

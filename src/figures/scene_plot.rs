@@ -55,6 +55,44 @@ pub struct Segment {
     pub width: f64,
 }
 
+/// Contact and bond forces as segments between the disk centres: black
+/// compression, red tension, width ∝ |normal force| up to `max_width`
+/// (in mean-radius pixels, see [`Segment`]). Unbonded contacts carry
+/// compression only; bonds either sign.
+pub fn force_segments(s: &crate::model::Scene, max_width: f64) -> Vec<Segment> {
+    let p = &s.particles;
+    let fmax = s
+        .contacts
+        .pairs
+        .iter()
+        .map(|k| k.fn_.abs())
+        .chain(s.bonds.iter().map(|b| b.fn_.abs()))
+        .fold(0.0, f64::max)
+        .max(1e-300);
+    let line = |i: u32, j: u32, f: f64| {
+        let (a, b) = (p.pos[i as usize], p.pos[j as usize]);
+        Segment {
+            a: (a.x, a.y),
+            b: (b.x, b.y),
+            color: if f < 0.0 {
+                RGBColor(210, 30, 30)
+            } else {
+                RGBColor(0, 0, 0)
+            },
+            width: max_width * f.abs() / fmax,
+        }
+    };
+    let mut segments: Vec<Segment> = s
+        .contacts
+        .pairs
+        .iter()
+        .filter(|k| k.fn_ > 0.0)
+        .map(|k| line(k.i, k.j, k.fn_))
+        .collect();
+    segments.extend(s.bonds.iter().map(|b| line(b.i, b.j, b.fn_)));
+    segments
+}
+
 pub struct ScenePlot {
     pub title: String,
     /// (x0, x1, y0, y1) in metres.

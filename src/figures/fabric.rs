@@ -1,0 +1,775 @@
+//! The fabric of hydrate grown in anisotropic host sediment (thesis p3
+//! §4.3–5.1, pipeline `fabric.toml`): p3-f5 (the sample with hydrate grown
+//! at the centre, contact forces), p3-f6 (ellipses fitted to the closed
+//! hydrate body at four areas), p3-f7 (aspect ratio R vs hydrate area for
+//! plate lengths and stresses), p3-f8 (final R vs plate length and vs
+//! stress, with fitted slopes and their 95 % intervals, and the fraction of
+//! runs ending layered, R > 3).
+//!
+//! The thesis ran one sample per setting. Here each (plate length, stress)
+//! cell runs several seeds — packing (`prepare.seed` = 2006 + s) and growth
+//! (every grow stage's seed = s) — as sweep members sharing the cache: the
+//! packing of a seed is prepared once, its plates once per length. `make
+//! figures` runs the reduced sweep ([`SweepSize::Figures`]); `make
+//! figures-sweep` the full one (`p3-f8-sweep`, [`SweepSize::Full`]).
+
+use super::plot::{line_figure, render, write_csv, write_table, Panel, Series, FAMILY};
+use super::scene_plot::{body_colour, disks_of, force_segments, scene_figure, ScenePlot};
+use super::shells::HYDRATE;
+use super::FigureContext;
+use crate::analysis::fabric::{body_of, Fabric, Raster};
+use crate::analysis::statistics::{fisher_greater, line_fit, mean_sd, wilson95, LineFit};
+use crate::model::walls::{BOTTOM, LEFT, RIGHT, TOP};
+use crate::model::{ParticleKind, Scene};
+use crate::pipeline::{PipelineSpec, StageResult};
+use anyhow::{anyhow, Context, Result};
+use plotters::prelude::*;
+use plotters::style::RGBColor;
+
+const PIPELINE: &str = "fabric.toml";
+/// Raster pixel of the fabric analysis: a third of the hydrate disks'
+/// maximum radius (0.3 µm in `fabric.toml`).
+pub const PIXEL: f64 = 1.0e-7;
+/// Closing radius in pixels: gaps up to about one maximum disk radius wide
+/// are closed (the voids between touching disks; not pore-sized holes).
+pub const CLOSING: u8 = 3;
+/// Aspect ratio above which a run counts as layered.
+pub const LAYERED: f64 = 3.0;
+pub const STRESSES: [f64; 3] = [50e3, 100e3, 200e3];
+
+/// How many members the sweep has.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub enum SweepSize {
+    /// `make figures`: plate lengths 1, 3, 5 × three stresses × two seeds.
+    Figures,
+    /// `make figures-sweep`: lengths 1 … 5 × three stresses × four seeds.
+    Full,
+}
+
+impl SweepSize {
+    fn lengths(self) -> Vec<u32> {
+        match self {
+            SweepSize::Figures => vec![1, 3, 5],
+            SweepSize::Full => vec![1, 2, 3, 4, 5],
+        }
+    }
+    fn seeds(self) -> Vec<u64> {
+        match self {
+            SweepSize::Figures => vec![1, 2],
+            SweepSize::Full => vec![1, 2, 3, 4],
+        }
+    }
+}
+
+const LENGTH_COLOURS: [RGBColor; 5] = [
+    RGBColor(215, 48, 39),
+    RGBColor(244, 140, 40),
+    RGBColor(120, 170, 40),
+    RGBColor(40, 130, 190),
+    RGBColor(70, 40, 150),
+];
+const STRESS_COLOURS: [RGBColor; 3] = [
+    RGBColor(230, 120, 30),
+    RGBColor(40, 150, 90),
+    RGBColor(50, 60, 170),
+];
+
+fn length_colour(k: u32) -> RGBColor {
+    LENGTH_COLOURS[(k as usize).clamp(1, 5) - 1]
+}
+
+fn stress_colour(s: f64) -> RGBColor {
+    let i = STRESSES.iter().position(|&x| x == s).unwrap_or(0);
+    STRESS_COLOURS[i]
+}
+
+/// One sweep member.
+#[derive(Clone, Copy, PartialEq)]
+struct Member {
+    length: u32,
+    stress: f64,
+    seed: u64,
+}
+
+/// A member's growth: the fabric at every recorded hydrate area.
+struct Run {
+    m: Member,
+    /// (hydrate area of the disks / cell area, fabric of the closed body).
+    path: Vec<(f64, Fabric)>,
+    /// Checkpoint id of each grow stage.
+    ids: Vec<String>,
+}
+
+impl Run {
+    fn last(&self) -> &Fabric {
+        &self.path.last().expect("grow stages").1
+    }
+}
+
+fn grow_labels(ctx: &FigureContext) -> Result<Vec<String>> {
+    let spec = PipelineSpec::load(&ctx.pipelines.join(PIPELINE), ctx.scale, &[])?;
+    Ok(spec
+        .stages
+        .iter()
+        .filter(|s| s.params.kind() == "grow")
+        .map(|s| s.label.clone())
+        .collect())
+}
+
+fn sets_of(m: Member, grows: &[String]) -> Vec<String> {
+    let mut v = vec![
+        format!("prepare.seed={}", 2006 + m.seed),
+        format!("plates.length={}", m.length),
+        format!("compress.stress={:e}", m.stress),
+    ];
+    v.extend(grows.iter().map(|g| format!("{g}.seed={}", m.seed)));
+    v
+}
+
+fn members(size: SweepSize) -> Vec<Member> {
+    let mut out = Vec::new();
+    for &seed in &size.seeds() {
+        for &length in &size.lengths() {
+            for &stress in &STRESSES {
+                out.push(Member {
+                    length,
+                    stress,
+                    seed,
+                });
+            }
+        }
+    }
+    out
+}
+
+fn hydrate_fraction(s: &Scene) -> f64 {
+    crate::stages::grow::hydrate_area(s) / s.box_area()
+}
+
+fn read_run(
+    ctx: &FigureContext,
+    m: Member,
+    results: &[StageResult],
+    grows: &[String],
+) -> Result<Run> {
+    let cache = ctx.cache();
+    let mut path = Vec::new();
+    let mut ids = Vec::new();
+    for g in grows {
+        let id = FigureContext::stage_id(results, g)?;
+        let s = cache.load(&id)?.scene;
+        let f = body_of(&s, ParticleKind::Hydrate, PIXEL, CLOSING)
+            .map(|(_, f)| f)
+            .with_context(|| format!("no hydrate body in stage {g}"))?;
+        path.push((hydrate_fraction(&s), f));
+        ids.push(id);
+    }
+    Ok(Run { m, path, ids })
+}
+
+/// Run (or reuse) every member, `jobs` at a time, and read their fabric.
+fn sweep(ctx: &FigureContext, size: SweepSize) -> Result<Vec<Run>> {
+    let grows = grow_labels(ctx)?;
+    let ms = members(size);
+    let sets: Vec<Vec<String>> = ms.iter().map(|&m| sets_of(m, &grows)).collect();
+    let results = ctx.pipelines_with(PIPELINE, &sets)?;
+    ms.iter()
+        .zip(&results)
+        .map(|(&m, r)| read_run(ctx, m, r, &grows))
+        .collect()
+}
+
+/// The pipeline's own member (3-member plates, 100 kPa, seed 1).
+fn default_run(ctx: &FigureContext) -> Result<Run> {
+    let grows = grow_labels(ctx)?;
+    let m = Member {
+        length: 3,
+        stress: 100e3,
+        seed: 1,
+    };
+    let r = ctx.pipeline_with(PIPELINE, &sets_of(m, &grows))?;
+    read_run(ctx, m, &r, &grows)
+}
+
+/// p3-f5: the sample after growth, sediment bodies coloured per plate,
+/// hydrate blue, contact and bond forces black (compression) and red
+/// (tension), width ∝ force.
+pub fn sample(ctx: &FigureContext, id: &str) -> Result<()> {
+    let run = default_run(ctx)?;
+    let s = ctx.cache().load(run.ids.last().expect("grow"))?.scene;
+    let p = &s.particles;
+    let disks = disks_of(p, |i| {
+        if p.kind[i] == ParticleKind::Hydrate {
+            HYDRATE
+        } else {
+            body_colour(p.clump[i], 0.55)
+        }
+    });
+    let w = &s.walls.walls;
+    let f = run.last();
+    let plot = ScenePlot {
+        title: format!(
+            "3-member plates at 100 kPa, hydrate (blue) grown to {:.1} % of the cell: R = {:.2}; cell {:.0} µm wide",
+            100.0 * run.path.last().expect("grow").0,
+            f.ratio,
+            s.walls.width() * 1e6
+        ),
+        bounds: (
+            w[LEFT].position,
+            w[RIGHT].position,
+            w[BOTTOM].position,
+            w[TOP].position,
+        ),
+        disks,
+        dashed: vec![],
+        segments: force_segments(&s, 0.3),
+    };
+    scene_figure(&ctx.out, id, 900, &plot)?;
+    write_csv(
+        &ctx.out,
+        id,
+        &[
+            "plate_length",
+            "stress_Pa",
+            "hydrate_fraction",
+            "hydrate_disks",
+            "bonds_intact",
+            "R",
+            "a_m",
+            "b_m",
+            "angle_deg",
+        ],
+        &[vec![
+            3.0,
+            100e3,
+            run.path.last().expect("grow").0,
+            p.kind
+                .iter()
+                .filter(|k| **k == ParticleKind::Hydrate)
+                .count() as f64,
+            s.bonds.len() as f64,
+            f.ratio,
+            f.a,
+            f.b,
+            f.angle_deg,
+        ]],
+    )
+}
+
+/// Horizontal runs of set pixels as rectangles (x0, x1, y0, y1) in metres
+/// relative to `c`: a few hundred shapes instead of one per pixel.
+fn pixel_runs(r: &Raster, c: (f64, f64)) -> Vec<(f64, f64, f64, f64)> {
+    let (w, h) = r.image.dimensions();
+    let mut out = Vec::new();
+    for j in 0..h {
+        let mut i = 0;
+        while i < w {
+            if r.image.get_pixel(i, j).0[0] == 0 {
+                i += 1;
+                continue;
+            }
+            let start = i;
+            while i < w && r.image.get_pixel(i, j).0[0] > 0 {
+                i += 1;
+            }
+            let x0 = r.x0 + start as f64 * r.h - c.0;
+            let x1 = r.x0 + i as f64 * r.h - c.0;
+            let y0 = r.y0 + j as f64 * r.h - c.1;
+            out.push((x0, x1, y0, y0 + r.h));
+        }
+    }
+    out
+}
+
+struct Body {
+    title: String,
+    runs: Vec<(f64, f64, f64, f64)>,
+    disks: Vec<(f64, f64, f64)>,
+    f: Fabric,
+}
+
+fn draw_bodies<DB: DrawingBackend>(
+    root: DrawingArea<DB, plotters::coord::Shift>,
+    bodies: &[Body],
+    half: f64,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("drawing: {e:?}");
+    root.fill(&WHITE).map_err(err)?;
+    let areas = root.split_evenly((2, 2));
+    let um = 1e6;
+    for (a, b) in areas.iter().zip(bodies) {
+        let mut chart = ChartBuilder::on(a)
+            .caption(&b.title, (FAMILY, 17))
+            .margin(10)
+            .x_label_area_size(40)
+            .y_label_area_size(50)
+            .build_cartesian_2d(-half * um..half * um, -half * um..half * um)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc("x − centre (µm)")
+            .y_desc("y − centre (µm)")
+            .label_style((FAMILY, 13))
+            .draw()
+            .map_err(err)?;
+        let grey = RGBColor(175, 175, 175);
+        chart
+            .draw_series(b.runs.iter().map(|&(x0, x1, y0, y1)| {
+                Rectangle::new([(x0 * um, y0 * um), (x1 * um, y1 * um)], grey.filled())
+            }))
+            .map_err(err)?;
+        let px = a.dim_in_pixel().0 as f64 / (2.0 * half);
+        chart
+            .draw_series(b.disks.iter().map(|&(x, y, r)| {
+                Circle::new(
+                    (x * um, y * um),
+                    ((r * px * 0.8) as i32).max(1),
+                    BLACK.filled(),
+                )
+            }))
+            .map_err(err)?;
+        let (ca, sa) = (
+            b.f.angle_deg.to_radians().cos(),
+            b.f.angle_deg.to_radians().sin(),
+        );
+        let outline: Vec<(f64, f64)> = (0..=96)
+            .map(|k| {
+                let t = std::f64::consts::TAU * k as f64 / 96.0;
+                let (u, v) = (b.f.a * t.cos(), b.f.b * t.sin());
+                ((u * ca - v * sa) * um, (u * sa + v * ca) * um)
+            })
+            .collect();
+        chart
+            .draw_series(LineSeries::new(
+                outline,
+                RGBColor(210, 30, 30).stroke_width(2),
+            ))
+            .map_err(err)?;
+    }
+    root.present().map_err(err)?;
+    Ok(())
+}
+
+/// p3-f6: the closed hydrate body (grey), its disks (black) and the fitted
+/// ellipse (red) at four recorded areas of the default run, one scale.
+pub fn ellipses(ctx: &FigureContext, id: &str) -> Result<()> {
+    let run = default_run(ctx)?;
+    let n = run.ids.len();
+    let picks: Vec<usize> = [n / 4, n / 2, 3 * n / 4, n]
+        .iter()
+        .map(|&k| k.max(1) - 1)
+        .collect();
+    let cache = ctx.cache();
+    let mut bodies = Vec::new();
+    let mut rows = Vec::new();
+    let mut half: f64 = 0.0;
+    for (panel, &k) in picks.iter().enumerate() {
+        let s = cache.load(&run.ids[k])?.scene;
+        let (raster, f) =
+            body_of(&s, ParticleKind::Hydrate, PIXEL, CLOSING).context("hydrate body")?;
+        let c = f.centre;
+        let p = &s.particles;
+        let disks: Vec<(f64, f64, f64)> = (0..p.len())
+            .filter(|&i| p.kind[i] == ParticleKind::Hydrate)
+            .map(|i| (p.pos[i].x - c.0, p.pos[i].y - c.1, p.radius[i]))
+            .collect();
+        half = half.max(1.15 * f.a);
+        bodies.push(Body {
+            title: format!(
+                "({}) {:.2} % of the cell: R = {:.2}, major axis {:.0}°",
+                (b'a' + panel as u8) as char,
+                100.0 * run.path[k].0,
+                f.ratio,
+                signed_angle(f.angle_deg)
+            ),
+            runs: pixel_runs(&raster, c),
+            disks,
+            f,
+        });
+        rows.push(vec![
+            run.path[k].0,
+            f.area,
+            f.a,
+            f.b,
+            f.ratio,
+            signed_angle(f.angle_deg),
+        ]);
+    }
+    render(
+        &ctx.out,
+        id,
+        (1000, 1000),
+        |r| draw_bodies(r, &bodies, half),
+        |r| draw_bodies(r, &bodies, half),
+    )?;
+    write_csv(
+        &ctx.out,
+        id,
+        &[
+            "hydrate_fraction",
+            "closed_area_m2",
+            "a_m",
+            "b_m",
+            "R",
+            "angle_deg_from_horizontal",
+        ],
+        &rows,
+    )
+}
+
+/// The major axis' angle from horizontal in (−90°, 90°].
+fn signed_angle(deg: f64) -> f64 {
+    if deg > 90.0 {
+        deg - 180.0
+    } else {
+        deg
+    }
+}
+
+/// p3-f7: R against hydrate area for every member of seed 1, one panel
+/// per stress, coloured by plate length.
+pub fn ratio_vs_area(ctx: &FigureContext, id: &str) -> Result<()> {
+    let runs = sweep(ctx, SweepSize::Figures)?;
+    let mut panels = Vec::new();
+    let mut rows = Vec::new();
+    let x_max = runs
+        .iter()
+        .flat_map(|r| r.path.iter().map(|p| 100.0 * p.0))
+        .fold(0.0, f64::max);
+    let y_max = runs
+        .iter()
+        .flat_map(|r| r.path.iter().map(|p| p.1.ratio))
+        .fold(LAYERED, f64::max);
+    for (k, &stress) in STRESSES.iter().enumerate() {
+        let mut series = Vec::new();
+        for r in runs
+            .iter()
+            .filter(|r| r.m.stress == stress && r.m.seed == 1)
+        {
+            let mut pts = vec![(0.0, 1.0)];
+            pts.extend(r.path.iter().map(|(a, f)| (100.0 * a, f.ratio)));
+            series.push(Series::line(
+                format!("{}-member plates", r.m.length),
+                pts,
+                length_colour(r.m.length),
+            ));
+        }
+        series.push(Series::line(
+            "",
+            vec![(0.0, LAYERED), (x_max, LAYERED)],
+            RGBColor(150, 150, 150),
+        ));
+        panels.push(Panel {
+            title: format!(
+                "({}) all walls at {:.0} kPa (seed 1; grey: R = 3, layered above)",
+                (b'a' + k as u8) as char,
+                stress / 1e3
+            ),
+            x_label: "hydrate area (% of the cell)".into(),
+            y_label: "aspect ratio R = a/b (–)".into(),
+            x_range: (0.0, x_max * 1.03),
+            y_range: (0.8, y_max * 1.08),
+            series,
+            ..Panel::default()
+        });
+    }
+    for r in &runs {
+        for (a, f) in &r.path {
+            rows.push(vec![
+                r.m.length as f64,
+                r.m.stress,
+                r.m.seed as f64,
+                *a,
+                f.ratio,
+                f.a,
+                f.b,
+                signed_angle(f.angle_deg),
+            ]);
+        }
+    }
+    line_figure(&ctx.out, id, &panels)?;
+    write_csv(
+        &ctx.out,
+        id,
+        &[
+            "plate_length",
+            "stress_Pa",
+            "seed",
+            "hydrate_fraction",
+            "R",
+            "a_m",
+            "b_m",
+            "angle_deg_from_horizontal",
+        ],
+        &rows,
+    )
+}
+
+/// The claims of the sweep in numbers.
+pub struct SweepStats {
+    pub by_length: LineFit,
+    /// Slope per 100 kPa.
+    pub by_stress: LineFit,
+    /// Fraction layered, members with fewer than three and with at least
+    /// three plate members: (layered, runs) each, and the one-sided Fisher
+    /// p-value that the longer plates layer more often.
+    pub short: (usize, usize),
+    pub long: (usize, usize),
+    pub fisher_p: f64,
+}
+
+fn stats_of(runs: &[Run]) -> Result<SweepStats> {
+    let finals: Vec<(f64, f64, f64)> = runs
+        .iter()
+        .map(|r| (r.m.length as f64, r.m.stress / 1e5, r.last().ratio))
+        .collect();
+    let by_length = line_fit(&finals.iter().map(|f| (f.0, f.2)).collect::<Vec<_>>())
+        .context("too few runs to fit R against plate length")?;
+    let by_stress = line_fit(&finals.iter().map(|f| (f.1, f.2)).collect::<Vec<_>>())
+        .context("too few runs to fit R against stress")?;
+    let count = |long: bool| {
+        let sel: Vec<&(f64, f64, f64)> = finals.iter().filter(|f| (f.0 >= 3.0) == long).collect();
+        (sel.iter().filter(|f| f.2 > LAYERED).count(), sel.len())
+    };
+    let (short, long) = (count(false), count(true));
+    Ok(SweepStats {
+        by_length,
+        by_stress,
+        short,
+        long,
+        fisher_p: fisher_greater(long.0, long.1, short.0, short.1),
+    })
+}
+
+fn fit_note(f: &LineFit, unit: &str) -> String {
+    format!(
+        "slope {:+.2} ± {:.2} {unit} (95 %), p = {:.2}, n = {}",
+        f.slope, f.slope_ci95, f.p_value, f.n
+    )
+}
+
+fn final_ratios(ctx: &FigureContext, id: &str, size: SweepSize) -> Result<()> {
+    let runs = sweep(ctx, size)?;
+    let st = stats_of(&runs)?;
+    let lengths = size.lengths();
+    let y_max = runs.iter().map(|r| r.last().ratio).fold(LAYERED, f64::max) * 1.12;
+    let line = |f: &LineFit, x0: f64, x1: f64| {
+        vec![
+            (x0, f.intercept + f.slope * x0),
+            (x1, f.intercept + f.slope * x1),
+        ]
+    };
+    // (a) against plate length, coloured by stress (offset so markers of
+    // one length do not hide each other).
+    let mut a_series: Vec<Series> = STRESSES
+        .iter()
+        .enumerate()
+        .map(|(k, &s)| {
+            let pts = runs
+                .iter()
+                .filter(|r| r.m.stress == s)
+                .map(|r| (r.m.length as f64 + 0.12 * (k as f64 - 1.0), r.last().ratio))
+                .collect();
+            Series::markers(format!("{:.0} kPa", s / 1e3), pts, stress_colour(s))
+        })
+        .collect();
+    let (l0, l1) = (lengths[0] as f64, *lengths.last().unwrap() as f64);
+    a_series.push(Series::line("", line(&st.by_length, l0, l1), BLACK_RGB));
+    a_series.push(Series::line(
+        "",
+        vec![(l0 - 0.5, LAYERED), (l1 + 0.5, LAYERED)],
+        GREY,
+    ));
+    let a = Panel {
+        title: format!(
+            "(a) final R vs plate length (colour: stress); {}",
+            fit_note(&st.by_length, "per member")
+        ),
+        x_label: "plate length (members)".into(),
+        y_label: "final R = a/b (–)".into(),
+        x_range: (l0 - 0.5, l1 + 0.5),
+        y_range: (0.0, y_max),
+        series: a_series,
+        ..Panel::default()
+    };
+    let mut b_series: Vec<Series> = lengths
+        .iter()
+        .enumerate()
+        .map(|(k, &l)| {
+            let off = 0.06 * (k as f64 - (lengths.len() as f64 - 1.0) / 2.0);
+            let pts = runs
+                .iter()
+                .filter(|r| r.m.length == l)
+                .map(|r| (r.m.stress / 1e3 * (1.0 + off), r.last().ratio))
+                .collect();
+            Series::markers(format!("{l}-member plates"), pts, length_colour(l))
+        })
+        .collect();
+    let fit_b = LineFit {
+        slope: st.by_stress.slope / 100.0,
+        ..st.by_stress
+    };
+    b_series.push(Series::line("", line(&fit_b, 50.0, 200.0), BLACK_RGB));
+    b_series.push(Series::line(
+        "",
+        vec![(30.0, LAYERED), (230.0, LAYERED)],
+        GREY,
+    ));
+    let b = Panel {
+        title: format!(
+            "(b) final R vs stress (colour: plate length); {}",
+            fit_note(&st.by_stress, "per 100 kPa")
+        ),
+        x_label: "stress on every wall (kPa)".into(),
+        y_label: "final R = a/b (–)".into(),
+        x_range: (30.0, 230.0),
+        y_range: (0.0, y_max),
+        series: b_series,
+        ..Panel::default()
+    };
+    line_figure(&ctx.out, id, &[a, b])?;
+    let rows: Vec<Vec<f64>> = runs
+        .iter()
+        .map(|r| {
+            let f = r.last();
+            vec![
+                r.m.length as f64,
+                r.m.stress,
+                r.m.seed as f64,
+                r.path.last().expect("grow").0,
+                f.ratio,
+                f.a,
+                f.b,
+                signed_angle(f.angle_deg),
+                (f.ratio > LAYERED) as u8 as f64,
+            ]
+        })
+        .collect();
+    write_csv(
+        &ctx.out,
+        id,
+        &[
+            "plate_length",
+            "stress_Pa",
+            "seed",
+            "hydrate_fraction",
+            "R",
+            "a_m",
+            "b_m",
+            "angle_deg_from_horizontal",
+            "layered",
+        ],
+        &rows,
+    )?;
+    write_summary(ctx, id, &runs, &st, &lengths)
+}
+
+const BLACK_RGB: RGBColor = RGBColor(0, 0, 0);
+const GREY: RGBColor = RGBColor(150, 150, 150);
+
+/// `<id>-cells.csv` (per cell: runs, mean and sd of the final R, fraction
+/// layered with its Wilson interval) and `<id>-trends.csv` (the two fitted
+/// slopes, the ≥ 3-members test).
+fn write_summary(
+    ctx: &FigureContext,
+    id: &str,
+    runs: &[Run],
+    st: &SweepStats,
+    lengths: &[u32],
+) -> Result<()> {
+    let mut cells = Vec::new();
+    for &l in lengths {
+        for &s in &STRESSES {
+            let rs: Vec<f64> = runs
+                .iter()
+                .filter(|r| r.m.length == l && r.m.stress == s)
+                .map(|r| r.last().ratio)
+                .collect();
+            let (m, sd) = mean_sd(&rs);
+            let layered = rs.iter().filter(|r| **r > LAYERED).count();
+            let (lo, hi) = wilson95(layered, rs.len());
+            cells.push(vec![
+                l as f64,
+                s,
+                rs.len() as f64,
+                m,
+                sd,
+                layered as f64 / rs.len().max(1) as f64,
+                lo,
+                hi,
+            ]);
+        }
+    }
+    write_csv(
+        &ctx.out,
+        &format!("{id}-cells"),
+        &[
+            "plate_length",
+            "stress_Pa",
+            "runs",
+            "R_mean",
+            "R_sd",
+            "fraction_layered",
+            "fraction_layered_lo95",
+            "fraction_layered_hi95",
+        ],
+        &cells,
+    )?;
+    let trend = |name: &str, unit: &str, f: &LineFit| {
+        vec![
+            name.to_string(),
+            format!("{:.4}", f.slope),
+            format!("{:.4}", f.slope_ci95),
+            unit.to_string(),
+            format!("{:.3e}", f.p_value),
+            f.n.to_string(),
+        ]
+    };
+    let rows = vec![
+        trend("final R vs plate length", "per member", &st.by_length),
+        trend("final R vs stress", "per 100 kPa", &st.by_stress),
+        vec![
+            "fraction layered (R > 3), plates of 1-2 members".into(),
+            format!("{:.4}", st.short.0 as f64 / st.short.1.max(1) as f64),
+            String::new(),
+            format!("{} of {}", st.short.0, st.short.1),
+            String::new(),
+            st.short.1.to_string(),
+        ],
+        vec![
+            "fraction layered (R > 3), plates of 3-5 members".into(),
+            format!("{:.4}", st.long.0 as f64 / st.long.1.max(1) as f64),
+            String::new(),
+            format!("{} of {}", st.long.0, st.long.1),
+            format!("{:.3e}", st.fisher_p),
+            st.long.1.to_string(),
+        ],
+    ];
+    write_table(
+        &ctx.out,
+        &format!("{id}-trends"),
+        &[
+            "claim",
+            "value (slope or fraction)",
+            "ci95_half_width",
+            "unit",
+            "p_value (slope = 0; rows 4: one-sided Fisher, 3-5 layer more often than 1-2)",
+            "runs",
+        ],
+        &rows,
+    )
+}
+
+/// p3-f8 over the reduced sweep (`make figures`).
+pub fn final_ratio(ctx: &FigureContext, id: &str) -> Result<()> {
+    final_ratios(ctx, id, SweepSize::Figures)
+}
+
+/// p3-f8 over the full sweep (`make figures-sweep`).
+pub fn final_ratio_full_sweep(ctx: &FigureContext, id: &str) -> Result<()> {
+    final_ratios(ctx, id, SweepSize::Full)
+}

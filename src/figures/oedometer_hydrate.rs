@@ -1,0 +1,701 @@
+//! Early and late hydrate growth in the virtual oedometer (thesis p1
+//! §2.2.2, pipeline `oedometer_hydrate.toml`): p1-f6 (the sample after
+//! late growth), p1-f7 (void ratio vs vertical stress), p1-f8 (deviatoric
+//! vs mean stress), p1-principal (the major principal stress direction
+//! along both paths), each with the thesis' claims measured in its CSV.
+//!
+//! Paths: the wall stresses and the void ratio from every telemetry record
+//! of the stages of a branch (smoothed over a few records: the agitated
+//! hydrate makes the wall stresses noisy), the Love–Weber tensor of the
+//! contacts and bonds at every checkpoint. The void ratio is the
+//! sediment's, e = (box − grains) / grains: hydrate fills pore space.
+//!
+//! Where the thesis ran one sample, `make figures-sweep` (`p1-seeds`)
+//! runs the packing and growth seeds 1 … 4 and reports each claim's mean
+//! and spread.
+
+use super::plot::{line_figure, write_csv, write_table, Panel, Series};
+use super::scene_plot::{disks_of, force_segments, scene_figure, ScenePlot};
+use super::shells::HYDRATE;
+use super::FigureContext;
+use crate::analysis::statistics::{mean_sd, moving_average, t_quantile};
+use crate::analysis::stress::contact_stress;
+use crate::model::walls::{BOTTOM, LEFT, RIGHT, TOP};
+use crate::model::{ParticleKind, Scene};
+use crate::pipeline::{PipelineSpec, StageResult};
+use crate::stages::grow::{GrowthRecord, TOPIC as GROWTH};
+use crate::telemetry::{read_records, read_scalars};
+use anyhow::{Context, Result};
+use plotters::style::RGBColor;
+use std::f64::consts::PI;
+
+const PIPELINE: &str = "oedometer_hydrate.toml";
+const SMOOTH: usize = 25;
+const EARLY: RGBColor = RGBColor(200, 60, 30);
+const LATE: RGBColor = RGBColor(30, 80, 180);
+const REFERENCE: RGBColor = RGBColor(120, 120, 120);
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Branch {
+    Early,
+    Late,
+    Reference,
+}
+
+impl Branch {
+    const ALL: [Branch; 3] = [Branch::Early, Branch::Late, Branch::Reference];
+    fn name(self) -> &'static str {
+        match self {
+            Branch::Early => "early (grow at 10 kPa, then load)",
+            Branch::Late => "late (load, then grow at 160 kPa)",
+            Branch::Reference => "reference (load, no hydrate)",
+        }
+    }
+    fn colour(self) -> RGBColor {
+        match self {
+            Branch::Early => EARLY,
+            Branch::Late => LATE,
+            Branch::Reference => REFERENCE,
+        }
+    }
+    /// The stage labels of the branch from the settled sample on.
+    fn labels(self, spec: &PipelineSpec) -> Vec<String> {
+        let last = match self {
+            Branch::Early => "early_load_4",
+            Branch::Late => "late_grow_4",
+            Branch::Reference => "reference_load_4",
+        };
+        let mut at = spec.stages.iter().position(|s| s.label == last);
+        let mut out = Vec::new();
+        while let Some(i) = at {
+            out.push(spec.stages[i].label.clone());
+            if spec.stages[i].label == "settle" {
+                break;
+            }
+            at = spec.input_of(i);
+        }
+        out.reverse();
+        out
+    }
+}
+
+/// One state along a path.
+#[derive(Clone, Copy, Default)]
+struct Point {
+    sv: f64,
+    sh: f64,
+    e: f64,
+}
+
+impl Point {
+    fn q(&self) -> f64 {
+        self.sv - self.sh
+    }
+    fn p(&self) -> f64 {
+        0.5 * (self.sv + self.sh)
+    }
+}
+
+/// A checkpoint along a path: walls, Love–Weber principal direction.
+#[derive(Clone)]
+struct Station {
+    label: String,
+    walls: Point,
+    /// Major principal stress angle from vertical, degrees in (−90, 90].
+    angle_from_vertical: f64,
+    /// (σ1 − σ3) / (σ1 + σ3) of the contact tensor.
+    anisotropy: f64,
+    hydrate_fraction: f64,
+}
+
+struct Path {
+    branch: Branch,
+    /// Smoothed telemetry path.
+    curve: Vec<Point>,
+    stations: Vec<Station>,
+    final_scene: Scene,
+}
+
+fn grain_area(s: &Scene) -> f64 {
+    let p = &s.particles;
+    (0..p.len())
+        .filter(|&i| p.kind[i] != ParticleKind::Hydrate)
+        .map(|i| PI * p.radius[i] * p.radius[i])
+        .sum()
+}
+
+fn void_ratio(s: &Scene) -> f64 {
+    let g = grain_area(s);
+    (s.box_area() - g) / g
+}
+
+/// Angle of the major principal axis of a compression-positive tensor
+/// from vertical, and (σ1 − σ3)/(σ1 + σ3).
+pub fn principal(s: nalgebra::Matrix2<f64>) -> (f64, f64) {
+    let (xx, yy, xy) = (s[(0, 0)], s[(1, 1)], s[(0, 1)]);
+    let mean = 0.5 * (xx + yy);
+    let r = (0.25 * (xx - yy).powi(2) + xy * xy).sqrt();
+    // Major axis angle from +x: ½ atan2(2 xy, xx − yy).
+    let from_x = 0.5 * (2.0 * xy).atan2(xx - yy).to_degrees();
+    let mut v = from_x - 90.0;
+    if v <= -90.0 {
+        v += 180.0;
+    }
+    (v, if mean > 0.0 { r / mean } else { 0.0 })
+}
+
+fn station(label: &str, s: &Scene) -> Station {
+    let sum = crate::analysis::Summary::of(s);
+    let (angle, anisotropy) = principal(contact_stress(s));
+    Station {
+        label: label.to_string(),
+        walls: Point {
+            sv: sum.wall_stress[2],
+            sh: sum.wall_stress[0],
+            e: void_ratio(s),
+        },
+        angle_from_vertical: angle,
+        anisotropy,
+        hydrate_fraction: crate::stages::grow::hydrate_area(s) / s.box_area(),
+    }
+}
+
+fn read_path(
+    ctx: &FigureContext,
+    results: &[StageResult],
+    spec: &PipelineSpec,
+    b: Branch,
+) -> Result<Path> {
+    let cache = ctx.cache();
+    let mut curve = Vec::new();
+    let mut stations = Vec::new();
+    let mut last = None;
+    for label in b.labels(spec) {
+        let id = FigureContext::stage_id(results, &label)?;
+        let s = cache.load(&id)?.scene;
+        stations.push(station(&label, &s));
+        if label == "settle" {
+            // The path starts at the settled sample (its own loading from
+            // the loose packing is not part of either history).
+            last = Some(s);
+            continue;
+        }
+        let grains = grain_area(&s);
+        let tel = cache.telemetry(&id)?;
+        let scalars = read_scalars(&tel)?;
+        // Hydrate area per record: the growth channel during growth, else
+        // the (unchanging) amount of the checkpoint.
+        let hydrate: Vec<f64> = if label.contains("grow") || label == "nucleate" {
+            read_records::<GrowthRecord>(&tel, GROWTH)?
+                .iter()
+                .map(|r| r.hydrate_area)
+                .collect()
+        } else {
+            vec![crate::stages::grow::hydrate_area(&s); scalars.len()]
+        };
+        let pts: Vec<Point> = scalars
+            .iter()
+            .zip(&hydrate)
+            .map(|(r, h)| {
+                let box_area = (grains + h) / (1.0 - r.porosity);
+                Point {
+                    sv: 0.5 * (r.stress_top + r.stress_bottom),
+                    sh: 0.5 * (r.stress_left + r.stress_right),
+                    e: (box_area - grains) / grains,
+                }
+            })
+            .collect();
+        let smooth = |f: &dyn Fn(&Point) -> f64| {
+            let v: Vec<f64> = pts.iter().map(f).collect();
+            moving_average(&v, SMOOTH.min(v.len().max(1)))
+        };
+        let (sv, sh, e) = (smooth(&|p| p.sv), smooth(&|p| p.sh), smooth(&|p| p.e));
+        // At most 300 points a stage in the figure and CSV.
+        let every = (sv.len() / 300).max(1);
+        for k in (0..sv.len()).step_by(every) {
+            curve.push(Point {
+                sv: sv[k],
+                sh: sh[k],
+                e: e[k],
+            });
+        }
+        last = Some(s);
+    }
+    Ok(Path {
+        branch: b,
+        curve,
+        stations,
+        final_scene: last.context("empty branch")?,
+    })
+}
+
+fn paths_for(ctx: &FigureContext, sets: &[String]) -> Result<Vec<Path>> {
+    let spec = PipelineSpec::load(&ctx.pipelines.join(PIPELINE), ctx.scale, &[])?;
+    let results = ctx.pipeline_with(PIPELINE, sets)?;
+    Branch::ALL
+        .iter()
+        .map(|&b| read_path(ctx, &results, &spec, b))
+        .collect()
+}
+
+fn paths(ctx: &FigureContext) -> Result<Vec<Path>> {
+    paths_for(ctx, &[])
+}
+
+/// The thesis' claims of one sample, in numbers.
+#[derive(Clone, Copy, Debug)]
+struct Claims {
+    /// Void ratio rise during early growth and during late growth.
+    de_early_growth: f64,
+    de_late_growth: f64,
+    /// Void-ratio change in the first load step (10 → 20 kPa), early
+    /// branch and reference (the collapse).
+    de_first_load_early: f64,
+    de_first_load_reference: f64,
+    /// Final void ratios.
+    e_final_early: f64,
+    e_final_late: f64,
+    e_final_reference: f64,
+    /// σv − σh (walls) at the end of loading: reference, early; late
+    /// before and after its growth.
+    q_final_reference: f64,
+    q_final_early: f64,
+    q_late_before_growth: f64,
+    q_late_after_growth: f64,
+    /// Final major principal stress angle from vertical (Love–Weber).
+    angle_final_early: f64,
+    angle_final_late: f64,
+    angle_final_reference: f64,
+}
+
+fn st<'a>(p: &'a Path, label: &str) -> &'a Station {
+    p.stations
+        .iter()
+        .find(|s| s.label == label)
+        .expect("station on its branch")
+}
+
+fn claims(paths: &[Path]) -> Claims {
+    let (e, l, r) = (&paths[0], &paths[1], &paths[2]);
+    Claims {
+        de_early_growth: st(e, "early_grow_4").walls.e - st(e, "nucleate").walls.e,
+        de_late_growth: st(l, "late_grow_4").walls.e - st(l, "late_load_4").walls.e,
+        de_first_load_early: st(e, "early_load_1").walls.e - st(e, "early_grow_4").walls.e,
+        de_first_load_reference: st(r, "reference_load_1").walls.e - st(r, "settle").walls.e,
+        e_final_early: st(e, "early_load_4").walls.e,
+        e_final_late: st(l, "late_grow_4").walls.e,
+        e_final_reference: st(r, "reference_load_4").walls.e,
+        q_final_reference: st(r, "reference_load_4").walls.q(),
+        q_final_early: st(e, "early_load_4").walls.q(),
+        q_late_before_growth: st(l, "late_load_4").walls.q(),
+        q_late_after_growth: st(l, "late_grow_4").walls.q(),
+        angle_final_early: st(e, "early_load_4").angle_from_vertical,
+        angle_final_late: st(l, "late_grow_4").angle_from_vertical,
+        angle_final_reference: st(r, "reference_load_4").angle_from_vertical,
+    }
+}
+
+impl Claims {
+    /// (claim, quantity, value) rows.
+    fn rows(&self) -> Vec<(&'static str, &'static str, f64)> {
+        vec![
+            (
+                "growth raises the void ratio",
+                "Δe during early growth (10 kPa)",
+                self.de_early_growth,
+            ),
+            (
+                "growth raises the void ratio",
+                "Δe during late growth (160 kPa)",
+                self.de_late_growth,
+            ),
+            (
+                "early growth: consolidation starts with a collapse",
+                "Δe of the first load step 10→20 kPa, early",
+                self.de_first_load_early,
+            ),
+            (
+                "early growth: consolidation starts with a collapse",
+                "Δe of the first load step 10→20 kPa, reference",
+                self.de_first_load_reference,
+            ),
+            (
+                "both end near the same point",
+                "final e, early",
+                self.e_final_early,
+            ),
+            (
+                "both end near the same point",
+                "final e, late",
+                self.e_final_late,
+            ),
+            (
+                "both end near the same point",
+                "final e, early − late",
+                self.e_final_early - self.e_final_late,
+            ),
+            (
+                "both end near the same point",
+                "final e, reference",
+                self.e_final_reference,
+            ),
+            (
+                "early hydrate stops deviatoric stress building up",
+                "σv − σh at 160 kPa, reference (Pa)",
+                self.q_final_reference,
+            ),
+            (
+                "early hydrate stops deviatoric stress building up",
+                "σv − σh at 160 kPa, early (Pa)",
+                self.q_final_early,
+            ),
+            (
+                "late growth reverses it",
+                "σv − σh before late growth (Pa)",
+                self.q_late_before_growth,
+            ),
+            (
+                "late growth reverses it",
+                "σv − σh after late growth (Pa)",
+                self.q_late_after_growth,
+            ),
+            (
+                "final major principal stress direction differs",
+                "angle from vertical, early (°)",
+                self.angle_final_early,
+            ),
+            (
+                "final major principal stress direction differs",
+                "angle from vertical, late (°)",
+                self.angle_final_late,
+            ),
+            (
+                "final major principal stress direction differs",
+                "angle from vertical, reference (°)",
+                self.angle_final_reference,
+            ),
+        ]
+    }
+}
+
+fn write_claims(ctx: &FigureContext, id: &str, c: &Claims) -> Result<()> {
+    let rows: Vec<Vec<String>> = c
+        .rows()
+        .into_iter()
+        .map(|(claim, q, v)| vec![claim.to_string(), q.to_string(), format!("{v:.6e}")])
+        .collect();
+    write_table(
+        &ctx.out,
+        &format!("{id}-claims"),
+        &["thesis claim", "measured quantity", "value"],
+        &rows,
+    )
+}
+
+/// p1-f6: the oedometer after late growth — grains grey, hydrate blue,
+/// contact forces black (width ∝ force).
+pub fn sample(ctx: &FigureContext, id: &str) -> Result<()> {
+    let ps = paths(ctx)?;
+    let s = &ps[1].final_scene;
+    let p = &s.particles;
+    let disks = disks_of(p, |i| {
+        if p.kind[i] == ParticleKind::Hydrate {
+            HYDRATE
+        } else {
+            RGBColor(200, 195, 185)
+        }
+    });
+    let w = &s.walls.walls;
+    let last = ps[1].stations.last().expect("station");
+    let plot = ScenePlot {
+        title: format!(
+            "late growth: hydrate (blue) {:.1} % of the cell at σv = {:.0} kPa, e = {:.3}; cell {:.2} mm wide",
+            100.0 * last.hydrate_fraction,
+            last.walls.sv / 1e3,
+            last.walls.e,
+            s.walls.width() * 1e3
+        ),
+        bounds: (w[LEFT].position, w[RIGHT].position, w[BOTTOM].position, w[TOP].position),
+        disks,
+        dashed: vec![],
+        segments: force_segments(s, 0.5),
+    };
+    scene_figure(&ctx.out, id, 900, &plot)?;
+    write_csv(
+        &ctx.out,
+        id,
+        &[
+            "grains",
+            "hydrate_disks",
+            "hydrate_fraction",
+            "sigma_v_Pa",
+            "sigma_h_Pa",
+            "void_ratio",
+        ],
+        &[vec![
+            p.kind
+                .iter()
+                .filter(|k| **k != ParticleKind::Hydrate)
+                .count() as f64,
+            p.kind
+                .iter()
+                .filter(|k| **k == ParticleKind::Hydrate)
+                .count() as f64,
+            last.hydrate_fraction,
+            last.walls.sv,
+            last.walls.sh,
+            last.walls.e,
+        ]],
+    )
+}
+
+fn curve_rows(ps: &[Path]) -> Vec<Vec<f64>> {
+    let mut rows = Vec::new();
+    for (k, p) in ps.iter().enumerate() {
+        for c in &p.curve {
+            rows.push(vec![k as f64, c.sv, c.sh, c.e, c.q(), c.p()]);
+        }
+    }
+    rows
+}
+
+const CURVE_HEADER: [&str; 6] = [
+    "branch (0 early, 1 late, 2 reference)",
+    "sigma_v_Pa",
+    "sigma_h_Pa",
+    "void_ratio",
+    "q_Pa (sigma_v - sigma_h)",
+    "p_Pa ((sigma_v + sigma_h)/2)",
+];
+
+/// p1-f7: void ratio vs vertical stress along both paths and the
+/// reference; checkpoints as markers.
+pub fn void_ratio_path(ctx: &FigureContext, id: &str) -> Result<()> {
+    let ps = paths(ctx)?;
+    let c = claims(&ps);
+    let mut series = Vec::new();
+    for p in &ps {
+        series.push(Series::line(
+            p.branch.name(),
+            p.curve.iter().map(|c| (c.sv / 1e3, c.e)).collect(),
+            p.branch.colour(),
+        ));
+        series.push(Series::markers(
+            "",
+            p.stations
+                .iter()
+                .map(|s| (s.walls.sv / 1e3, s.walls.e))
+                .collect(),
+            p.branch.colour(),
+        ));
+    }
+    let mut panel = Panel {
+        title: format!(
+            "void ratio of the sediment: Δe growth early {:+.3}, late {:+.3}; final e early − late {:+.3}",
+            c.de_early_growth,
+            c.de_late_growth,
+            c.e_final_early - c.e_final_late
+        ),
+        x_label: "vertical stress σv (kPa, walls)".into(),
+        y_label: "void ratio e = (cell − grains)/grains (–)".into(),
+        x_range: (7.0, 250.0),
+        series,
+        log_x: true,
+        ..Panel::default()
+    };
+    panel.fit_y(0.08);
+    line_figure(&ctx.out, id, &[panel])?;
+    write_csv(&ctx.out, id, &CURVE_HEADER, &curve_rows(&ps))?;
+    write_claims(ctx, id, &c)
+}
+
+/// p1-f8: deviatoric (σv − σh) vs mean stress along both paths.
+pub fn stress_path(ctx: &FigureContext, id: &str) -> Result<()> {
+    let ps = paths(ctx)?;
+    let c = claims(&ps);
+    let mut series = Vec::new();
+    for p in &ps {
+        series.push(Series::line(
+            p.branch.name(),
+            p.curve.iter().map(|c| (c.p() / 1e3, c.q() / 1e3)).collect(),
+            p.branch.colour(),
+        ));
+        series.push(Series::markers(
+            "",
+            p.stations
+                .iter()
+                .map(|s| (s.walls.p() / 1e3, s.walls.q() / 1e3))
+                .collect(),
+            p.branch.colour(),
+        ));
+    }
+    let mut panel = Panel {
+        title: format!(
+            "σv − σh at 160 kPa: reference {:.1}, early {:.1} kPa; late {:.1} → {:.1} kPa by its growth",
+            c.q_final_reference / 1e3,
+            c.q_final_early / 1e3,
+            c.q_late_before_growth / 1e3,
+            c.q_late_after_growth / 1e3
+        ),
+        x_label: "mean stress (σv + σh)/2 (kPa, walls)".into(),
+        y_label: "deviatoric stress σv − σh (kPa, walls)".into(),
+        x_range: (0.0, 200.0),
+        series,
+        ..Panel::default()
+    };
+    panel.fit_y(0.08);
+    line_figure(&ctx.out, id, &[panel])?;
+    write_csv(&ctx.out, id, &CURVE_HEADER, &curve_rows(&ps))?;
+    write_claims(ctx, id, &c)
+}
+
+/// p1-principal: the major principal stress direction (Love–Weber, from
+/// vertical) at every checkpoint of both paths, and the anisotropy.
+pub fn principal_direction(ctx: &FigureContext, id: &str) -> Result<()> {
+    let ps = paths(ctx)?;
+    let c = claims(&ps);
+    let mut angle = Vec::new();
+    let mut aniso = Vec::new();
+    let mut rows = Vec::new();
+    for (k, p) in ps.iter().enumerate() {
+        let xs = 0..p.stations.len();
+        angle.push(Series::line(
+            p.branch.name(),
+            xs.clone()
+                .zip(&p.stations)
+                .map(|(i, s)| (i as f64, s.angle_from_vertical))
+                .collect(),
+            p.branch.colour(),
+        ));
+        angle.push(Series::markers(
+            "",
+            xs.clone()
+                .zip(&p.stations)
+                .map(|(i, s)| (i as f64, s.angle_from_vertical))
+                .collect(),
+            p.branch.colour(),
+        ));
+        aniso.push(Series::line(
+            p.branch.name(),
+            xs.clone()
+                .zip(&p.stations)
+                .map(|(i, s)| (i as f64, s.anisotropy))
+                .collect(),
+            p.branch.colour(),
+        ));
+        for (i, s) in p.stations.iter().enumerate() {
+            rows.push(vec![
+                k as f64,
+                i as f64,
+                s.walls.sv,
+                s.walls.sh,
+                s.hydrate_fraction,
+                s.angle_from_vertical,
+                s.anisotropy,
+            ]);
+        }
+    }
+    let n = ps.iter().map(|p| p.stations.len()).max().unwrap_or(1) as f64;
+    let a = Panel {
+        title: format!(
+            "(a) major principal stress from vertical: final early {:.0}°, late {:.0}°, reference {:.0}°",
+            c.angle_final_early, c.angle_final_late, c.angle_final_reference
+        ),
+        x_label: "checkpoint along the path (0 settled; early: 2–5 growth, 6–9 loads; late: 2–5 loads, 6–9 growth)".into(),
+        y_label: "angle from vertical (°)".into(),
+        x_range: (-0.3, n - 0.7),
+        y_range: (-95.0, 95.0),
+        series: angle,
+        ..Panel::default()
+    };
+    let mut b = Panel {
+        title: "(b) stress anisotropy of the contact tensor".into(),
+        x_label: "checkpoint along the path (as in a)".into(),
+        y_label: "(σ1 − σ3)/(σ1 + σ3) (–)".into(),
+        x_range: (-0.3, n - 0.7),
+        series: aniso,
+        ..Panel::default()
+    };
+    b.fit_y(0.1);
+    line_figure(&ctx.out, id, &[a, b])?;
+    write_csv(
+        &ctx.out,
+        id,
+        &[
+            "branch (0 early, 1 late, 2 reference)",
+            "checkpoint",
+            "sigma_v_Pa",
+            "sigma_h_Pa",
+            "hydrate_fraction",
+            "major_principal_angle_from_vertical_deg",
+            "anisotropy",
+        ],
+        &rows,
+    )?;
+    write_claims(ctx, id, &c)
+}
+
+pub const SEEDS: [u64; 4] = [1, 2, 3, 4];
+
+/// p1-seeds (`make figures-sweep`): every claim over packing and growth
+/// seeds 1 … 4 — mean, standard deviation, 95 % interval of the mean.
+pub fn seeds(ctx: &FigureContext, id: &str) -> Result<()> {
+    let spec = PipelineSpec::load(&ctx.pipelines.join(PIPELINE), ctx.scale, &[])?;
+    let grows: Vec<String> = spec
+        .stages
+        .iter()
+        .filter(|s| s.params.kind() == "grow")
+        .map(|s| s.label.clone())
+        .collect();
+    let members: Vec<Vec<String>> = SEEDS
+        .iter()
+        .map(|&s| {
+            let mut v = vec![format!("prepare.seed={}", 2006 + s)];
+            v.extend(grows.iter().map(|g| format!("{g}.seed={s}")));
+            v
+        })
+        .collect();
+    ctx.pipelines_with(PIPELINE, &members)?;
+    let all: Vec<Claims> = members
+        .iter()
+        .map(|m| paths_for(ctx, m).map(|p| claims(&p)))
+        .collect::<Result<_>>()?;
+    let t = t_quantile(0.95, (all.len() - 1) as f64);
+    let mut rows = Vec::new();
+    for (k, (claim, q, _)) in all[0].rows().into_iter().enumerate() {
+        let v: Vec<f64> = all.iter().map(|c| c.rows()[k].2).collect();
+        let (m, sd_pop) = mean_sd(&v);
+        let sd = sd_pop * (v.len() as f64 / (v.len() as f64 - 1.0)).sqrt();
+        let half = t * sd / (v.len() as f64).sqrt();
+        let mut r = vec![claim.to_string(), q.to_string()];
+        r.extend(v.iter().map(|x| format!("{x:.4e}")));
+        r.extend([
+            format!("{m:.4e}"),
+            format!("{sd:.4e}"),
+            format!("{:.4e}", m - half),
+            format!("{:.4e}", m + half),
+        ]);
+        rows.push(r);
+    }
+    let mut header = vec!["thesis claim".to_string(), "measured quantity".to_string()];
+    header.extend(SEEDS.iter().map(|s| format!("seed {s}")));
+    header.extend(["mean", "sd", "mean_lo95", "mean_hi95"].map(String::from));
+    let h: Vec<&str> = header.iter().map(String::as_str).collect();
+    write_table(&ctx.out, id, &h, &rows)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::principal;
+    use nalgebra::Matrix2;
+
+    #[test]
+    fn principal_direction_from_vertical() {
+        assert!((principal(Matrix2::new(1.0, 0.0, 0.0, 2.0)).0).abs() < 1e-12);
+        assert!((principal(Matrix2::new(2.0, 0.0, 0.0, 1.0)).0 - 90.0).abs() < 1e-12);
+        // Major axis at 45° from +x is 45° from vertical (towards +x: −45°).
+        let (a, r) = principal(Matrix2::new(1.5, 0.5, 0.5, 1.5));
+        assert!((a + 45.0).abs() < 1e-9, "{a}");
+        assert!((r - 0.5 / 1.5).abs() < 1e-12);
+    }
+}
