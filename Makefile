@@ -8,7 +8,7 @@ JOBS   ?= 2
 OUT    ?= $(if $(filter smoke,$(SCALE)),figures/smoke,figures)
 BIN    := target/release/clathrate
 
-.PHONY: all build test figures figures-smoke bench bench-peer lint fmt clean-cache
+.PHONY: all build test figures figures-sweep figures-smoke bench bench-peer lint fmt clean-cache
 
 all: build
 
@@ -22,6 +22,12 @@ test:
 # Runs every pipeline (cached in data/cache) and writes $(OUT) (PNG + SVG + CSV).
 figures: build
 	$(BIN) figures --scale $(SCALE) $(if $(THREADS),--threads $(THREADS)) --jobs $(JOBS) --out $(OUT) --cache data/cache
+
+# The sweeps that do not fit the full-scale budget of `make figures`: the
+# oedometer claims over three seeds (p1-seeds) and the fabric sweep of
+# plate lengths 1..5 x three stresses x three seeds (p3-f8-sweep).
+figures-sweep: build
+	$(BIN) figures --scale $(SCALE) $(if $(THREADS),--threads $(THREADS)) --jobs $(JOBS) --out $(OUT) --cache data/cache --only p1-seeds --only p3-f8-sweep
 
 figures-smoke:
 	$(MAKE) figures SCALE=smoke

@@ -44,10 +44,11 @@ fn oedometer_branches_share_the_trunk_and_end_with_the_same_hydrate() {
     assert_eq!(parent("early_grow_1"), id(&all, "nucleate"));
     assert_eq!(parent("reference_load_1"), id(&all, "settle"));
     assert_eq!(parent("late_grow_1"), id(&all, "late_load_4"));
+    assert_eq!(parent("early_load_1"), id(&all, "early_relax"));
     // Same hydrate amount at the end of both branches (each grow stage stops
     // at its target area; the loads do not change it).
     let early = hydrate_area(&load(dir.path(), id(&all, "early_load_4")));
-    let late = hydrate_area(&load(dir.path(), id(&all, "late_grow_4")));
+    let late = hydrate_area(&load(dir.path(), id(&all, "late_relax")));
     assert!(
         early > 0.0 && (early - late).abs() < 0.01 * early,
         "{early} vs {late}"
@@ -62,11 +63,24 @@ fn oedometer_branches_share_the_trunk_and_end_with_the_same_hydrate() {
         dir.path(),
         Some(1),
         &[],
-        Some("late_grow_4"),
+        Some("late_relax"),
     );
     assert!(late.iter().all(|s| s.hit), "{late:?}");
     assert!(!late.iter().any(|s| s.label.starts_with("early")));
     assert_eq!(late.first().unwrap().label, "prepare");
+
+    // `status` follows the tree: with late_grow_4 changed, that stage and
+    // the one after it (late_relax, its descendant) miss — blamed on the
+    // changed params and on the miss above — and nothing else does.
+    let mut o = clathrate::pipeline::RunOptions::new(dir.path(), clathrate::pipeline::Scale::Smoke);
+    o.sets = vec!["late_grow_4.seed=2".into()];
+    let st = clathrate::pipeline::status::status(&oedometer_hydrate(), &o).unwrap();
+    for s in &st {
+        let miss = s.label == "late_grow_4" || s.label == "late_relax";
+        assert_eq!(s.hit.is_none(), miss, "{}: {}", s.label, s.reason);
+    }
+    let relax = st.iter().find(|s| s.label == "late_relax").unwrap();
+    assert!(relax.reason.contains("late_grow_4"), "{}", relax.reason);
 
     // A changed late growth reruns the late growth only: the trunk, both
     // loads and the early branch hit.
@@ -78,7 +92,8 @@ fn oedometer_branches_share_the_trunk_and_end_with_the_same_hydrate() {
         None,
     );
     for s in &changed {
-        assert_eq!(s.hit, s.label != "late_grow_4", "{}", s.label);
+        let rerun = s.label == "late_grow_4" || s.label == "late_relax";
+        assert_eq!(s.hit, !rerun, "{}", s.label);
     }
 }
 

@@ -14,14 +14,15 @@
 //! figures-sweep` the full one (`p3-f8-sweep`, [`SweepSize::Full`]).
 
 use super::plot::{line_figure, render, write_csv, write_table, Panel, Series, FAMILY};
-use super::scene_plot::{body_colour, disks_of, force_segments, scene_figure, ScenePlot};
+use super::scene_plot::{
+    body_colour, box_bounds, disks_of, force_segments, scene_figure, ScenePlot,
+};
 use super::shells::HYDRATE;
 use super::FigureContext;
 use crate::analysis::fabric::{body_of, Fabric, Raster};
 use crate::analysis::statistics::{fisher_greater, line_fit, mean_sd, wilson95, LineFit};
-use crate::model::walls::{BOTTOM, LEFT, RIGHT, TOP};
 use crate::model::{ParticleKind, Scene};
-use crate::pipeline::{PipelineSpec, StageResult};
+use crate::pipeline::{PipelineSpec, Scale, StageResult};
 use anyhow::{anyhow, Context, Result};
 use plotters::prelude::*;
 use plotters::style::RGBColor;
@@ -40,9 +41,9 @@ pub const STRESSES: [f64; 3] = [50e3, 100e3, 200e3];
 /// How many members the sweep has.
 #[derive(Clone, Copy, PartialEq, Eq)]
 pub enum SweepSize {
-    /// `make figures`: plate lengths 1, 3, 5 × three stresses × two seeds.
+    /// `make figures`: plate lengths 1, 3, 5 × three stresses × one seed.
     Figures,
-    /// `make figures-sweep`: lengths 1 … 5 × three stresses × four seeds.
+    /// `make figures-sweep`: lengths 1 … 5 × three stresses × three seeds.
     Full,
 }
 
@@ -53,10 +54,13 @@ impl SweepSize {
             SweepSize::Full => vec![1, 2, 3, 4, 5],
         }
     }
-    fn seeds(self) -> Vec<u64> {
-        match self {
-            SweepSize::Figures => vec![1, 2],
-            SweepSize::Full => vec![1, 2, 3, 4],
+    /// Seeds per cell (the full sweep at smoke scale has fewer: it is
+    /// there to be tried, not measured).
+    fn seeds(self, scale: Scale) -> Vec<u64> {
+        match (self, scale) {
+            (SweepSize::Figures, _) => vec![1],
+            (SweepSize::Full, Scale::Smoke) => vec![1, 2],
+            (SweepSize::Full, Scale::Full) => vec![1, 2, 3],
         }
     }
 }
@@ -126,9 +130,9 @@ fn sets_of(m: Member, grows: &[String]) -> Vec<String> {
     v
 }
 
-fn members(size: SweepSize) -> Vec<Member> {
+fn members(size: SweepSize, scale: Scale) -> Vec<Member> {
     let mut out = Vec::new();
-    for &seed in &size.seeds() {
+    for &seed in &size.seeds(scale) {
         for &length in &size.lengths() {
             for &stress in &STRESSES {
                 out.push(Member {
@@ -170,7 +174,7 @@ fn read_run(
 /// Run (or reuse) every member, `jobs` at a time, and read their fabric.
 fn sweep(ctx: &FigureContext, size: SweepSize) -> Result<Vec<Run>> {
     let grows = grow_labels(ctx)?;
-    let ms = members(size);
+    let ms = members(size, ctx.scale);
     let sets: Vec<Vec<String>> = ms.iter().map(|&m| sets_of(m, &grows)).collect();
     let results = ctx.pipelines_with(PIPELINE, &sets)?;
     ms.iter()
@@ -205,7 +209,6 @@ pub fn sample(ctx: &FigureContext, id: &str) -> Result<()> {
             body_colour(p.clump[i], 0.55)
         }
     });
-    let w = &s.walls.walls;
     let f = run.last();
     let plot = ScenePlot {
         title: format!(
@@ -214,12 +217,7 @@ pub fn sample(ctx: &FigureContext, id: &str) -> Result<()> {
             f.ratio,
             s.walls.width() * 1e6
         ),
-        bounds: (
-            w[LEFT].position,
-            w[RIGHT].position,
-            w[BOTTOM].position,
-            w[TOP].position,
-        ),
+        bounds: box_bounds(&s),
         disks,
         dashed: vec![],
         segments: force_segments(&s, 0.3),
@@ -421,6 +419,31 @@ pub fn ellipses(ctx: &FigureContext, id: &str) -> Result<()> {
     )
 }
 
+/// Columns of one fabric measurement of a member (p3-f7, p3-f8).
+const FABRIC_COLUMNS: [&str; 8] = [
+    "plate_length",
+    "stress_Pa",
+    "seed",
+    "hydrate_fraction",
+    "R",
+    "a_m",
+    "b_m",
+    "angle_deg_from_horizontal",
+];
+
+fn fabric_row(m: Member, fraction: f64, f: &Fabric) -> Vec<f64> {
+    vec![
+        m.length as f64,
+        m.stress,
+        m.seed as f64,
+        fraction,
+        f.ratio,
+        f.a,
+        f.b,
+        signed_angle(f.angle_deg),
+    ]
+}
+
 /// The major axis' angle from horizontal in (−90°, 90°].
 fn signed_angle(deg: f64) -> f64 {
     if deg > 90.0 {
@@ -479,34 +502,11 @@ pub fn ratio_vs_area(ctx: &FigureContext, id: &str) -> Result<()> {
     }
     for r in &runs {
         for (a, f) in &r.path {
-            rows.push(vec![
-                r.m.length as f64,
-                r.m.stress,
-                r.m.seed as f64,
-                *a,
-                f.ratio,
-                f.a,
-                f.b,
-                signed_angle(f.angle_deg),
-            ]);
+            rows.push(fabric_row(r.m, *a, f));
         }
     }
     line_figure(&ctx.out, id, &panels)?;
-    write_csv(
-        &ctx.out,
-        id,
-        &[
-            "plate_length",
-            "stress_Pa",
-            "seed",
-            "hydrate_fraction",
-            "R",
-            "a_m",
-            "b_m",
-            "angle_deg_from_horizontal",
-        ],
-        &rows,
-    )
+    write_csv(&ctx.out, id, &FABRIC_COLUMNS, &rows)
 }
 
 /// The claims of the sweep in numbers.
@@ -635,36 +635,14 @@ fn final_ratios(ctx: &FigureContext, id: &str, size: SweepSize) -> Result<()> {
     let rows: Vec<Vec<f64>> = runs
         .iter()
         .map(|r| {
-            let f = r.last();
-            vec![
-                r.m.length as f64,
-                r.m.stress,
-                r.m.seed as f64,
-                r.path.last().expect("grow").0,
-                f.ratio,
-                f.a,
-                f.b,
-                signed_angle(f.angle_deg),
-                (f.ratio > LAYERED) as u8 as f64,
-            ]
+            let mut row = fabric_row(r.m, r.path.last().expect("grow").0, r.last());
+            row.push((r.last().ratio > LAYERED) as u8 as f64);
+            row
         })
         .collect();
-    write_csv(
-        &ctx.out,
-        id,
-        &[
-            "plate_length",
-            "stress_Pa",
-            "seed",
-            "hydrate_fraction",
-            "R",
-            "a_m",
-            "b_m",
-            "angle_deg_from_horizontal",
-            "layered",
-        ],
-        &rows,
-    )?;
+    let mut header = FABRIC_COLUMNS.to_vec();
+    header.push("layered");
+    write_csv(&ctx.out, id, &header, &rows)?;
     write_summary(ctx, id, &runs, &st, &lengths)
 }
 

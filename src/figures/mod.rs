@@ -279,7 +279,7 @@ pub const FIGURES: &[Figure] = &[
     },
     Figure {
         id: "p1-seeds",
-        caption: "The oedometer claims over packing and growth seeds 1..4: mean, sd, 95 % interval (make figures-sweep)",
+        caption: "The oedometer claims over packing and growth seeds 1..3: mean, sd, 95 % interval (make figures-sweep)",
         make: oedometer_hydrate::seeds,
     },
     Figure {
@@ -319,12 +319,12 @@ pub const FIGURES: &[Figure] = &[
     },
     Figure {
         id: "p3-f8",
-        caption: "Final aspect ratio vs plate length and vs stress (reduced sweep: lengths 1, 3, 5, two seeds), fitted slopes with 95 % intervals",
+        caption: "Final aspect ratio vs plate length and vs stress (reduced sweep: lengths 1, 3, 5, seed 1), fitted slopes with 95 % intervals",
         make: fabric::final_ratio,
     },
     Figure {
         id: "p3-f8-sweep",
-        caption: "p3-f8 over the full sweep: plate lengths 1..5 x three stresses x four seeds (make figures-sweep)",
+        caption: "p3-f8 over the full sweep: plate lengths 1..5 x three stresses x three seeds (make figures-sweep)",
         make: fabric::final_ratio_full_sweep,
     },
     Figure {

@@ -11,16 +11,15 @@
 //! sediment's, e = (box − grains) / grains: hydrate fills pore space.
 //!
 //! Where the thesis ran one sample, `make figures-sweep` (`p1-seeds`)
-//! runs the packing and growth seeds 1 … 4 and reports each claim's mean
+//! runs the packing and growth seeds 1 … 3 and reports each claim's mean
 //! and spread.
 
 use super::plot::{line_figure, write_csv, write_table, Panel, Series};
-use super::scene_plot::{disks_of, force_segments, scene_figure, ScenePlot};
+use super::scene_plot::{box_bounds, disks_of, force_segments, scene_figure, ScenePlot};
 use super::shells::HYDRATE;
 use super::FigureContext;
 use crate::analysis::statistics::{mean_sd, moving_average, t_quantile};
 use crate::analysis::stress::contact_stress;
-use crate::model::walls::{BOTTOM, LEFT, RIGHT, TOP};
 use crate::model::{ParticleKind, Scene};
 use crate::pipeline::{PipelineSpec, StageResult};
 use crate::stages::grow::{GrowthRecord, TOPIC as GROWTH};
@@ -62,7 +61,7 @@ impl Branch {
     fn labels(self, spec: &PipelineSpec) -> Vec<String> {
         let last = match self {
             Branch::Early => "early_load_4",
-            Branch::Late => "late_grow_4",
+            Branch::Late => "late_relax",
             Branch::Reference => "reference_load_4",
         };
         let mut at = spec.stages.iter().position(|s| s.label == last);
@@ -252,6 +251,9 @@ struct Claims {
     /// branch and reference (the collapse).
     de_first_load_early: f64,
     de_first_load_reference: f64,
+    /// Void-ratio change over the whole loading 10 → 160 kPa.
+    de_loading_early: f64,
+    de_loading_reference: f64,
     /// Final void ratios.
     e_final_early: f64,
     e_final_late: f64,
@@ -278,19 +280,21 @@ fn st<'a>(p: &'a Path, label: &str) -> &'a Station {
 fn claims(paths: &[Path]) -> Claims {
     let (e, l, r) = (&paths[0], &paths[1], &paths[2]);
     Claims {
-        de_early_growth: st(e, "early_grow_4").walls.e - st(e, "nucleate").walls.e,
-        de_late_growth: st(l, "late_grow_4").walls.e - st(l, "late_load_4").walls.e,
-        de_first_load_early: st(e, "early_load_1").walls.e - st(e, "early_grow_4").walls.e,
+        de_early_growth: st(e, "early_relax").walls.e - st(e, "nucleate").walls.e,
+        de_late_growth: st(l, "late_relax").walls.e - st(l, "late_load_4").walls.e,
+        de_first_load_early: st(e, "early_load_1").walls.e - st(e, "early_relax").walls.e,
         de_first_load_reference: st(r, "reference_load_1").walls.e - st(r, "settle").walls.e,
+        de_loading_early: st(e, "early_load_4").walls.e - st(e, "early_relax").walls.e,
+        de_loading_reference: st(r, "reference_load_4").walls.e - st(r, "settle").walls.e,
         e_final_early: st(e, "early_load_4").walls.e,
-        e_final_late: st(l, "late_grow_4").walls.e,
+        e_final_late: st(l, "late_relax").walls.e,
         e_final_reference: st(r, "reference_load_4").walls.e,
         q_final_reference: st(r, "reference_load_4").walls.q(),
         q_final_early: st(e, "early_load_4").walls.q(),
         q_late_before_growth: st(l, "late_load_4").walls.q(),
-        q_late_after_growth: st(l, "late_grow_4").walls.q(),
+        q_late_after_growth: st(l, "late_relax").walls.q(),
         angle_final_early: st(e, "early_load_4").angle_from_vertical,
-        angle_final_late: st(l, "late_grow_4").angle_from_vertical,
+        angle_final_late: st(l, "late_relax").angle_from_vertical,
         angle_final_reference: st(r, "reference_load_4").angle_from_vertical,
     }
 }
@@ -318,6 +322,16 @@ impl Claims {
                 "early growth: consolidation starts with a collapse",
                 "Δe of the first load step 10→20 kPa, reference",
                 self.de_first_load_reference,
+            ),
+            (
+                "early growth: consolidation starts with a collapse",
+                "Δe of the loading 10→160 kPa, early",
+                self.de_loading_early,
+            ),
+            (
+                "early growth: consolidation starts with a collapse",
+                "Δe of the loading 10→160 kPa, reference",
+                self.de_loading_reference,
             ),
             (
                 "both end near the same point",
@@ -405,7 +419,6 @@ pub fn sample(ctx: &FigureContext, id: &str) -> Result<()> {
             RGBColor(200, 195, 185)
         }
     });
-    let w = &s.walls.walls;
     let last = ps[1].stations.last().expect("station");
     let plot = ScenePlot {
         title: format!(
@@ -415,7 +428,7 @@ pub fn sample(ctx: &FigureContext, id: &str) -> Result<()> {
             last.walls.e,
             s.walls.width() * 1e3
         ),
-        bounds: (w[LEFT].position, w[RIGHT].position, w[BOTTOM].position, w[TOP].position),
+        bounds: box_bounds(s),
         disks,
         dashed: vec![],
         segments: force_segments(s, 0.5),
@@ -468,27 +481,31 @@ const CURVE_HEADER: [&str; 6] = [
     "p_Pa ((sigma_v + sigma_h)/2)",
 ];
 
+/// Each path as a line (its smoothed telemetry) with its checkpoints as
+/// markers, in the coordinates `xy` of a state.
+fn path_series(ps: &[Path], xy: impl Fn(&Point) -> (f64, f64)) -> Vec<Series> {
+    let mut series = Vec::new();
+    for p in ps {
+        series.push(Series::line(
+            p.branch.name(),
+            p.curve.iter().map(&xy).collect(),
+            p.branch.colour(),
+        ));
+        series.push(Series::markers(
+            "",
+            p.stations.iter().map(|s| xy(&s.walls)).collect(),
+            p.branch.colour(),
+        ));
+    }
+    series
+}
+
 /// p1-f7: void ratio vs vertical stress along both paths and the
 /// reference; checkpoints as markers.
 pub fn void_ratio_path(ctx: &FigureContext, id: &str) -> Result<()> {
     let ps = paths(ctx)?;
     let c = claims(&ps);
-    let mut series = Vec::new();
-    for p in &ps {
-        series.push(Series::line(
-            p.branch.name(),
-            p.curve.iter().map(|c| (c.sv / 1e3, c.e)).collect(),
-            p.branch.colour(),
-        ));
-        series.push(Series::markers(
-            "",
-            p.stations
-                .iter()
-                .map(|s| (s.walls.sv / 1e3, s.walls.e))
-                .collect(),
-            p.branch.colour(),
-        ));
-    }
+    let series = path_series(&ps, |c| (c.sv / 1e3, c.e));
     let mut panel = Panel {
         title: format!(
             "void ratio of the sediment: Δe growth early {:+.3}, late {:+.3}; final e early − late {:+.3}",
@@ -498,7 +515,14 @@ pub fn void_ratio_path(ctx: &FigureContext, id: &str) -> Result<()> {
         ),
         x_label: "vertical stress σv (kPa, walls)".into(),
         y_label: "void ratio e = (cell − grains)/grains (–)".into(),
-        x_range: (7.0, 250.0),
+        x_range: (
+            0.8 * ps
+                .iter()
+                .flat_map(|p| p.curve.iter().map(|c| c.sv / 1e3))
+                .fold(10.0, f64::min)
+                .max(1.0),
+            250.0,
+        ),
         series,
         log_x: true,
         ..Panel::default()
@@ -513,22 +537,7 @@ pub fn void_ratio_path(ctx: &FigureContext, id: &str) -> Result<()> {
 pub fn stress_path(ctx: &FigureContext, id: &str) -> Result<()> {
     let ps = paths(ctx)?;
     let c = claims(&ps);
-    let mut series = Vec::new();
-    for p in &ps {
-        series.push(Series::line(
-            p.branch.name(),
-            p.curve.iter().map(|c| (c.p() / 1e3, c.q() / 1e3)).collect(),
-            p.branch.colour(),
-        ));
-        series.push(Series::markers(
-            "",
-            p.stations
-                .iter()
-                .map(|s| (s.walls.p() / 1e3, s.walls.q() / 1e3))
-                .collect(),
-            p.branch.colour(),
-        ));
-    }
+    let series = path_series(&ps, |c| (c.p() / 1e3, c.q() / 1e3));
     let mut panel = Panel {
         title: format!(
             "σv − σh at 160 kPa: reference {:.1}, early {:.1} kPa; late {:.1} → {:.1} kPa by its growth",
@@ -563,7 +572,7 @@ pub fn principal_direction(ctx: &FigureContext, id: &str) -> Result<()> {
             p.branch.name(),
             xs.clone()
                 .zip(&p.stations)
-                .map(|(i, s)| (i as f64, s.angle_from_vertical))
+                .map(|(i, s)| (i as f64, s.angle_from_vertical.abs()))
                 .collect(),
             p.branch.colour(),
         ));
@@ -571,7 +580,7 @@ pub fn principal_direction(ctx: &FigureContext, id: &str) -> Result<()> {
             "",
             xs.clone()
                 .zip(&p.stations)
-                .map(|(i, s)| (i as f64, s.angle_from_vertical))
+                .map(|(i, s)| (i as f64, s.angle_from_vertical.abs()))
                 .collect(),
             p.branch.colour(),
         ));
@@ -598,13 +607,15 @@ pub fn principal_direction(ctx: &FigureContext, id: &str) -> Result<()> {
     let n = ps.iter().map(|p| p.stations.len()).max().unwrap_or(1) as f64;
     let a = Panel {
         title: format!(
-            "(a) major principal stress from vertical: final early {:.0}°, late {:.0}°, reference {:.0}°",
-            c.angle_final_early, c.angle_final_late, c.angle_final_reference
+            "(a) tilt of the major principal stress from vertical: final early {:.0}°, late {:.0}°, reference {:.0}°",
+            c.angle_final_early.abs(),
+            c.angle_final_late.abs(),
+            c.angle_final_reference.abs()
         ),
-        x_label: "checkpoint along the path (0 settled; early: 2–5 growth, 6–9 loads; late: 2–5 loads, 6–9 growth)".into(),
-        y_label: "angle from vertical (°)".into(),
+        x_label: "checkpoint (0 settled, 1 nucleated; early: 2–5 growth, 6 relaxed, 7–10 loads; late: 2–5 loads, 6–9 growth, 10 relaxed)".into(),
+        y_label: "tilt from vertical (°; 0 vertical, 90 horizontal)".into(),
         x_range: (-0.3, n - 0.7),
-        y_range: (-95.0, 95.0),
+        y_range: (0.0, 95.0),
         series: angle,
         ..Panel::default()
     };
@@ -635,10 +646,10 @@ pub fn principal_direction(ctx: &FigureContext, id: &str) -> Result<()> {
     write_claims(ctx, id, &c)
 }
 
-pub const SEEDS: [u64; 4] = [1, 2, 3, 4];
+pub const SEEDS: [u64; 3] = [1, 2, 3];
 
 /// p1-seeds (`make figures-sweep`): every claim over packing and growth
-/// seeds 1 … 4 — mean, standard deviation, 95 % interval of the mean.
+/// seeds 1 … 3 — mean, standard deviation, 95 % interval of the mean.
 pub fn seeds(ctx: &FigureContext, id: &str) -> Result<()> {
     let spec = PipelineSpec::load(&ctx.pipelines.join(PIPELINE), ctx.scale, &[])?;
     let grows: Vec<String> = spec

@@ -4,10 +4,9 @@
 //! in one colour each, cycling through browns, yellows and greys.
 
 use super::plot::write_csv;
-use super::scene_plot::{body_colour, disks_of, scene_figure, ScenePlot};
+use super::scene_plot::{body_colour, box_bounds, disks_of, scene_figure, ScenePlot};
 use super::FigureContext;
 use crate::analysis::Summary;
-use crate::model::walls::{BOTTOM, LEFT, RIGHT, TOP};
 use crate::model::Scene;
 use anyhow::Result;
 
@@ -16,15 +15,9 @@ const PIPELINE: &str = "plates.toml";
 fn draw(ctx: &FigureContext, id: &str, title: String, s: &Scene) -> Result<()> {
     let p = &s.particles;
     let disks = disks_of(p, |i| body_colour(p.clump[i], 1.0));
-    let w = &s.walls.walls;
     let plot = ScenePlot {
         title,
-        bounds: (
-            w[LEFT].position,
-            w[RIGHT].position,
-            w[BOTTOM].position,
-            w[TOP].position,
-        ),
+        bounds: box_bounds(s),
         disks,
         dashed: vec![],
         segments: vec![],

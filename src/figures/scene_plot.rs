@@ -93,6 +93,19 @@ pub fn force_segments(s: &crate::model::Scene, max_width: f64) -> Vec<Segment> {
     segments
 }
 
+/// (x0, x1, y0, y1) of the box of `s`: its left, right, bottom and top
+/// walls.
+pub fn box_bounds(s: &crate::model::Scene) -> (f64, f64, f64, f64) {
+    use crate::model::walls::{BOTTOM, LEFT, RIGHT, TOP};
+    let w = &s.walls.walls;
+    (
+        w[LEFT].position,
+        w[RIGHT].position,
+        w[BOTTOM].position,
+        w[TOP].position,
+    )
+}
+
 pub struct ScenePlot {
     pub title: String,
     /// (x0, x1, y0, y1) in metres.
