@@ -136,7 +136,10 @@ pub fn wilson95(k: usize, n: usize) -> (f64, f64) {
     let d = 1.0 + z * z / nf;
     let c = (p + z * z / (2.0 * nf)) / d;
     let h = z * (p * (1.0 - p) / nf + z * z / (4.0 * nf * nf)).sqrt() / d;
-    ((c - h).max(0.0), (c + h).min(1.0))
+    // The bounds are exactly 0 at k = 0 and 1 at k = n (not rounding).
+    let lo = if k == 0 { 0.0 } else { (c - h).max(0.0) };
+    let hi = if k == n { 1.0 } else { (c + h).min(1.0) };
+    (lo, hi)
 }
 
 /// One-sided Fisher exact test that group A (a of na) has a higher

@@ -667,7 +667,14 @@ fn write_summary(
                 .filter(|r| r.m.length == l && r.m.stress == s)
                 .map(|r| r.last().ratio)
                 .collect();
-            let (m, sd) = mean_sd(&rs);
+            let (m, sd_pop) = mean_sd(&rs);
+            // Sample standard deviation (n − 1).
+            let n = rs.len() as f64;
+            let sd = if n > 1.0 {
+                sd_pop * (n / (n - 1.0)).sqrt()
+            } else {
+                0.0
+            };
             let layered = rs.iter().filter(|r| **r > LAYERED).count();
             let (lo, hi) = wilson95(layered, rs.len());
             cells.push(vec![
@@ -690,7 +697,7 @@ fn write_summary(
             "stress_Pa",
             "runs",
             "R_mean",
-            "R_sd",
+            "R_sd (sample)",
             "fraction_layered",
             "fraction_layered_lo95",
             "fraction_layered_hi95",

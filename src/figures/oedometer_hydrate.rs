@@ -375,18 +375,18 @@ impl Claims {
             ),
             (
                 "final major principal stress direction differs",
-                "angle from vertical, early (°)",
-                self.angle_final_early,
+                "tilt from vertical, early (°)",
+                self.angle_final_early.abs(),
             ),
             (
                 "final major principal stress direction differs",
-                "angle from vertical, late (°)",
-                self.angle_final_late,
+                "tilt from vertical, late (°)",
+                self.angle_final_late.abs(),
             ),
             (
                 "final major principal stress direction differs",
-                "angle from vertical, reference (°)",
-                self.angle_final_reference,
+                "tilt from vertical, reference (°)",
+                self.angle_final_reference.abs(),
             ),
         ]
     }
@@ -692,7 +692,82 @@ pub fn seeds(ctx: &FigureContext, id: &str) -> Result<()> {
     header.extend(SEEDS.iter().map(|s| format!("seed {s}")));
     header.extend(["mean", "sd", "mean_lo95", "mean_hi95"].map(String::from));
     let h: Vec<&str> = header.iter().map(String::as_str).collect();
-    write_table(&ctx.out, id, &h, &rows)
+    write_table(&ctx.out, id, &h, &rows)?;
+    line_figure(&ctx.out, id, &seed_panels(&all))
+}
+
+/// p1-seeds drawn: per seed, (a) the void-ratio rise of each growth,
+/// (b) σv − σh at 160 kPa, (c) the final tilt of the major principal
+/// stress.
+fn seed_panels(all: &[Claims]) -> Vec<Panel> {
+    let per_seed = |f: &dyn Fn(&Claims) -> f64| -> Vec<(f64, f64)> {
+        SEEDS
+            .iter()
+            .zip(all)
+            .map(|(&s, c)| (s as f64, f(c)))
+            .collect()
+    };
+    let x_range = (0.5, SEEDS.len() as f64 + 0.5);
+    let mut a = Panel {
+        title: "(a) void-ratio rise by growth".into(),
+        x_label: "seed (packing and growth)".into(),
+        y_label: "Δe (–)".into(),
+        x_range,
+        series: vec![
+            Series::markers("early, at 10 kPa", per_seed(&|c| c.de_early_growth), EARLY),
+            Series::markers("late, at 160 kPa", per_seed(&|c| c.de_late_growth), LATE),
+        ],
+        ..Panel::default()
+    };
+    let mut b = Panel {
+        title: "(b) deviatoric stress at 160 kPa".into(),
+        x_label: "seed (packing and growth)".into(),
+        y_label: "σv − σh (kPa, walls)".into(),
+        x_range,
+        series: vec![
+            Series::markers(
+                "reference",
+                per_seed(&|c| c.q_final_reference / 1e3),
+                REFERENCE,
+            ),
+            Series::markers(
+                "early, after loading",
+                per_seed(&|c| c.q_final_early / 1e3),
+                EARLY,
+            ),
+            Series::markers(
+                "late, before growth",
+                per_seed(&|c| c.q_late_before_growth / 1e3),
+                RGBColor(120, 160, 230),
+            ),
+            Series::markers(
+                "late, after growth",
+                per_seed(&|c| c.q_late_after_growth / 1e3),
+                LATE,
+            ),
+        ],
+        ..Panel::default()
+    };
+    let c = Panel {
+        title: "(c) final tilt of the major principal stress (contacts)".into(),
+        x_label: "seed (packing and growth)".into(),
+        y_label: "tilt from vertical (°)".into(),
+        x_range,
+        y_range: (0.0, 95.0),
+        series: vec![
+            Series::markers("early", per_seed(&|c| c.angle_final_early.abs()), EARLY),
+            Series::markers("late", per_seed(&|c| c.angle_final_late.abs()), LATE),
+            Series::markers(
+                "reference",
+                per_seed(&|c| c.angle_final_reference.abs()),
+                REFERENCE,
+            ),
+        ],
+        ..Panel::default()
+    };
+    a.fit_y(0.15);
+    b.fit_y(0.15);
+    vec![a, b, c]
 }
 
 #[cfg(test)]
