@@ -192,3 +192,30 @@ fn after_must_name_an_earlier_stage_that_gives_an_input() {
     assert_eq!(spec.input_of(1), Some(0));
     assert_eq!(spec.input_of(0), None);
 }
+
+#[test]
+fn the_cluster_plan_follows_the_branches() {
+    let jobs =
+        clathrate::pipeline::plan::jobs(&oedometer_hydrate(), Scale::Smoke, &[vec![]]).unwrap();
+    let key = |label: &str| {
+        jobs.iter()
+            .find(|j| j.label == label)
+            .map(|j| j.chain_key.clone())
+            .expect(label)
+    };
+    let parent = |label: &str| {
+        jobs.iter()
+            .find(|j| j.label == label)
+            .and_then(|j| j.parent.clone())
+            .expect(label)
+    };
+    assert_eq!(parent("late_load_1"), key("nucleate"));
+    assert_eq!(parent("early_grow_1"), key("nucleate"));
+    assert_eq!(parent("reference_load_1"), key("settle"));
+    let spec = PipelineSpec::load(&oedometer_hydrate(), Scale::Smoke, &[]).unwrap();
+    assert_eq!(
+        jobs.len(),
+        spec.stages.len(),
+        "one job per stage, the trunk once"
+    );
+}
