@@ -184,7 +184,11 @@ fn read_path(
         let scalars = read_scalars(&tel)?;
         // Hydrate area per record: the growth channel during growth, else
         // the (unchanging) amount of the checkpoint.
-        let hydrate: Vec<f64> = if label.contains("grow") || label == "nucleate" {
+        let grows = spec
+            .stages
+            .iter()
+            .any(|st| st.label == label && st.params.kind() == "grow");
+        let hydrate: Vec<f64> = if grows {
             read_records::<GrowthRecord>(&tel, GROWTH)?
                 .iter()
                 .map(|r| r.hydrate_area)
