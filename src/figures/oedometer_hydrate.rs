@@ -104,6 +104,8 @@ struct Station {
     angle_from_vertical: f64,
     /// (σ1 − σ3) / (σ1 + σ3) of the contact tensor.
     anisotropy: f64,
+    /// The contact (Love–Weber) tensor, Pa: xx, yy, xy.
+    contact: [f64; 3],
     hydrate_fraction: f64,
 }
 
@@ -145,7 +147,8 @@ pub fn principal(s: nalgebra::Matrix2<f64>) -> (f64, f64) {
 
 fn station(label: &str, s: &Scene) -> Station {
     let sum = crate::analysis::Summary::of(s);
-    let (angle, anisotropy) = principal(contact_stress(s));
+    let lw = contact_stress(s);
+    let (angle, anisotropy) = principal(lw);
     Station {
         label: label.to_string(),
         walls: Point {
@@ -155,6 +158,7 @@ fn station(label: &str, s: &Scene) -> Station {
         },
         angle_from_vertical: angle,
         anisotropy,
+        contact: [lw[(0, 0)], lw[(1, 1)], lw[(0, 1)]],
         hydrate_fraction: crate::stages::grow::hydrate_area(s) / s.box_area(),
     }
 }
@@ -605,6 +609,9 @@ pub fn principal_direction(ctx: &FigureContext, id: &str) -> Result<()> {
                 s.hydrate_fraction,
                 s.angle_from_vertical,
                 s.anisotropy,
+                s.contact[0],
+                s.contact[1],
+                s.contact[2],
             ]);
         }
     }
@@ -644,6 +651,9 @@ pub fn principal_direction(ctx: &FigureContext, id: &str) -> Result<()> {
             "hydrate_fraction",
             "major_principal_angle_from_vertical_deg",
             "anisotropy",
+            "contact_sxx_Pa",
+            "contact_syy_Pa",
+            "contact_sxy_Pa",
         ],
         &rows,
     )?;
