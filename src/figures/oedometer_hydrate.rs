@@ -159,7 +159,8 @@ fn station(label: &str, s: &Scene) -> Station {
         angle_from_vertical: angle,
         anisotropy,
         contact: [lw[(0, 0)], lw[(1, 1)], lw[(0, 1)]],
-        hydrate_fraction: crate::stages::grow::hydrate_area(s) / s.box_area(),
+        // + 0.0: an empty sum is −0.0, which the CSV would print as such.
+        hydrate_fraction: crate::stages::grow::hydrate_area(s) / s.box_area() + 0.0,
     }
 }
 
