@@ -565,7 +565,7 @@ fn final_ratios(ctx: &FigureContext, id: &str, size: SweepSize) -> Result<()> {
     };
     // (a) against plate length, coloured by stress (offset so markers of
     // one length do not hide each other).
-    let mut a_series: Vec<Series> = STRESSES
+    let a_series: Vec<Series> = STRESSES
         .iter()
         .enumerate()
         .map(|(k, &s)| {
@@ -578,25 +578,18 @@ fn final_ratios(ctx: &FigureContext, id: &str, size: SweepSize) -> Result<()> {
         })
         .collect();
     let (l0, l1) = (lengths[0] as f64, *lengths.last().unwrap() as f64);
-    a_series.push(Series::line("", line(&st.by_length, l0, l1), BLACK_RGB));
-    a_series.push(Series::line(
-        "",
-        vec![(l0 - 0.5, LAYERED), (l1 + 0.5, LAYERED)],
-        GREY,
-    ));
-    let a = Panel {
-        title: format!(
+    let a = final_r_panel(
+        format!(
             "(a) final R vs plate length (colour: stress); {}",
             fit_note(&st.by_length, "per member")
         ),
-        x_label: "plate length (members)".into(),
-        y_label: "final R = a/b (–)".into(),
-        x_range: (l0 - 0.5, l1 + 0.5),
-        y_range: (0.0, y_max),
-        series: a_series,
-        ..Panel::default()
-    };
-    let mut b_series: Vec<Series> = lengths
+        "plate length (members)",
+        (l0 - 0.5, l1 + 0.5),
+        a_series,
+        line(&st.by_length, l0, l1),
+        y_max,
+    );
+    let b_series: Vec<Series> = lengths
         .iter()
         .enumerate()
         .map(|(k, &l)| {
@@ -609,28 +602,23 @@ fn final_ratios(ctx: &FigureContext, id: &str, size: SweepSize) -> Result<()> {
             Series::markers(format!("{l}-member plates"), pts, length_colour(l))
         })
         .collect();
+    // The stress fit is per 100 kPa; the axis is in kPa.
     let fit_b = LineFit {
         slope: st.by_stress.slope / 100.0,
         ..st.by_stress
     };
-    b_series.push(Series::line("", line(&fit_b, 50.0, 200.0), BLACK_RGB));
-    b_series.push(Series::line(
-        "",
-        vec![(30.0, LAYERED), (230.0, LAYERED)],
-        GREY,
-    ));
-    let b = Panel {
-        title: format!(
+    let (s0, s1) = (STRESSES[0] / 1e3, STRESSES[STRESSES.len() - 1] / 1e3);
+    let b = final_r_panel(
+        format!(
             "(b) final R vs stress (colour: plate length); {}",
             fit_note(&st.by_stress, "per 100 kPa")
         ),
-        x_label: "stress on every wall (kPa)".into(),
-        y_label: "final R = a/b (–)".into(),
-        x_range: (30.0, 230.0),
-        y_range: (0.0, y_max),
-        series: b_series,
-        ..Panel::default()
-    };
+        "stress on every wall (kPa)",
+        (s0 - 20.0, s1 + 30.0),
+        b_series,
+        line(&fit_b, s0, s1),
+        y_max,
+    );
     line_figure(&ctx.out, id, &[a, b])?;
     let rows: Vec<Vec<f64>> = runs
         .iter()
@@ -647,6 +635,33 @@ fn final_ratios(ctx: &FigureContext, id: &str, size: SweepSize) -> Result<()> {
 }
 
 const BLACK_RGB: RGBColor = RGBColor(0, 0, 0);
+
+/// A p3-f8 panel: the runs' final R as markers, the fitted line (black)
+/// and the layered threshold R = 3 (grey) across the x range.
+fn final_r_panel(
+    title: String,
+    x_label: &str,
+    x_range: (f64, f64),
+    mut series: Vec<Series>,
+    fit: Vec<(f64, f64)>,
+    y_max: f64,
+) -> Panel {
+    series.push(Series::line("", fit, BLACK_RGB));
+    series.push(Series::line(
+        "",
+        vec![(x_range.0, LAYERED), (x_range.1, LAYERED)],
+        GREY,
+    ));
+    Panel {
+        title,
+        x_label: x_label.into(),
+        y_label: "final R = a/b (–)".into(),
+        x_range,
+        y_range: (0.0, y_max),
+        series,
+        ..Panel::default()
+    }
+}
 const GREY: RGBColor = RGBColor(150, 150, 150);
 
 /// `<id>-cells.csv` (per cell: runs, mean and sd of the final R, fraction
