@@ -15,7 +15,8 @@
 //! `pore_growth grow` moved by rounding (forces agree with a brute-force
 //! pair sum to 1e-12 of the largest, `tests/mie_half_list.rs`); every other
 //! line is the one stored before the refactor. `pore_growth` was added
-//! after the grow stage landed.
+//! after the grow stage landed; `fabric` and `oedometer_hydrate` before
+//! the physics moved into the checkpoint (issue 17).
 
 mod common;
 
@@ -29,6 +30,8 @@ const PIPELINES: &[&str] = &[
     "random_ensemble",
     "du_nouy",
     "pore_growth",
+    "fabric",
+    "oedometer_hydrate",
 ];
 
 fn digests() -> Vec<String> {
