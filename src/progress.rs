@@ -19,6 +19,24 @@ const BATCH: u64 = 256;
 /// Turn progress display on or off for this process.
 pub fn enable(on: bool) {
     ENABLED.store(on, Ordering::Relaxed);
+    if on {
+        crate::observe::install(&Bar);
+    }
+}
+
+/// The bar as the simulation's observer (`crate::observe`).
+struct Bar;
+
+impl crate::observe::Observer for Bar {
+    fn begin(&self, label: &str, budget: f64) {
+        begin(label, budget);
+    }
+    fn step(&self) {
+        step();
+    }
+    fn end(&self) {
+        end();
+    }
 }
 
 pub fn enabled() -> bool {

@@ -10,6 +10,7 @@ pub mod integrate;
 pub mod mie_7_6;
 pub mod mie_pass;
 pub mod neighbours;
+pub mod pores;
 pub mod servo;
 pub mod splitting;
 pub mod step;

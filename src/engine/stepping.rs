@@ -97,7 +97,7 @@ pub fn run(
 ) -> Result<(u64, bool)> {
     for k in 1..=max_steps {
         let (stats, flow, dt) = step_once(scene, ws, hooks, dt, k)?;
-        crate::progress::step();
+        crate::observe::step();
         let stop = flow == Flow::Stop;
         if k % every.max(1) == 0 || stop || k == max_steps {
             hooks.output(scene, &stats, k, dt)?;

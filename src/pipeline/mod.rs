@@ -14,9 +14,10 @@ pub use checkpoint::{Checkpoint, Provenance};
 pub use runner::{run_pipeline, RunOptions, StageResult};
 pub use spec::{PipelineSpec, Scale};
 
-/// Hash of the simulation sources (model, engine, stages, telemetry,
-/// checkpoint format) and Cargo.lock, computed at build time. Figure-only or
-/// CLI-only edits leave it unchanged, so they never invalidate the cache.
+/// Hash of the simulating sources (every file under `src/` but the
+/// non-simulating ones of `crate::code_fingerprint`) and Cargo.lock,
+/// computed at build time. Figure-only or CLI-only edits leave it
+/// unchanged, so they never invalidate the cache.
 pub const CODE_FINGERPRINT: &str = env!("CLATHRATE_CODE_FINGERPRINT");
 
 /// Lower-case hex sha256.

@@ -187,11 +187,11 @@ pub fn run_pipeline(
                             .with_context(|| format!("{}", path.display()))?;
                     }
                     let mut tel = TelemetryWriter::new(stage.params.kind())?;
-                    crate::progress::begin(&stage.label, need.steps);
+                    crate::observe::begin(&stage.label, need.steps);
                     let ran = stage
                         .params
                         .run(parent.as_ref().map(|c| &c.scene), &mut tel);
-                    crate::progress::end();
+                    crate::observe::end();
                     // Context, not a new error: the cause keeps its type
                     // (an `Instability` stays one for `error::kind`).
                     let scene = ran.with_context(|| {

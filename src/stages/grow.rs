@@ -25,11 +25,11 @@
 //! later shear or decay stage keeps).
 
 use super::cycle::{record, report_bond_breaks};
-use crate::analysis::pores::largest_pore_near;
 use crate::budget::{Budgeted, Need};
 use crate::check;
 use crate::engine::growth::{self, Growth, GrowthCounts};
 use crate::engine::mie_7_6::OVERLAP_STIFFNESS_FACTOR;
+use crate::engine::pores::largest_pore_near;
 use crate::engine::splitting::Split;
 use crate::engine::splitting::{max_radii, split_oversized};
 use crate::engine::stepping::{self, Flow, Hooks, TimeStep};
@@ -694,7 +694,7 @@ fn nucleate(scene: &mut Scene, p: &GrowParams, material: u32, r_max: f64) -> Res
                 s.particles.kind[i] == ParticleKind::Hydrate
             })
         } else {
-            let c = crate::analysis::pores::clearance(s, target, |_| false);
+            let c = crate::engine::pores::clearance(s, target, |_| false);
             (target, c)
         };
         let taken = placed.iter().any(|n| (n.pos - q).norm() < n.pore.max(pore));

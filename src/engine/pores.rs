@@ -1,7 +1,8 @@
 //! Pores of a packing as empty circles: the clearance of a point is its
 //! distance to the nearest grain surface or wall; a pore's size is the
 //! largest clearance in it (its inscribed circle). Used to place hydrate
-//! nuclei (grow stage) "in the mid of the pore" (thesis p1 §2.2.1).
+//! nuclei (grow stage) "in the mid of the pore" (thesis p1 §2.2.1); part
+//! of the simulation, so it lives in a hashed module (see `code_fingerprint`).
 
 use crate::model::{walls, Scene};
 use nalgebra::Vector2;
