@@ -27,6 +27,34 @@ pub enum Kind {
     Unstable,
 }
 
+impl Kind {
+    /// The CLI's exit code for this kind (documented in `clathrate --help`):
+    /// 2 bad input (as clap's usage errors), 3 over budget, 4 cache
+    /// trouble, 5 unstable simulation. 0 is success, 1 "different" (`diff`)
+    /// or "not all cached" (`status`), [`EXIT_OTHER`] any other failure.
+    pub fn exit_code(self) -> u8 {
+        match self {
+            Kind::BadInput => 2,
+            Kind::OverBudget => 3,
+            Kind::Cache => 4,
+            Kind::Unstable => 5,
+        }
+    }
+}
+
+/// Exit code of a failure of no typed kind (I/O, a failed figure, …).
+pub const EXIT_OTHER: u8 = 6;
+
+/// The exit code for `e`: its kind's, or [`EXIT_OTHER`].
+pub fn exit_code(e: &anyhow::Error) -> u8 {
+    kind(e).map_or(EXIT_OTHER, Kind::exit_code)
+}
+
+/// A [`Error::BadInput`] with this message.
+pub fn bad_input(msg: impl Into<String>) -> anyhow::Error {
+    Error::BadInput(msg.into()).into()
+}
+
 /// The kind of the first typed error in `e`'s chain, if any.
 pub fn kind(e: &anyhow::Error) -> Option<Kind> {
     e.chain().find_map(|c| {

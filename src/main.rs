@@ -11,11 +11,23 @@ use std::path::PathBuf;
 static ALLOC: clathrate::bench::memory::PeakAlloc = clathrate::bench::memory::PeakAlloc;
 use std::process::ExitCode;
 
+use clathrate::error::bad_input;
+
+const EXIT_CODES: &str = "Exit codes:
+  0  success
+  1  `diff`: the checkpoints differ; `status`: not every stage is cached
+  2  bad input: a pipeline file, a parameter, --set, --until, --threads, an argument
+  3  over budget: a stage would exceed --max-particles, --max-memory or --max-steps
+  4  cache trouble: a corrupt, misnamed or foreign checkpoint or telemetry file
+  5  unstable simulation: NaN, runaway motion or overlap beyond the bound
+  6  any other failure (I/O, a figure that could not be drawn)";
+
 #[derive(Parser)]
 #[command(
     name = "clathrate",
     version,
-    about = "Deterministic DEM of gas hydrate in marine sediment"
+    about = "Deterministic DEM of gas hydrate in marine sediment",
+    after_help = EXIT_CODES
 )]
 struct Cli {
     /// No progress display (it is shown only when stdout and stderr are
@@ -45,15 +57,19 @@ impl LimitArgs {
     fn limits(&self) -> Result<clathrate::budget::Limits> {
         let mut l = clathrate::budget::Limits::default();
         if let Some(n) = self.max_particles {
-            anyhow::ensure!(n > 0.0, "--max-particles {n} must be > 0");
+            if !(n > 0.0) {
+                return Err(bad_input(format!("--max-particles {n} must be > 0")));
+            }
             l.max_particles = n;
         }
         if let Some(m) = &self.max_memory {
-            l.max_memory =
-                clathrate::budget::parse_bytes(m).with_context(|| format!("--max-memory {m}"))?;
+            l.max_memory = clathrate::budget::parse_bytes(m)
+                .map_err(|e| bad_input(format!("--max-memory {m}: {e:#}")))?;
         }
         if let Some(n) = self.max_steps {
-            anyhow::ensure!(n > 0.0, "--max-steps {n} must be > 0");
+            if !(n > 0.0) {
+                return Err(bad_input(format!("--max-steps {n} must be > 0")));
+            }
             l.max_steps = n;
         }
         Ok(l)
@@ -394,11 +410,12 @@ fn main() -> ExitCode {
             jobs,
             limits,
         } => {
-            anyhow::ensure!(
-                (1..=clathrate::budget::max_threads()).contains(&jobs),
-                "--jobs {jobs} must be between 1 and {} (four per core)",
-                clathrate::budget::max_threads()
-            );
+            if !(1..=clathrate::budget::max_threads()).contains(&jobs) {
+                return Err(bad_input(format!(
+                    "--jobs {jobs} must be between 1 and {} (four per core)",
+                    clathrate::budget::max_threads()
+                )));
+            }
             let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
             let threads = match (threads, jobs) {
                 (None, j) if j > 1 => Some((cores / j).max(1)),
@@ -430,6 +447,20 @@ fn main() -> ExitCode {
             tsv,
         } => {
             use clathrate::bench::harness;
+            if steps == 0 {
+                return Err(bad_input(
+                    "--steps 0: a timed block needs at least one step",
+                ));
+            }
+            if let Some(t) = threads
+                .iter()
+                .find(|&&t| t == 0 || t > clathrate::budget::max_threads())
+            {
+                return Err(bad_input(format!(
+                    "--threads {t}: each count must be between 1 and {} (four per core)",
+                    clathrate::budget::max_threads()
+                )));
+            }
             let mut cases = Vec::new();
             let mut growth = false;
             for group in &only {
@@ -439,9 +470,9 @@ fn main() -> ExitCode {
                     "features" => cases.extend(harness::feature_cases()),
                     "mie" => cases.extend(harness::mie_cases(&threads)),
                     "skin" => cases.extend(harness::skin_cases()),
-                    other => anyhow::bail!(
+                    other => return Err(bad_input(format!(
                         "unknown benchmark group `{other}` (granular, features, skin, mie, growth)"
-                    ),
+                    ))),
                 }
             }
             if tsv {
@@ -518,7 +549,7 @@ fn main() -> ExitCode {
         Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e:#}");
-            ExitCode::from(2)
+            ExitCode::from(clathrate::error::exit_code(&e))
         }
     }
 }

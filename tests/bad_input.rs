@@ -180,11 +180,11 @@ fn corrupt_checkpoint_is_refused_and_never_used() {
         vec!["diff", &r[0].id, id, "--cache", c],
     ] {
         let o = cli(&args);
-        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert_eq!(o.status.code(), Some(4), "{args:?}");
         assert!(stderr(&o).contains("corrupt"), "{}", stderr(&o));
     }
     let o = cli(&["inspect", path.to_str().unwrap()]);
-    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(o.status.code(), Some(4));
 
     // The runner does not trust it either: it warns, recomputes, repairs.
     let o = cli(&["run", "pipeline/oedometer.toml", "--cache", c]);
@@ -481,7 +481,7 @@ fn messages_blame_the_right_source() {
     );
 
     let o = cli(&["inspect", "/etc/passwd"]);
-    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(o.status.code(), Some(4));
     assert!(
         stderr(&o).contains("is not a clathrate checkpoint"),
         "{}",
@@ -493,7 +493,7 @@ fn messages_blame_the_right_source() {
     let dir = cache.join("checkpoints");
     std::fs::copy(dir.join(format!("{a}.ckpt")), dir.join(format!("{b}.ckpt"))).unwrap();
     let o = cli(&["inspect", b, "--cache", cache.to_str().unwrap()]);
-    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(o.status.code(), Some(4));
     assert!(
         stderr(&o).contains(&format!("is a valid checkpoint, but of id {a}")),
         "{}",

@@ -22,10 +22,21 @@ fn failures_have_kinds() {
         &["compress.strss=1"][..],
         &["nosuchstage.x=1"][..],
         &["prepare.porosity=0.05", "prepare.r_min=5.5e-5"][..],
+        &["compress"][..],
+        &["compress=1"][..],
+        &[".stress=1"][..],
     ] {
         let e = run_err(sets, |_| {});
         assert_eq!(kind(&e), Some(Kind::BadInput), "{sets:?}: {e:#}");
     }
+    let e = run_err(&[], |o| o.until = Some("nosuchstage".into()));
+    assert_eq!(kind(&e), Some(Kind::BadInput), "{e:#}");
+    assert!(
+        format!("{e:#}").contains("stages: prepare, compress"),
+        "{e:#}"
+    );
+    let e = run_err(&[], |o| o.threads = Some(0));
+    assert_eq!(kind(&e), Some(Kind::BadInput), "{e:#}");
     let e = run_err(&[], |o| o.limits.max_steps = 10.0);
     assert_eq!(kind(&e), Some(Kind::OverBudget), "{e:#}");
     // Far beyond the critical time step the explicit scheme diverges.
@@ -46,4 +57,49 @@ fn failures_have_kinds() {
         .resolve("/etc/passwd")
         .expect_err("not a checkpoint");
     assert_eq!(kind(&e), Some(Kind::Cache), "{e:#}");
+}
+
+/// The CLI's exit code tells the kinds apart (and `--help` says which is
+/// which).
+#[test]
+fn exit_codes_name_the_kind() {
+    use common::{cli, stderr};
+    let d = tempfile::tempdir().unwrap();
+    let c = d.path().join("cache");
+    let c = c.to_str().unwrap();
+    let code = |args: &[&str]| cli(args).status.code();
+    let run = |extra: &[&str]| {
+        let mut a = vec![
+            "run",
+            "pipeline/oedometer.toml",
+            "--scale",
+            "smoke",
+            "--cache",
+            c,
+        ];
+        a.extend_from_slice(extra);
+        code(&a)
+    };
+    assert_eq!(run(&["--set", "compress"]), Some(2), "malformed --set");
+    assert_eq!(run(&["--until", "nosuchstage"]), Some(2), "unknown --until");
+    assert_eq!(run(&["--threads", "0"]), Some(2), "--threads 0");
+    assert_eq!(code(&["bench", "--steps", "0"]), Some(2), "bench --steps 0");
+    assert_eq!(
+        code(&["bench", "--threads", "0"]),
+        Some(2),
+        "bench --threads 0"
+    );
+    assert_eq!(run(&["--max-steps", "10"]), Some(3), "over budget");
+    assert_eq!(run(&["--set", "prepare.dt_safety=8"]), Some(5), "unstable");
+    let o = cli(&["inspect", "/etc/passwd"]);
+    assert_eq!(o.status.code(), Some(4), "{}", stderr(&o));
+    let help = common::stdout(&cli(&["--help"]));
+    for line in [
+        "2  bad input",
+        "3  over budget",
+        "4  cache trouble",
+        "5  unstable",
+    ] {
+        assert!(help.contains(line), "--help lacks `{line}`:\n{help}");
+    }
 }

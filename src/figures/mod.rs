@@ -348,7 +348,10 @@ pub fn generate(ctx: &FigureContext, only: &[String], mut report: impl FnMut(&st
     for id in only {
         if !FIGURES.iter().any(|f| f.id == id) {
             let known: Vec<&str> = FIGURES.iter().map(|f| f.id).collect();
-            bail!("unknown figure id `{id}` (known: {})", known.join(", "));
+            return Err(crate::error::bad_input(format!(
+                "unknown figure id `{id}` (known: {})",
+                known.join(", ")
+            )));
         }
     }
     std::fs::create_dir_all(&ctx.out).with_context(|| format!("creating {}", ctx.out.display()))?;

@@ -273,7 +273,9 @@ impl Cache {
             return Ok((bytes, id));
         }
         if what.len() < 4 || !what.chars().all(|c| c.is_ascii_hexdigit()) {
-            bail!("`{what}` is neither a checkpoint file nor a checkpoint id (hex, at least 4 digits)");
+            return Err(crate::error::bad_input(format!(
+                "`{what}` is neither a checkpoint file nor a checkpoint id (hex, at least 4 digits)"
+            )));
         }
         let dir = self.root.join("checkpoints");
         let mut found = Vec::new();
@@ -289,12 +291,17 @@ impl Cache {
         }
         found.sort();
         match found.len() {
-            0 => bail!("no checkpoint with id `{what}` in {}", dir.display()),
+            0 => Err(crate::error::bad_input(format!(
+                "no checkpoint with id `{what}` in {}",
+                dir.display()
+            ))),
             1 => {
                 let id = found.pop().unwrap();
                 Ok((self.read_verified(&id)?, id))
             }
-            n => bail!("id prefix `{what}` is ambiguous: {n} checkpoints match"),
+            n => Err(crate::error::bad_input(format!(
+                "id prefix `{what}` is ambiguous: {n} checkpoints match"
+            ))),
         }
     }
 }

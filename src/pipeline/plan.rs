@@ -15,7 +15,7 @@
 use super::runner::{load_spec, RunOptions};
 use super::spec::Scale;
 use super::{sha256_hex, CODE_FINGERPRINT};
-use anyhow::{bail, Result};
+use anyhow::Result;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -37,7 +37,9 @@ pub fn members(sets: &[String], sweeps: &[String]) -> Result<Vec<Vec<String>>> {
     let mut out = vec![sets.to_vec()];
     for s in sweeps {
         let Some((key, values)) = s.split_once('=') else {
-            bail!("--sweep `{s}`: expected STAGE.KEY=V1,V2,...");
+            return Err(crate::error::bad_input(format!(
+                "--sweep `{s}`: expected STAGE.KEY=V1,V2,..."
+            )));
         };
         let values: Vec<&str> = values
             .split(',')
@@ -45,7 +47,7 @@ pub fn members(sets: &[String], sweeps: &[String]) -> Result<Vec<Vec<String>>> {
             .filter(|v| !v.is_empty())
             .collect();
         if values.is_empty() {
-            bail!("--sweep `{s}`: no values");
+            return Err(crate::error::bad_input(format!("--sweep `{s}`: no values")));
         }
         out = out
             .into_iter()

@@ -9,9 +9,10 @@ use super::checkpoint::{Checkpoint, Provenance};
 use super::spec::{Override, PipelineSpec, Scale};
 use super::{sha256_hex, CODE_FINGERPRINT};
 use crate::budget::{self, Limits};
+use crate::error::bad_input;
 use crate::registry::StageParams;
 use crate::telemetry::TelemetryWriter;
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
 
 /// Version of the cache-key scheme itself (v2: the params bytes are the
@@ -107,7 +108,15 @@ pub fn run_pipeline(
         None => vec![true; spec.stages.len()],
         Some(u) => {
             let Some(last) = spec.stages.iter().position(|s| &s.label == u) else {
-                bail!("--until `{u}`: no stage of that name in {}", path.display());
+                return Err(bad_input(format!(
+                    "--until `{u}`: no stage of that name in {} (stages: {})",
+                    path.display(),
+                    spec.stages
+                        .iter()
+                        .map(|s| s.label.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )));
             };
             let mut w = vec![false; spec.stages.len()];
             let mut at = Some(last);
@@ -133,13 +142,13 @@ pub fn run_pipeline(
         let mut b = rayon::ThreadPoolBuilder::new();
         if let Some(n) = opts.threads {
             if n == 0 {
-                bail!("--threads must be ≥ 1");
+                return Err(bad_input("--threads 0: must be ≥ 1"));
             }
             if n > budget::max_threads() {
-                bail!(
+                return Err(bad_input(format!(
                     "--threads {n} is more than {} (four per core of this machine): results are identical for any count, so more only oversubscribes",
                     budget::max_threads()
-                );
+                )));
             }
             b = b.num_threads(n);
         }

@@ -23,6 +23,7 @@
 //! stage: a pipeline is then a tree whose branches share their common
 //! stages through the cache (the oedometer's early and late growth).
 
+use crate::error::bad_input;
 use crate::registry::StageParams;
 use anyhow::{anyhow, bail, Context, Result};
 use serde::Deserialize;
@@ -98,12 +99,14 @@ impl Override {
     pub fn parse(text: &str) -> Result<Self> {
         let (lhs, rhs) = text
             .split_once('=')
-            .ok_or_else(|| anyhow!("--set `{text}`: expected STAGE.KEY=VALUE"))?;
+            .ok_or_else(|| bad_input(format!("--set `{text}`: expected STAGE.KEY=VALUE")))?;
         let mut parts = lhs.trim().split('.').map(str::to_string);
         let stage = parts.next().filter(|s| !s.is_empty());
         let key: Vec<String> = parts.collect();
         let (Some(stage), false) = (stage, key.is_empty()) else {
-            bail!("--set `{text}`: expected STAGE.KEY=VALUE");
+            return Err(bad_input(format!(
+                "--set `{text}`: expected STAGE.KEY=VALUE"
+            )));
         };
         // A TOML value (number, bool, array, quoted string); else a bare string.
         let value = toml::from_str::<toml::Table>(&format!("v = {}", rhs.trim()))
