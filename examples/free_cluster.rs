@@ -46,7 +46,7 @@ fn main() -> anyhow::Result<()> {
         let p: GrowParams = p;
         p.validate()?;
         let mut tel = TelemetryWriter::new("grow")?;
-        scene = grow::run(&scene, &p, &mut tel)?;
+        scene = StageParams::Grow(p).run(Some(&scene), &mut tel)?;
         // Hold without growth and average.
         let mut ws = Workspace::default();
         let (mut psum, mut n) = (0.0, 0);

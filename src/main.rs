@@ -470,9 +470,11 @@ fn main() -> ExitCode {
                     "features" => cases.extend(harness::feature_cases()),
                     "mie" => cases.extend(harness::mie_cases(&threads)),
                     "skin" => cases.extend(harness::skin_cases()),
-                    other => return Err(bad_input(format!(
+                    other => {
+                        return Err(bad_input(format!(
                         "unknown benchmark group `{other}` (granular, features, skin, mie, growth)"
-                    ))),
+                    )))
+                    }
                 }
             }
             if tsv {

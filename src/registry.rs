@@ -1,5 +1,6 @@
 //! The stage registry: one line per stage kind. Adding a stage is one file
-//! (its params struct with `validate`, and its `run`) plus one line here;
+//! (its params struct with `validate`, `Budgeted`, `StageKnobs`, and its
+//! `run`) plus one line here;
 //! the macro makes the typed `StageParams` enum and its dispatch.
 //!
 //! The cache key hashes the stage kind (a string) and the bincode of the
@@ -10,6 +11,7 @@ use crate::budget::{Budgeted, Need};
 use crate::experiments::du_nouy::{self, DuNouyParams};
 use crate::experiments::random_ensemble::{self, RandomEnsembleParams};
 use crate::experiments::shells::{self, ShellsParams};
+use crate::model::integration::{Integration, StageKnobs};
 use crate::model::Scene;
 use crate::stages::{bond, compress, cycle, grow, plates, prepare, shear};
 use crate::stages::{
@@ -93,20 +95,44 @@ macro_rules! registry {
                 }
             }
 
+            /// The integration knobs the stage scopes to itself.
+            pub fn integration(&self) -> Integration {
+                match self {
+                    $(StageParams::$variant(p) => p.integration()),*
+                }
+            }
+
             /// Run the stage. The input's and the output's interaction
             /// tables are checked (every pair of kinds present has a law):
             /// a missing law is a named error, before any stepping and
-            /// before anything is written.
+            /// before anything is written. The stage's integration knobs
+            /// are pushed onto its input and popped off its output here
+            /// (`model::integration`); the stage sees the pushed scene and,
+            /// as `base`, the input as it came.
             pub fn run(&self, scene: Option<&Scene>, tel: &mut TelemetryWriter) -> Result<Scene> {
                 if let Some(s) = scene {
                     s.check_interactions()?;
                 }
-                let out = match self {
+                let knobs = self.integration();
+                let mut pushed = None;
+                let mut saved = None;
+                if let Some(s) = scene {
+                    if !knobs.is_empty() {
+                        let mut p = s.clone();
+                        saved = Some(knobs.push(&mut p)?);
+                        pushed = Some(p);
+                    }
+                }
+                let input = pushed.as_ref().or(scene);
+                let mut out = match self {
                     $(StageParams::$variant(p) => {
-                        let run: fn(&$ty, Option<&Scene>, &mut TelemetryWriter) -> Result<Scene> = $run;
-                        run(p, scene, tel)?
+                        let run: fn(&$ty, Option<&Scene>, Option<&Scene>, &mut TelemetryWriter) -> Result<Scene> = $run;
+                        run(p, input, scene, tel)?
                     }),*
                 };
+                if let Some(saved) = saved {
+                    saved.pop(&mut out)?;
+                }
                 out.check_interactions()?;
                 Ok(out)
             }
@@ -115,16 +141,16 @@ macro_rules! registry {
 }
 
 registry! {
-    Prepare(PrepareParams) = "prepare", input: false, run: |p, _, t| prepare::run(p, t);
-    Plates(PlatesParams) = "plates", input: true, run: |p, s, t| plates::run(input(s, "plates")?, p, t);
-    Compress(CompressParams) = "compress", input: true, run: |p, s, t| compress::run(input(s, "compress")?, p, t);
-    Bond(BondParams) = "bond", input: true, run: |p, s, t| bond::run(input(s, "bond")?, p, t);
-    Grow(GrowParams) = "grow", input: true, run: |p, s, t| grow::run(input(s, "grow")?, p, t);
-    Cycle(CycleParams) = "cycle", input: true, run: |p, s, t| cycle::run(input(s, "cycle")?, p, t);
-    Shear(ShearParams) = "shear", input: true, run: |p, s, t| shear::run(input(s, "shear")?, p, t);
-    Shells(ShellsParams) = "shells", input: false, run: |p, _, t| shells::run(p, t);
-    RandomEnsemble(RandomEnsembleParams) = "random_ensemble", input: false, run: |p, _, t| random_ensemble::run(p, t);
-    DuNouy(DuNouyParams) = "du_nouy", input: false, run: |p, _, t| du_nouy::run(p, t);
+    Prepare(PrepareParams) = "prepare", input: false, run: |p, _, _, t| prepare::run(p, t);
+    Plates(PlatesParams) = "plates", input: true, run: |p, s, _, t| plates::run(input(s, "plates")?, p, t);
+    Compress(CompressParams) = "compress", input: true, run: |p, s, base, t| compress::run(input(s, "compress")?, input(base, "compress")?, p, t);
+    Bond(BondParams) = "bond", input: true, run: |p, s, _, t| bond::run(input(s, "bond")?, p, t);
+    Grow(GrowParams) = "grow", input: true, run: |p, s, _, t| grow::run(input(s, "grow")?, p, t);
+    Cycle(CycleParams) = "cycle", input: true, run: |p, s, _, t| cycle::run(input(s, "cycle")?, p, t);
+    Shear(ShearParams) = "shear", input: true, run: |p, s, _, t| shear::run(input(s, "shear")?, p, t);
+    Shells(ShellsParams) = "shells", input: false, run: |p, _, _, t| shells::run(p, t);
+    RandomEnsemble(RandomEnsembleParams) = "random_ensemble", input: false, run: |p, _, _, t| random_ensemble::run(p, t);
+    DuNouy(DuNouyParams) = "du_nouy", input: false, run: |p, _, _, t| du_nouy::run(p, t);
 }
 
 impl StageParams {

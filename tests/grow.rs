@@ -12,7 +12,7 @@ use clathrate::engine::mie_7_6::pair_potential;
 use clathrate::engine::{step, time_step, Workspace};
 use clathrate::model::{ParticleKind, Scene};
 use clathrate::registry::StageParams;
-use clathrate::stages::grow::{self, empty_box};
+use clathrate::stages::grow::empty_box;
 use clathrate::stages::GrowParams;
 use clathrate::telemetry::TelemetryWriter;
 
@@ -34,7 +34,8 @@ fn f(x: f64) -> toml::Value {
 fn run(scene: &Scene, p: &GrowParams) -> anyhow::Result<Scene> {
     p.validate()?;
     let mut tel = TelemetryWriter::new("grow")?;
-    grow::run(scene, p, &mut tel)
+    // Through the registry, which pushes and pops the stage's knobs.
+    StageParams::Grow(p.clone()).run(Some(scene), &mut tel)
 }
 
 /// The compressed sand sample of the smoke `pore_growth` pipeline.

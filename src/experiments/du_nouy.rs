@@ -475,3 +475,5 @@ impl Budgeted for DuNouyParams {
         )
     }
 }
+
+impl crate::model::integration::StageKnobs for DuNouyParams {}

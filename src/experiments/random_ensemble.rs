@@ -397,3 +397,5 @@ impl Budgeted for RandomEnsembleParams {
         )
     }
 }
+
+impl crate::model::integration::StageKnobs for RandomEnsembleParams {}

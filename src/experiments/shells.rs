@@ -255,3 +255,5 @@ impl Budgeted for ShellsParams {
         )
     }
 }
+
+impl crate::model::integration::StageKnobs for ShellsParams {}

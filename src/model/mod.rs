@@ -8,6 +8,7 @@
 mod bonds;
 mod clumps;
 mod contacts;
+pub mod integration;
 pub mod interactions;
 mod particles;
 mod surface;
@@ -53,18 +54,6 @@ pub struct Settings {
     /// Largest overlap, as a fraction of the smaller radius, that counts as
     /// stable; beyond it the stage stops with a diagnostic.
     pub max_overlap_ratio: f64,
-}
-
-impl Settings {
-    /// These settings with a stage's own `damping` / `dt_safety` where it
-    /// gives them (the stage's output restores the input's).
-    pub fn with_knobs(&self, damping: Option<f64>, dt_safety: Option<f64>) -> Settings {
-        Settings {
-            damping: damping.unwrap_or(self.damping),
-            dt_safety: dt_safety.unwrap_or(self.dt_safety),
-            ..self.clone()
-        }
-    }
 }
 
 impl Default for Settings {

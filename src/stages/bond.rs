@@ -103,3 +103,5 @@ impl Budgeted for BondParams {
         Need::keeps(n, 0.0, "none")
     }
 }
+
+impl crate::model::integration::StageKnobs for BondParams {}

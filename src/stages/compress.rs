@@ -11,6 +11,7 @@ use super::cycle::cycle;
 use crate::budget::{Budgeted, Need};
 use crate::check;
 use crate::engine::time_step;
+use crate::model::integration::{Integration, StageKnobs};
 use crate::model::{walls, Scene, Servo};
 use crate::telemetry::TelemetryWriter;
 use anyhow::{bail, Context, Result};
@@ -99,7 +100,8 @@ pub struct CompressParams {
     #[serde(default = "d_hold")]
     pub hold_steps: u64,
     /// Local damping α for this stage only (default: the scene's, 0.7 from
-    /// `prepare`); the output keeps the input's.
+    /// `prepare`); the output keeps the input's (the runner pushes and pops
+    /// it, `model::integration`).
     #[serde(default)]
     pub damping: Option<f64>,
     /// Time-step safety factor for this stage only (default: the scene's,
@@ -188,22 +190,15 @@ impl CompressParams {
     }
 }
 
-pub fn run(input: &Scene, p: &CompressParams, tel: &mut TelemetryWriter) -> Result<Scene> {
+/// Compress `input` (with this stage's knobs pushed by the runner);
+/// `base` is the input as it came, without them.
+pub fn run(
+    input: &Scene,
+    base: &Scene,
+    p: &CompressParams,
+    tel: &mut TelemetryWriter,
+) -> Result<Scene> {
     let mut scene = input.clone();
-    // `damping` and `dt_safety` are this stage's knobs: the output keeps
-    // the input's settings, so a later stage (shear, grow) is not changed
-    // by a `--set compress.dt_safety=…`.
-    let settings = scene.settings.clone();
-    scene.settings = scene.settings.with_knobs(p.damping, p.dt_safety);
-    let densities = scene.particles.density.clone();
-    if let Some(m) = p.mass_scale {
-        if !scene.clumps.is_empty() {
-            bail!("`mass_scale` is not supported for samples with rigid clumps");
-        }
-        for d in scene.particles.density.iter_mut() {
-            *d *= m;
-        }
-    }
     let dt = time_step(&scene).context("compress: no free particle to integrate")?;
     let r_min = scene
         .particles
@@ -212,6 +207,15 @@ pub fn run(input: &Scene, p: &CompressParams, tel: &mut TelemetryWriter) -> Resu
         .cloned()
         .fold(f64::INFINITY, f64::min);
     let max_speed = p.max_wall_step * r_min / dt;
+    // The servo stays in the output, and a later stage that keeps the
+    // walls keeps its speed cap: that cap comes from the time step of the
+    // input without this stage's knobs (dt_safety, mass_scale), so a
+    // `--set compress.dt_safety=…` does not reach the later stage.
+    let kept_speed = if p.integration().is_empty() {
+        max_speed
+    } else {
+        p.max_wall_step * r_min / time_step(base).context("compress: no free particle")?
+    };
     let final_targets = p.servo_walls();
     let (tol, ufr_tol) = (p.tolerance, p.ufr_tolerance);
     for (level, factor) in p.levels().into_iter().enumerate() {
@@ -279,11 +283,23 @@ pub fn run(input: &Scene, p: &CompressParams, tel: &mut TelemetryWriter) -> Resu
             }),
         )?;
     }
-    // Back to the true masses (exactly: the originals are restored) and to
-    // the input's integration settings.
-    scene.particles.density = densities;
-    scene.settings = settings;
+    for &(w, _) in &final_targets {
+        if let Some(s) = scene.walls.walls[w].servo.as_mut() {
+            s.max_speed = kept_speed;
+        }
+    }
     Ok(scene)
+}
+
+impl StageKnobs for CompressParams {
+    fn integration(&self) -> Integration {
+        Integration {
+            damping: self.damping,
+            dt_safety: self.dt_safety,
+            mass_scale: self.mass_scale,
+            ..Integration::default()
+        }
+    }
 }
 
 impl Budgeted for CompressParams {

@@ -9,6 +9,7 @@ use crate::budget::{Budgeted, Need};
 use crate::check;
 use crate::engine::stepping::{self, Flow, Hooks, TimeStep};
 use crate::engine::{time_step, StepStats, Workspace};
+use crate::model::integration::{Integration, StageKnobs};
 use crate::model::Scene;
 use crate::telemetry::{ScalarRecord, TelemetryWriter};
 use anyhow::{bail, Context, Result};
@@ -61,8 +62,6 @@ impl CycleParams {
 /// The `cycle` stage: step the input scene as it is.
 pub fn run(input: &Scene, p: &CycleParams, tel: &mut TelemetryWriter) -> Result<Scene> {
     let mut scene = input.clone();
-    let settings = scene.settings.clone();
-    scene.settings = scene.settings.with_knobs(p.damping, p.dt_safety);
     let dt = time_step(&scene).context("cycle: no free particle to integrate")?;
     let tol = p.ufr_tolerance;
     let (steps, met) = cycle(&mut scene, dt, p.steps, p.telemetry_every, tel, |_, s| {
@@ -79,8 +78,17 @@ pub fn run(input: &Scene, p: &CycleParams, tel: &mut TelemetryWriter) -> Result<
         "cycled",
         serde_json::json!({"steps": steps, "equilibrium": met, "dt": dt}),
     )?;
-    scene.settings = settings;
     Ok(scene)
+}
+
+impl StageKnobs for CycleParams {
+    fn integration(&self) -> Integration {
+        Integration {
+            damping: self.damping,
+            dt_safety: self.dt_safety,
+            ..Integration::default()
+        }
+    }
 }
 
 /// Telemetry record of the state after a step.

@@ -34,6 +34,7 @@ use crate::engine::splitting::Split;
 use crate::engine::splitting::{max_radii, split_oversized};
 use crate::engine::stepping::{self, Flow, Hooks, TimeStep};
 use crate::engine::{time_step, StepStats, Workspace};
+use crate::model::integration::{Integration, StageKnobs};
 use crate::model::topology::NewParticle;
 use crate::model::walls::{RIGHT, TOP};
 use crate::model::{Agitation, Material, PairLaw, ParticleKind, Scene, Servo, SurfaceTension};
@@ -743,10 +744,6 @@ pub fn run(input: &Scene, p: &GrowParams, tel: &mut TelemetryWriter) -> Result<S
     tel.add_channel(TOPIC, "clathrate.Growth", SCHEMA)?;
     let mut scene = input.clone();
     let (material, r_max) = install_hydrate(&mut scene, p)?;
-    let settings = scene.settings.clone();
-    let servos: Vec<Option<Servo>> = scene.walls.walls.iter().map(|w| w.servo.clone()).collect();
-    scene.settings = scene.settings.with_knobs(p.damping, p.dt_safety);
-    scene.settings.max_overlap_ratio = p.max_overlap_ratio;
     let box_area = scene.box_area();
     if p.nuclei == 0 {
         if !scene.particles.kind.contains(&ParticleKind::Hydrate) {
@@ -866,15 +863,21 @@ pub fn run(input: &Scene, p: &GrowParams, tel: &mut TelemetryWriter) -> Result<S
                 .iter().cloned().filter(|r| *r > 0.0).fold(f64::INFINITY, f64::min),
         }),
     )?;
-    // Stage-scoped knobs back as the input had them.
-    scene.settings = settings;
-    for (w, s) in scene.walls.walls.iter_mut().zip(servos) {
-        w.servo = s;
-        if w.servo.is_none() {
-            w.velocity = 0.0;
+    Ok(scene)
+}
+
+/// Damping, time step, overlap bound and the wall control are this
+/// stage's own: the runner gives the output the input's back.
+impl StageKnobs for GrowParams {
+    fn integration(&self) -> Integration {
+        Integration {
+            damping: self.damping,
+            dt_safety: self.dt_safety,
+            max_overlap_ratio: Some(self.max_overlap_ratio),
+            scoped_walls: true,
+            ..Integration::default()
         }
     }
-    Ok(scene)
 }
 
 impl Budgeted for GrowParams {

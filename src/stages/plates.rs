@@ -117,3 +117,5 @@ impl Budgeted for PlatesParams {
         )
     }
 }
+
+impl crate::model::integration::StageKnobs for PlatesParams {}

@@ -523,3 +523,5 @@ impl Budgeted for PrepareParams {
         )
     }
 }
+
+impl crate::model::integration::StageKnobs for PrepareParams {}

@@ -251,3 +251,5 @@ impl Budgeted for ShearParams {
         Need::keeps(n, steps, "`total_displacement` / `displacement_per_step`")
     }
 }
+
+impl crate::model::integration::StageKnobs for ShearParams {}
