@@ -261,6 +261,20 @@ fn inspect(what: &str, json: bool, cache: &Cache) -> Result<()> {
             .map(|e| format!("{}-{} {}", e.a.name(), e.b.name(), e.law.name()))
             .collect();
         clathrate::say!("laws         {}", laws.join("; "));
+        let fixes: Vec<String> = c
+            .scene
+            .fixes
+            .iter()
+            .map(|f| f.describe(&c.scene.walls))
+            .collect();
+        clathrate::say!(
+            "fixes        {}",
+            if fixes.is_empty() {
+                "none".to_string()
+            } else {
+                fixes.join("; ")
+            }
+        );
         clathrate::say!("step/time    {} / {:.6e} s", s.step, s.time);
         clathrate::say!("particles    {} {:?}", s.particles, s.per_kind);
         clathrate::say!("box          {:.6e} × {:.6e} m", s.box_width, s.box_height);

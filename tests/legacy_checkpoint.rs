@@ -1,8 +1,10 @@
-//! Checkpoints of format 1 (before the interaction table, issue 10 A6) stay
-//! readable: the committed fixture — the smoke `plates` pipeline's prepared
-//! sample, written by the format-1 code — decodes through the legacy
-//! reader to exactly the simulated state the golden digest of that stage
-//! records, and `inspect` and `diff` work across the two formats.
+//! Checkpoints of format 1 (before the interaction table, issue 10 A6) and
+//! format 2 (before fixes, issue 17) stay readable: the committed fixtures
+//! — the smoke `plates` pipeline's prepared sample written by the format-1
+//! code, and the smoke `pore_growth` grow stage (agitated hydrate, two
+//! servo walls) written by the format-2 code — decode through the legacy
+//! reader to exactly the simulated state the golden digests of those
+//! stages record, and `inspect` and `diff` work across the formats.
 
 mod common;
 
@@ -22,7 +24,7 @@ fn a_format_1_checkpoint_reads_to_the_same_simulated_state() {
     assert_eq!(Checkpoint::id_of(&bytes), ID);
     let c = Checkpoint::decode(&bytes).unwrap();
     assert_eq!(c.format_version, 1);
-    assert_eq!(c.derived_fields(), &["interactions", "next_id"]);
+    assert_eq!(c.derived_fields(), &["interactions", "next_id", "fixes"]);
     let s = &c.scene;
     assert_eq!(
         s.interactions
@@ -48,8 +50,9 @@ fn a_format_1_checkpoint_reads_to_the_same_simulated_state() {
 fn inspect_and_diff_work_across_formats() {
     let o = common::cli(&["inspect", &fixture()]);
     assert!(o.status.success(), "{}", common::stderr(&o));
-    assert!(common::stdout(&o)
-        .contains("format       1 (read by the legacy reader; interactions, next_id derived)"));
+    assert!(common::stdout(&o).contains(
+        "format       1 (read by the legacy reader; interactions, next_id, fixes derived)"
+    ));
     // The same sample written by today's code.
     let dir = tempfile::tempdir().unwrap();
     let path = common::root().join("pipeline/plates.toml");
@@ -59,10 +62,113 @@ fn inspect_and_diff_work_across_formats() {
     let out = common::stdout(&o);
     assert_eq!(o.status.code(), Some(1), "{out}");
     assert!(
-        out.contains("format_version: 1 -> 2; format 1 lacks interactions, next_id"),
+        out.contains("format_version: 1 -> 3; format 1 lacks interactions, next_id, fixes"),
         "{out}"
     );
     // Only the format and provenance differ: no particle moved.
     assert!(!out.contains("interactions: ["), "{out}");
     assert!(!out.contains("displacement"), "{out}");
+}
+
+const ID2: &str = "859c5d22451450ee81bce70497f16486e1623906ea94e756c11be8d12efc66e6";
+
+fn fixture2() -> String {
+    format!("tests/fixtures/format2/{ID2}.ckpt")
+}
+
+fn golden(line: &str) -> String {
+    let golden =
+        std::fs::read_to_string(common::root().join("tests/golden/state_digests.txt")).unwrap();
+    golden
+        .lines()
+        .find(|l| l.starts_with(line))
+        .unwrap()
+        .rsplit(' ')
+        .next()
+        .unwrap()
+        .to_string()
+}
+
+#[test]
+fn a_format_2_checkpoint_reads_to_the_same_state_with_its_fixes_and_continues_alike() {
+    use clathrate::model::{walls, Fix};
+    let bytes = std::fs::read(common::root().join(fixture2())).unwrap();
+    assert_eq!(Checkpoint::id_of(&bytes), ID2);
+    let c = Checkpoint::decode(&bytes).unwrap();
+    assert_eq!(c.format_version, 2);
+    assert_eq!(c.derived_fields(), &["fixes"]);
+    let s = &c.scene;
+    assert_eq!(state_digest(s), golden("pore_growth grow "));
+    // Agitation first, then the servos in wall order.
+    let tags: Vec<&str> = s.fixes.iter().map(Fix::tag).collect();
+    assert_eq!(tags, ["agitation", "servo", "servo"]);
+    assert!(s.agitation_of(ParticleKind::Hydrate).is_some());
+    assert!(s.servo_of(walls::RIGHT).is_some() && s.servo_of(walls::TOP).is_some());
+    assert!(s.servo_of(walls::LEFT).is_none());
+
+    // Today's code makes the same state (as a format-3 checkpoint); both
+    // continue bit-identically.
+    let dir = tempfile::tempdir().unwrap();
+    let path = common::root().join("pipeline/pore_growth.toml");
+    let r = common::run(&path, dir.path(), None, &[], None);
+    let now = common::load(dir.path(), &r[2].id);
+    assert_eq!(now.format_version, 3);
+    assert_eq!(state_digest(&now.scene), state_digest(s));
+    let (mut a, mut b) = (s.clone(), now.scene.clone());
+    let (mut wa, mut wb) = (
+        clathrate::engine::Workspace::default(),
+        clathrate::engine::Workspace::default(),
+    );
+    let dt = clathrate::engine::time_step(&a).unwrap();
+    for _ in 0..50 {
+        clathrate::engine::step(&mut a, &mut wa, dt).unwrap();
+        clathrate::engine::step(&mut b, &mut wb, dt).unwrap();
+    }
+    assert_eq!(state_digest(&a), state_digest(&b));
+    assert_ne!(
+        state_digest(&a),
+        state_digest(s),
+        "the steps moved something"
+    );
+
+    let o = common::cli(&["inspect", &fixture2()]);
+    let out = common::stdout(&o);
+    assert!(o.status.success(), "{}", common::stderr(&o));
+    assert!(
+        out.contains("format       2 (read by the legacy reader; fixes derived)"),
+        "{out}"
+    );
+    assert!(out.contains("fixes        agitation of hydrate"), "{out}");
+    assert!(out.contains("servo on the top wall"), "{out}");
+    let fresh = dir.path().join(format!("checkpoints/{}.ckpt", r[2].id));
+    let o = common::cli(&["diff", &fixture2(), fresh.to_str().unwrap()]);
+    let out = common::stdout(&o);
+    assert_eq!(o.status.code(), Some(1), "{out}");
+    assert!(
+        out.contains("format_version: 2 -> 3; format 2 lacks fixes"),
+        "{out}"
+    );
+    assert!(!out.contains("displacement"), "{out}");
+}
+
+/// A checkpoint holding a fix this build does not know (a newer build's)
+/// is refused with the fix's tag named, not misread.
+#[test]
+fn an_unknown_fix_in_a_checkpoint_is_a_named_error() {
+    let bytes = std::fs::read(common::root().join(fixture2())).unwrap();
+    let c = Checkpoint::decode(&bytes).unwrap();
+    let mut native = Checkpoint::new(c.provenance.clone(), c.scene.clone()).encode();
+    let tag = b"agitation";
+    let at = native
+        .windows(tag.len())
+        .position(|w| w == tag)
+        .expect("the tag is in the bytes");
+    native[at..at + tag.len()].copy_from_slice(b"buoyancy_");
+    let e = format!("{:#}", Checkpoint::decode(&native).unwrap_err());
+    assert!(
+        e.contains(
+            "the checkpoint holds the fix `buoyancy_` (version 1), which this build does not know"
+        ),
+        "{e}"
+    );
 }

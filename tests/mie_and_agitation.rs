@@ -97,7 +97,7 @@ fn agitated_box(n_side: usize) -> Scene {
 #[test]
 fn agitation_holds_the_target_kinetic_energy() {
     let mut s = agitated_box(12);
-    let ag = s.agitation[0].clone();
+    let ag = s.agitations().next().unwrap().clone();
     let dt = time_step(&s).unwrap();
     let mut ws = Workspace::default();
     let mut sum = 0.0;

@@ -26,23 +26,21 @@ use std::path::Path;
 /// The bytes of what a later stage inherits besides the mechanical state;
 /// without the servos' speed caps unless `caps`.
 fn inherited(scene: &Scene, caps: bool) -> Vec<u8> {
-    let servos: Vec<_> = scene
-        .walls
-        .walls
-        .iter()
+    let servos: Vec<_> = (0..scene.walls.walls.len())
         .map(|w| {
-            w.servo
-                .as_ref()
+            scene
+                .servo_of(w)
                 .map(|s| (s.target_stress, s.gain, caps.then_some(s.max_speed)))
         })
         .collect();
+    let agitation: Vec<_> = scene.agitations().collect();
     let cfg = bincode::config::standard();
     let mut b = Vec::new();
     for part in [
         bincode::serde::encode_to_vec(&scene.settings, cfg).unwrap(),
         bincode::serde::encode_to_vec(&scene.materials, cfg).unwrap(),
         bincode::serde::encode_to_vec(&scene.interactions, cfg).unwrap(),
-        bincode::serde::encode_to_vec(&scene.agitation, cfg).unwrap(),
+        bincode::serde::encode_to_vec(&agitation, cfg).unwrap(),
         bincode::serde::encode_to_vec(&servos, cfg).unwrap(),
     ] {
         b.extend((part.len() as u64).to_le_bytes());

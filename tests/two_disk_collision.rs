@@ -69,7 +69,7 @@ fn scene(alpha: f64) -> Scene {
         step: 0,
         rng: RngState::from_seed_u64(0),
         interactions: InteractionTable::linear_between(&[ParticleKind::Sediment]),
-        agitation: Vec::new(),
+        fixes: Vec::new(),
         clumps: Vec::new(),
         bonds: Vec::new(),
         next_id: 2,

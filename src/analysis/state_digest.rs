@@ -61,11 +61,11 @@ pub fn state_digest(scene: &Scene) -> String {
         f(c.omega);
     }
     f(scene.walls.walls.len() as f64);
-    for w in &scene.walls.walls {
+    for (k, w) in scene.walls.walls.iter().enumerate() {
         f(w.position);
         f(w.velocity);
         f(w.tangential_velocity);
-        match &w.servo {
+        match scene.servo_of(k) {
             Some(s) => {
                 f(s.target_stress);
                 f(s.gain);

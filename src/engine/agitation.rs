@@ -1,7 +1,8 @@
 //! Random agitation (emulated temperature) of the surface-tensed disks,
 //! thesis p2 §3.3; the scheme is documented on `model::Agitation`.
 
-use crate::model::{Agitation, Scene};
+use super::fixes::FixSlots;
+use crate::model::{Agitation, ParticleKind, Scene};
 use nalgebra::Vector2;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -99,6 +100,17 @@ pub fn agitate(scene: &mut Scene, ag: &Agitation) -> usize {
         .collect::<Vec<usize>>()
         .iter()
         .sum()
+}
+
+/// The agitation fix: its disks keep their own (slight) damping, and are
+/// kicked after motion.
+impl FixSlots for Agitation {
+    fn own_damping(&self) -> Option<(ParticleKind, f64)> {
+        Some((self.kind, self.damping))
+    }
+    fn after_motion(&self, scene: &mut Scene) {
+        agitate(scene, self);
+    }
 }
 
 #[cfg(test)]

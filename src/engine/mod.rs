@@ -5,6 +5,7 @@ pub mod agitation;
 pub mod bond_contact;
 pub mod clump_motion;
 pub mod contact_linear;
+pub mod fixes;
 pub mod growth;
 pub mod integrate;
 pub mod mie_7_6;

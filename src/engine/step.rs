@@ -8,25 +8,31 @@
 //! 3. gather  — sum contact forces onto particles and walls, each particle's
 //!    in contact order (pairs in parallel over particle ranges; wall
 //!    contacts get their forces here), then the Mie pass adds its own;
-//! 4. servo   — new wall speeds from the measured wall stresses;
-//! 5. motion  — damped central differences per free particle (parallel);
-//!    fixed particles keep their velocity (zero, or a prescribed drive);
-//!    rigid clumps move as one body and place their members; agitation;
+//!    then the fixes' *after forces* slot (body forces) and the caller's;
+//! 4. walls   — the fixes' *wall control* slot (servo speeds from the
+//!    measured wall stresses);
+//! 5. motion  — damped central differences per free particle (parallel),
+//!    with the fixes' *own damping* per kind; fixed particles keep their
+//!    velocity (zero, or a prescribed drive); rigid clumps move as one body
+//!    and place their members; then the fixes' *after motion* slot
+//!    (agitation);
 //! 6. advance — move walls, store the new contact history, advance the clock.
+//!
+//! The fixes are the scene's ordered list (`model::fixes`, slots in
+//! `engine::fixes`).
 //!
 //! Every reduction runs in a fixed order, so the result is bit-identical for
 //! any thread count. A state that is no longer a trustworthy solution (NaN,
 //! overlap beyond the bound, a particle moving more than half its radius in
 //! one step) is refused with an `Instability` naming step and particle.
 
-use super::agitation::agitate;
 use super::bond_contact::bond_forces;
 use super::clump_motion::advance_clumps;
 use super::contact_linear::LinearSpring;
+use super::fixes;
 use super::integrate::advance;
 use super::mie_pass::{self, MieWorkspace};
 use super::neighbours::NeighbourList;
-use super::servo::servo_speed;
 use crate::model::{Axis, BondFailure, PairContact, PairLaw, Particles, Scene, Wall, WallContact};
 use nalgebra::Vector2;
 use rayon::prelude::*;
@@ -216,12 +222,11 @@ pub fn step_with(
             mie_pass::accumulate(scene, st, &mut ws.mie_more[k - 1], &mut ws.force);
         }
     }
+    fixes::after_forces(scene, &mut ws.force);
     after_forces(scene, &mut ws.force);
-    servo(scene, &stats, &wall_k, dt);
+    fixes::wall_control(scene, &stats, &wall_k, dt);
     motion(scene, ws, dt, &mut stats)?;
-    for ag in scene.agitation.clone() {
-        agitate(scene, &ag);
-    }
+    fixes::after_motion(scene);
     for wall in scene.walls.walls.iter_mut() {
         wall.position += wall.velocity * dt;
     }
@@ -652,18 +657,6 @@ fn gather(
     Ok(wall_k)
 }
 
-/// Phase 4: servo walls set their speed from the stress they measure.
-fn servo(scene: &mut Scene, stats: &StepStats, wall_k: &[f64; MAX_WALLS], dt: f64) {
-    for (w, k) in wall_k.iter().enumerate().take(scene.walls.walls.len()) {
-        let len = scene.walls.length(w);
-        let wall = &scene.walls.walls[w];
-        if wall.servo.is_some() {
-            let v = servo_speed(wall, stats.wall_stress[w], *k, len, dt);
-            scene.walls.walls[w].velocity = v * wall.inward();
-        }
-    }
-}
-
 /// Per-chunk partial sums of the motion phase.
 #[derive(Default)]
 struct MotionSums {
@@ -683,10 +676,7 @@ fn motion(
 ) -> Result<(), Instability> {
     let alpha = scene.settings.damping;
     // Agitated disks carry their own (slight) damping.
-    let mut own_damping = [None; 3];
-    for a in &scene.agitation {
-        own_damping[a.kind.index()] = Some(a.damping);
-    }
+    let own_damping = fixes::own_damping(scene);
     let g = scene.settings.gravity;
     let skip_scalars = ws.skip_scalars;
     let (force, torque) = (&ws.force, &ws.torque);

@@ -419,7 +419,11 @@ pub fn run(p: &DuNouyParams, tel: &mut TelemetryWriter) -> Result<Scene> {
     let dt = time_step(&s).context("no free disk")?;
     let probe_h = s.particles.pos[s.particles.len() - 1].y - s.particles.pos[first].y;
     let v_pull = p.pull_distance * probe_h / (p.pull_steps as f64 * dt);
-    let ag = s.agitation[0].clone();
+    let ag = s
+        .agitations()
+        .next()
+        .expect("the liquid is agitated")
+        .clone();
     // A rigid probe faster than the liquid's own disks throws them off at
     // up to twice its speed (seen: a disk at 5× the thermal speed hitting
     // the lid beyond its radius at dt_safety 0.1). The phases are counted

@@ -9,7 +9,7 @@
 //! What a stage makes on purpose — compress's servo, grow's hydrate — is
 //! its output and stays.
 
-use super::{Scene, Servo, Settings};
+use super::{Fix, Scene, Settings};
 use anyhow::{bail, Result};
 
 /// The knobs one stage sets for itself; `None` = the scene's own.
@@ -42,7 +42,8 @@ pub struct Pushed {
     settings: Settings,
     /// Particle ids and their true densities, when mass was scaled.
     densities: Option<(Vec<u32>, Vec<f64>)>,
-    servos: Option<Vec<Option<Servo>>>,
+    /// The input's servo fixes, with scoped walls.
+    servos: Option<Vec<Fix>>,
 }
 
 impl Integration {
@@ -58,9 +59,14 @@ impl Integration {
             densities: self
                 .mass_scale
                 .map(|_| (scene.particles.id.clone(), scene.particles.density.clone())),
-            servos: self
-                .scoped_walls
-                .then(|| scene.walls.walls.iter().map(|w| w.servo.clone()).collect()),
+            servos: self.scoped_walls.then(|| {
+                scene
+                    .fixes
+                    .iter()
+                    .filter(|f| matches!(f, Fix::Servo(_)))
+                    .cloned()
+                    .collect()
+            }),
         };
         let s = &mut scene.settings;
         s.damping = self.damping.unwrap_or(s.damping);
@@ -92,10 +98,11 @@ impl Pushed {
             scene.particles.density = densities;
         }
         if let Some(servos) = self.servos {
-            for (w, s) in scene.walls.walls.iter_mut().zip(servos) {
-                w.servo = s;
-                if w.servo.is_none() {
-                    w.velocity = 0.0;
+            scene.fixes.retain(|f| !matches!(f, Fix::Servo(_)));
+            scene.fixes.extend(servos);
+            for w in 0..scene.walls.walls.len() {
+                if scene.servo_of(w).is_none() {
+                    scene.walls.walls[w].velocity = 0.0;
                 }
             }
         }

@@ -8,6 +8,7 @@
 mod bonds;
 mod clumps;
 mod contacts;
+pub mod fixes;
 pub mod integration;
 pub mod interactions;
 mod particles;
@@ -19,6 +20,7 @@ pub mod walls;
 pub use bonds::{Bond, BondFailure};
 pub use clumps::Clump;
 pub use contacts::{ContactStore, PairContact, WallContact};
+pub use fixes::{Fix, WallServo};
 pub use interactions::{InteractionTable, PairLaw};
 pub use particles::{ParticleKind, Particles};
 pub use surface::{Agitation, SurfaceTension};
@@ -104,9 +106,10 @@ pub struct Scene {
     /// The law between each pair of particle kinds (format 2; format 1
     /// had one optional surface tension instead).
     pub interactions: InteractionTable,
-    /// Random agitation (emulated temperature) per kind, sorted by kind;
-    /// empty = none.
-    pub agitation: Vec<Agitation>,
+    /// The fixes acting every step (agitation, servo walls, …), in the
+    /// order the loop runs them (format 3; formats 1 and 2 kept agitation
+    /// and servos apart, `pipeline::legacy`).
+    pub fixes: Vec<Fix>,
     /// Rigid clumps (clay plates); empty = none.
     pub clumps: Vec<Clump>,
     /// Intact contact bonds, sorted by (i, j); empty = no bond pass.
@@ -141,7 +144,7 @@ impl Scene {
             time: 0.0,
             step: 0,
             rng: RngState::from_seed_u64(seed),
-            agitation: Vec::new(),
+            fixes: Vec::new(),
             clumps: Vec::new(),
             bonds: Vec::new(),
         }
@@ -187,16 +190,62 @@ impl Scene {
         self.interactions.set(st.kind, st.kind, st.law());
     }
 
-    /// The agitation of `kind`, if any.
-    pub fn agitation_of(&self, kind: ParticleKind) -> Option<&Agitation> {
-        self.agitation.iter().find(|a| a.kind == kind)
+    /// Every agitation fix, in list order.
+    pub fn agitations(&self) -> impl Iterator<Item = &Agitation> {
+        self.fixes.iter().filter_map(|f| match f {
+            Fix::Agitation(a) => Some(a),
+            _ => None,
+        })
     }
 
-    /// Set (or replace) the agitation of its kind.
+    /// The agitation of `kind`, if any.
+    pub fn agitation_of(&self, kind: ParticleKind) -> Option<&Agitation> {
+        self.agitations().find(|a| a.kind == kind)
+    }
+
+    /// Set (or replace, in its place in the list) the agitation of its kind.
     pub fn set_agitation(&mut self, ag: Agitation) {
-        self.agitation.retain(|a| a.kind != ag.kind);
-        self.agitation.push(ag);
-        self.agitation.sort_by_key(|a| a.kind);
+        let at = self
+            .fixes
+            .iter()
+            .position(|f| matches!(f, Fix::Agitation(a) if a.kind == ag.kind));
+        match at {
+            Some(k) => self.fixes[k] = Fix::Agitation(ag),
+            None => self.fixes.push(Fix::Agitation(ag)),
+        }
+    }
+
+    /// The servo of wall `w`, if it has one.
+    pub fn servo_of(&self, w: usize) -> Option<&Servo> {
+        self.fixes.iter().find_map(|f| match f {
+            Fix::Servo(s) if s.wall as usize == w => Some(&s.servo),
+            _ => None,
+        })
+    }
+
+    /// Give wall `w` a servo (replacing its old one in its place in the
+    /// list), or take it away with `None`.
+    pub fn set_servo(&mut self, w: usize, servo: Option<Servo>) {
+        let at = self
+            .fixes
+            .iter()
+            .position(|f| matches!(f, Fix::Servo(s) if s.wall as usize == w));
+        match (at, servo) {
+            (Some(k), Some(servo)) => {
+                self.fixes[k] = Fix::Servo(WallServo {
+                    wall: w as u32,
+                    servo,
+                })
+            }
+            (None, Some(servo)) => self.fixes.push(Fix::Servo(WallServo {
+                wall: w as u32,
+                servo,
+            })),
+            (Some(k), None) => {
+                self.fixes.remove(k);
+            }
+            (None, None) => {}
+        }
     }
 
     /// Area enclosed by the box walls, m² (per metre depth: m³).

@@ -1,4 +1,5 @@
-//! Rigid, axis-aligned walls of the sample box, optionally servo-controlled.
+//! Rigid, axis-aligned walls of the sample box; a servo is a fix of the
+//! scene (`model::fixes::WallServo`), not a property of the wall.
 
 use serde::{Deserialize, Serialize};
 
@@ -40,7 +41,6 @@ pub struct Wall {
     pub kn: f64,
     pub ks: f64,
     pub friction: f64,
-    pub servo: Option<Servo>,
     /// Where along the wall line it exists: [lo, hi] of the other
     /// coordinate (`None` = the whole line). The shear box's halves use it.
     pub extent: Option<[f64; 2]>,
@@ -89,7 +89,6 @@ impl WallSet {
             kn,
             ks,
             friction,
-            servo: None,
             extent: None,
             tangential_velocity: 0.0,
         };

@@ -6,9 +6,11 @@ use anyhow::{bail, Context, Result};
 use serde::{Deserialize, Serialize};
 
 /// Bumped whenever the encoded layout changes. 2: the scene carries the
-/// interaction table, per-kind agitation and the id high-water mark
-/// (format 1 is still read, `pipeline::legacy`).
-pub const FORMAT_VERSION: u32 = 2;
+/// interaction table, per-kind agitation and the id high-water mark. 3:
+/// agitation and wall servos are fixes, an ordered list of tagged,
+/// versioned entries (`model::fixes`) — a new fix needs no bump. Formats
+/// 1 and 2 are still read (`pipeline::legacy`).
+pub const FORMAT_VERSION: u32 = 3;
 /// Recorded in every checkpoint: how the bytes were made.
 pub const ENCODING: &str = "bincode 2.0.1 serde, config::standard (varint, little endian)";
 
@@ -32,14 +34,33 @@ pub struct Checkpoint {
     pub scene: Scene,
 }
 
-/// Format 1's layout: the same header, the scene of `legacy::SceneV1`.
+/// An older format's layout: the same header, the scene of `S`
+/// (`legacy::SceneV1`, `legacy::SceneV2`).
 #[derive(Deserialize)]
-struct CheckpointV1 {
+struct CheckpointOld<S> {
     #[allow(dead_code)]
     format_version: u32,
     encoding: String,
     provenance: Provenance,
-    scene: super::legacy::SceneV1,
+    scene: S,
+}
+
+/// Decode an older format's checkpoint and upgrade its scene.
+fn decode_old<S: for<'de> Deserialize<'de>>(
+    bytes: &[u8],
+    version: u32,
+    upgrade: fn(S) -> Scene,
+) -> Result<(Checkpoint, usize)> {
+    let (old, used): (CheckpointOld<S>, usize) =
+        bincode::serde::decode_from_slice(bytes, bincode::config::standard())
+            .with_context(|| format!("format-{version} checkpoint bytes do not decode"))?;
+    let c = Checkpoint {
+        format_version: version,
+        encoding: old.encoding,
+        provenance: old.provenance,
+        scene: upgrade(old.scene),
+    };
+    Ok((c, used))
 }
 
 impl Checkpoint {
@@ -57,8 +78,9 @@ impl Checkpoint {
         bincode::serde::encode_to_vec(self, bincode::config::standard()).expect("checkpoint encode")
     }
 
-    /// Decode checkpoint bytes of this format or of format 1 (upgraded by
-    /// the legacy reader; `format_version` then still says 1).
+    /// Decode checkpoint bytes of this format or of formats 1 and 2
+    /// (upgraded by the legacy reader; `format_version` then still says
+    /// which).
     pub fn decode(bytes: &[u8]) -> Result<Self> {
         let cfg = bincode::config::standard();
         let (version, _): (u32, usize) = bincode::serde::decode_from_slice(bytes, cfg)
@@ -66,19 +88,9 @@ impl Checkpoint {
         let (c, used) = match version {
             FORMAT_VERSION => bincode::serde::decode_from_slice::<Checkpoint, _>(bytes, cfg)
                 .context("checkpoint bytes do not decode")?,
-            1 => {
-                let (v1, used): (CheckpointV1, usize) =
-                    bincode::serde::decode_from_slice(bytes, cfg)
-                        .context("format-1 checkpoint bytes do not decode")?;
-                let c = Checkpoint {
-                    format_version: 1,
-                    encoding: v1.encoding,
-                    provenance: v1.provenance,
-                    scene: v1.scene.upgrade(),
-                };
-                (c, used)
-            }
-            v => bail!("checkpoint format version {v} is not supported (this build reads 1 and {FORMAT_VERSION})"),
+            2 => decode_old(bytes, 2, super::legacy::SceneV2::upgrade)?,
+            1 => decode_old(bytes, 1, super::legacy::SceneV1::upgrade)?,
+            v => bail!("checkpoint format version {v} is not supported (this build reads 1 to {FORMAT_VERSION})"),
         };
         if used != bytes.len() {
             bail!("checkpoint has {} trailing bytes", bytes.len() - used);
@@ -89,10 +101,10 @@ impl Checkpoint {
     /// Fields of today's model this checkpoint's format did not store (they
     /// were derived when it was read).
     pub fn derived_fields(&self) -> &'static [&'static str] {
-        if self.format_version == 1 {
-            super::legacy::DERIVED_IN_FORMAT_1
-        } else {
-            &[]
+        match self.format_version {
+            1 => super::legacy::DERIVED_IN_FORMAT_1,
+            2 => super::legacy::DERIVED_IN_FORMAT_2,
+            _ => &[],
         }
     }
 

@@ -224,11 +224,14 @@ pub fn run(
             .map(|&(w, t)| (w, t * factor))
             .collect();
         for &(w, target) in &servos {
-            scene.walls.walls[w].servo = Some(Servo {
-                target_stress: target,
-                gain: p.gain,
-                max_speed,
-            });
+            scene.set_servo(
+                w,
+                Some(Servo {
+                    target_stress: target,
+                    gain: p.gain,
+                    max_speed,
+                }),
+            );
         }
         let mut held = 0u64;
         let (steps, ok) = cycle(
@@ -284,8 +287,9 @@ pub fn run(
         )?;
     }
     for &(w, _) in &final_targets {
-        if let Some(s) = scene.walls.walls[w].servo.as_mut() {
+        if let Some(mut s) = scene.servo_of(w).cloned() {
             s.max_speed = kept_speed;
+            scene.set_servo(w, Some(s));
         }
     }
     Ok(scene)

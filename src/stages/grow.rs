@@ -601,11 +601,8 @@ fn install_hydrate(scene: &mut Scene, p: &GrowParams) -> Result<(u32, f64)> {
         };
         let r_mean = grain.iter().map(|&i| body_radius(i)).sum::<f64>() / grain.len().max(1) as f64;
         let stress = p.stress.unwrap_or(0.0).max(
-            scene
-                .walls
-                .walls
-                .iter()
-                .filter_map(|w| w.servo.as_ref().map(|s| s.target_stress))
+            (0..scene.walls.walls.len())
+                .filter_map(|w| scene.servo_of(w).map(|s| s.target_stress))
                 .fold(0.0, f64::max),
         );
         mie.max(stress * 2.0 * r_mean / (0.1 * r_max))
@@ -788,9 +785,9 @@ pub fn run(input: &Scene, p: &GrowParams, tel: &mut TelemetryWriter) -> Result<S
     match p.walls {
         WallControl::Keep => {}
         WallControl::Rigid => {
-            for w in scene.walls.walls.iter_mut() {
-                w.servo = None;
-                w.velocity = 0.0;
+            for w in 0..scene.walls.walls.len() {
+                scene.set_servo(w, None);
+                scene.walls.walls[w].velocity = 0.0;
             }
         }
         WallControl::Servo => {
@@ -814,11 +811,14 @@ pub fn run(input: &Scene, p: &GrowParams, tel: &mut TelemetryWriter) -> Result<S
                 bail!("`walls` = \"servo\" needs grains in the scene");
             }
             for w in [TOP, RIGHT] {
-                scene.walls.walls[w].servo = Some(Servo {
-                    target_stress: p.stress.expect("validated"),
-                    gain: p.gain,
-                    max_speed: p.max_wall_step * r_min / dt_grain,
-                });
+                scene.set_servo(
+                    w,
+                    Some(Servo {
+                        target_stress: p.stress.expect("validated"),
+                        gain: p.gain,
+                        max_speed: p.max_wall_step * r_min / dt_grain,
+                    }),
+                );
             }
         }
     }

@@ -298,7 +298,7 @@ pub fn run(p: &PrepareParams, tel: &mut TelemetryWriter) -> Result<Scene> {
         step: 0,
         rng: RngState::capture(&rng),
         interactions: InteractionTable::linear_between(&[ParticleKind::Sediment]),
-        agitation: Vec::new(),
+        fixes: Vec::new(),
         clumps: Vec::new(),
         bonds: Vec::new(),
         next_id: 0,

@@ -132,9 +132,9 @@ fn rotate_quarter(s: &mut Scene) {
     s.walls.walls[RIGHT].position = old[TOP];
     s.walls.walls[BOTTOM].position = w - old[RIGHT];
     s.walls.walls[TOP].position = w - old[LEFT];
-    for wall in s.walls.walls.iter_mut() {
-        wall.velocity = 0.0;
-        wall.servo = None;
+    for w in 0..s.walls.walls.len() {
+        s.walls.walls[w].velocity = 0.0;
+        s.set_servo(w, None);
     }
     // Wall indices changed: contact history with walls (and the pair
     // frames) restart; the next step finds every contact again.
@@ -183,11 +183,14 @@ pub fn run(input: &Scene, p: &ShearParams, tel: &mut TelemetryWriter) -> Result<
         s.walls.walls[w].ks = s.walls.walls[w].kn;
     }
     s.walls.walls[TOP].tangential_velocity = v;
-    s.walls.walls[TOP].servo = Some(Servo {
-        target_stress: p.normal_stress,
-        gain: p.gain,
-        max_speed: p.max_wall_step * r_min / dt,
-    });
+    s.set_servo(
+        TOP,
+        Some(Servo {
+            target_stress: p.normal_stress,
+            gain: p.gain,
+            max_speed: p.max_wall_step * r_min / dt,
+        }),
+    );
     tel.add_channel(TOPIC, "clathrate.ShearRecord", SCHEMA)?;
     let steps = (p.total_displacement * len / (v * dt)).ceil() as u64;
     let top0 = s.walls.walls[TOP].position;

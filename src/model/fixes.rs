@@ -1,0 +1,189 @@
+//! The fixes of a scene (LAMMPS fixes, YADE engines): the processes that act
+//! on it every step besides the pair laws — agitation, servo walls, and
+//! whatever a later process brings (buoyancy, decay). They are an ordered
+//! list in the scene, so they persist from stage to stage and a checkpoint
+//! says itself what acts on its particles. The engine runs each fix in the
+//! loop's fixed slots, in list order (`engine::fixes`).
+//!
+//! On disk every fix is a tagged, versioned entry — its tag, the version of
+//! its payload and the payload's own bincode — so adding a fix needs no
+//! checkpoint format bump, and a checkpoint holding a fix this build does
+//! not know (a newer build's) is refused with a message naming the tag.
+//!
+//! Adding a fix: its payload type (serde), one line in the `fixes!` table
+//! below, and its slots in one engine file (`engine::fixes`).
+
+use super::{Agitation, Servo};
+use serde::{Deserialize, Serialize};
+
+/// The servo of one wall (index into `WallSet::walls`): each step, before
+/// motion, the wall's speed is set from the stress it measures.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct WallServo {
+    pub wall: u32,
+    pub servo: Servo,
+}
+
+/// A fix as it is stored: tag, payload version, payload bytes.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FixEntry {
+    pub tag: String,
+    pub version: u32,
+    pub payload: Vec<u8>,
+}
+
+fn encode<T: Serialize>(v: &T) -> Vec<u8> {
+    bincode::serde::encode_to_vec(v, bincode::config::standard()).expect("fix payload encodes")
+}
+
+fn decode<T: for<'de> Deserialize<'de>>(tag: &str, bytes: &[u8]) -> Result<T, String> {
+    match bincode::serde::decode_from_slice::<T, _>(bytes, bincode::config::standard()) {
+        Ok((v, used)) if used == bytes.len() => Ok(v),
+        Ok((_, used)) => Err(format!(
+            "fix `{tag}`: {} trailing payload bytes",
+            bytes.len() - used
+        )),
+        Err(e) => Err(format!("fix `{tag}`: payload does not decode: {e}")),
+    }
+}
+
+macro_rules! fixes {
+    ($($variant:ident($ty:ty) = $tag:literal, version $version:literal;)*) => {
+        /// One fix of the scene.
+        #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+        #[serde(into = "FixEntry", try_from = "FixEntry")]
+        pub enum Fix {
+            $($variant($ty)),*
+        }
+
+        /// The fix tags this build knows, with their payload versions.
+        pub const FIX_TAGS: &[(&str, u32)] = &[$(($tag, $version)),*];
+
+        impl Fix {
+            pub fn tag(&self) -> &'static str {
+                match self {
+                    $(Fix::$variant(_) => $tag),*
+                }
+            }
+        }
+
+        impl From<Fix> for FixEntry {
+            fn from(f: Fix) -> FixEntry {
+                match &f {
+                    $(Fix::$variant(v) => FixEntry {
+                        tag: $tag.to_string(),
+                        version: $version,
+                        payload: encode(v),
+                    }),*
+                }
+            }
+        }
+
+        impl TryFrom<FixEntry> for Fix {
+            type Error = String;
+            fn try_from(e: FixEntry) -> Result<Fix, String> {
+                match e.tag.as_str() {
+                    $($tag => {
+                        if e.version != $version {
+                            return Err(format!(
+                                "fix `{}` has payload version {}, this build reads version {}",
+                                e.tag, e.version, $version
+                            ));
+                        }
+                        decode::<$ty>($tag, &e.payload).map(Fix::$variant)
+                    })*
+                    other => Err(format!(
+                        "the checkpoint holds the fix `{other}` (version {}), which this build does not know (known: {})",
+                        e.version,
+                        FIX_TAGS.iter().map(|(t, _)| *t).collect::<Vec<_>>().join(", ")
+                    )),
+                }
+            }
+        }
+    };
+}
+
+fixes! {
+    Agitation(Agitation) = "agitation", version 1;
+    Servo(WallServo) = "servo", version 1;
+}
+
+impl Fix {
+    /// One line for `inspect`: the fix and its parameters.
+    pub fn describe(&self, walls: &super::WallSet) -> String {
+        match self {
+            Fix::Agitation(a) => format!(
+                "agitation of {} ({:.3e} J/m, kick probability {}, damping {})",
+                a.kind.name(),
+                a.target_energy,
+                a.kick_probability,
+                a.damping
+            ),
+            Fix::Servo(s) => format!(
+                "servo on the {} wall ({:.4e} Pa, gain {}, ≤ {:.3e} m/s)",
+                walls
+                    .walls
+                    .get(s.wall as usize)
+                    .map_or("missing", |w| w.name.as_str()),
+                s.servo.target_stress,
+                s.servo.gain,
+                s.servo.max_speed
+            ),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::ParticleKind;
+
+    fn roundtrip(f: &Fix) -> Result<Fix, String> {
+        let bytes = encode(f);
+        bincode::serde::decode_from_slice::<Fix, _>(&bytes, bincode::config::standard())
+            .map(|(f, _)| f)
+            .map_err(|e| e.to_string())
+    }
+
+    #[test]
+    fn fixes_round_trip_and_unknown_tags_are_named() {
+        let ag = Fix::Agitation(Agitation {
+            kind: ParticleKind::Hydrate,
+            target_energy: 1e-12,
+            kick_probability: 0.1,
+            damping: 0.02,
+            seed: 7,
+        });
+        let sv = Fix::Servo(WallServo {
+            wall: 3,
+            servo: Servo {
+                target_stress: 1e5,
+                gain: 0.5,
+                max_speed: 0.1,
+            },
+        });
+        assert_eq!(roundtrip(&ag).unwrap(), ag);
+        assert_eq!(roundtrip(&sv).unwrap(), sv);
+        let future = FixEntry {
+            tag: "buoyancy".into(),
+            version: 1,
+            payload: vec![1, 2, 3],
+        };
+        let e = Fix::try_from(future.clone()).unwrap_err();
+        assert!(
+            e.contains("`buoyancy`") && e.contains("agitation, servo"),
+            "{e}"
+        );
+        // Through the decoder, as a checkpoint would meet it.
+        let bytes = encode(&future);
+        let e = bincode::serde::decode_from_slice::<Fix, _>(&bytes, bincode::config::standard())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("`buoyancy`"), "{e}");
+        let newer = FixEntry {
+            version: 2,
+            ..FixEntry::from(sv)
+        };
+        assert!(Fix::try_from(newer).unwrap_err().contains("version 2"));
+    }
+}
