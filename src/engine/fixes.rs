@@ -2,24 +2,50 @@
 //! declares the hooks it uses; the order is the list order, never changed
 //! at run time). The slots of one step, in order:
 //!
+//! 0. **before forces** — matter changes before the forces are computed
+//!    (growth); run by the stepping loop (`engine::stepping`);
 //! 1. **after forces** — body forces (N) on top of every contact, bond and
 //!    Mie force (buoyancy will sit here);
 //! 2. **wall control** — wall speeds from the measured wall stresses
 //!    (servo), before motion;
 //! 3. **own damping** — a kind's local damping replacing the scene's
 //!    (agitated disks), read by the motion phase;
-//! 4. **after motion** — velocity changes after integration (agitation).
+//! 4. **after motion** — velocity changes after integration (agitation);
+//! 5. **end of step** — topology changes after the step (splitting);
+//!    run by the stepping loop.
 //!
-//! Each fix's slots live in the engine file of its kernel (`agitation.rs`,
-//! `servo.rs`); adding a fix is its payload (`model::fixes`), its slots in
-//! one file, and one line in [`slots_of`].
+//! What the fixes did in a step (growth counts, splits) is left in a
+//! [`FixReport`] for the stage's telemetry. Each fix's slots live in the
+//! engine file of its kernel (`agitation.rs`, `servo.rs`, `growth.rs`,
+//! `splitting.rs`); adding a fix is its payload (`model::fixes`), its slots
+//! in one file, and one line in [`slots_of`].
 
+use super::growth::GrowthCounts;
+use super::splitting::Split;
 use super::step::{StepStats, MAX_WALLS};
 use crate::model::{Fix, ParticleKind, Scene, WallSet};
+use anyhow::Result;
 use nalgebra::Vector2;
+
+/// What the fixes did in one step (cleared at its start).
+#[derive(Clone, Debug, Default)]
+pub struct FixReport {
+    /// How the growth increments were set, and the area added.
+    pub growth: GrowthCounts,
+    /// The disks that split, in order.
+    pub splits: Vec<Split>,
+}
 
 /// The slots a fix may fill; each defaults to doing nothing.
 pub trait FixSlots {
+    /// Change matter before forces (radii, insertions), with the step's dt.
+    fn before_forces(&self, _scene: &mut Scene, _dt: f64, _report: &mut FixReport) -> Result<()> {
+        Ok(())
+    }
+    /// Change topology after the step (splits, removals).
+    fn end_of_step(&self, _scene: &mut Scene, _report: &mut FixReport) -> Result<()> {
+        Ok(())
+    }
     /// Add body forces (N) to particles.
     fn after_forces(&self, _scene: &Scene, _force: &mut [Vector2<f64>]) {}
     /// Set wall speeds from the step's wall stresses; `wall_k` is the
@@ -45,7 +71,40 @@ fn slots_of(f: &Fix) -> &dyn FixSlots {
     match f {
         Fix::Agitation(a) => a,
         Fix::Servo(s) => s,
+        Fix::Growth(g) => g,
+        Fix::Split(s) => s,
     }
+}
+
+/// Run `slot` for every fix in list order, the list taken out of the scene
+/// while its fixes act on the scene (and put back, also on an error).
+fn each_mut(
+    scene: &mut Scene,
+    mut slot: impl FnMut(&dyn FixSlots, &mut Scene) -> Result<()>,
+) -> Result<()> {
+    if scene.fixes.is_empty() {
+        return Ok(());
+    }
+    let fixes = std::mem::take(&mut scene.fixes);
+    let mut result = Ok(());
+    for f in &fixes {
+        result = slot(slots_of(f), scene);
+        if result.is_err() {
+            break;
+        }
+    }
+    scene.fixes = fixes;
+    result
+}
+
+/// Slot 0 for every fix, in list order.
+pub fn before_forces(scene: &mut Scene, dt: f64, report: &mut FixReport) -> Result<()> {
+    each_mut(scene, |f, s| f.before_forces(s, dt, report))
+}
+
+/// Slot 5 for every fix, in list order.
+pub fn end_of_step(scene: &mut Scene, report: &mut FixReport) -> Result<()> {
+    each_mut(scene, |f, s| f.end_of_step(s, report))
 }
 
 /// Slot 1 for every fix, in list order.
@@ -75,15 +134,10 @@ pub fn own_damping(scene: &Scene) -> Vec<Option<f64>> {
     d
 }
 
-/// Slot 4 for every fix, in list order. The list is taken out of the
-/// scene while its fixes act on the scene, and put back.
+/// Slot 4 for every fix, in list order.
 pub fn after_motion(scene: &mut Scene) {
-    if scene.fixes.is_empty() {
-        return;
-    }
-    let fixes = std::mem::take(&mut scene.fixes);
-    for f in &fixes {
-        slots_of(f).after_motion(scene);
-    }
-    scene.fixes = fixes;
+    let _ = each_mut(scene, |f, s| {
+        f.after_motion(s);
+        Ok(())
+    });
 }

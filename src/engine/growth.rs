@@ -19,8 +19,9 @@
 //!   ½ (D Δr_E / m) Δt², with m = ρπr² — the expansion must not outrun
 //!   the disk's own response.
 
+use super::fixes::{FixReport, FixSlots};
 use super::mie_7_6::OVERLAP_STIFFNESS_FACTOR;
-use crate::model::{ParticleKind, Scene};
+use crate::model::{GrowthFix, ParticleKind, Scene};
 use std::f64::consts::PI;
 
 /// Energy limit Δr_E for a disk of radius `r` (σ = 2r), m: from
@@ -110,6 +111,26 @@ pub fn grow(scene: &mut Scene, g: &Growth, dt: f64) -> GrowthCounts {
         c.area_added += PI * ((r + dr) * (r + dr) - r * r);
     }
     c
+}
+
+/// The growth fix: the expansion before forces, the rate taken per box
+/// area at this step.
+impl FixSlots for GrowthFix {
+    fn before_forces(
+        &self,
+        scene: &mut Scene,
+        dt: f64,
+        report: &mut FixReport,
+    ) -> anyhow::Result<()> {
+        let law = Growth {
+            kind: self.kind,
+            area_rate: self.area_rate * scene.box_area(),
+            fract: self.fract,
+            gamma_eff: self.gamma_eff,
+        };
+        report.growth = grow(scene, &law, dt);
+        Ok(())
+    }
 }
 
 #[cfg(test)]

@@ -192,3 +192,19 @@ pub fn split_oversized(
         .collect();
     Ok(out)
 }
+
+/// The splitting fix: every oversized disk of its kind splits at the end
+/// of the step.
+impl super::fixes::FixSlots for crate::model::SplitFix {
+    fn end_of_step(&self, scene: &mut Scene, report: &mut super::fixes::FixReport) -> Result<()> {
+        let splits = split_oversized(
+            scene,
+            self.kind,
+            self.split_ratio,
+            self.max_radius,
+            self.seed,
+        )?;
+        report.splits.extend(splits);
+        Ok(())
+    }
+}

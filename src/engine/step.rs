@@ -59,6 +59,9 @@ pub struct Workspace {
     pub mie: MieWorkspace,
     /// Scratch of the Mie passes of further surface-tensed kinds.
     mie_more: Vec<MieWorkspace>,
+    /// What the fixes did in the last step (growth counts, splits), for
+    /// the stage's telemetry.
+    pub fix_report: fixes::FixReport,
     /// Force on the first particle of each bond, and the bonds that broke.
     bond_force: Vec<Vector2<f64>>,
     broken: Vec<usize>,

@@ -4,19 +4,23 @@
 //! 1. the time step: fixed, or recomputed from the state (masses and
 //!    stiffnesses change when matter grows or splits) — deterministic
 //!    either way;
-//! 2. **before forces** ([`Hooks::before_forces`]): growth, prescribed
-//!    velocities (a probe's drive);
+//! 2. **before forces**: the scene's fixes (growth, `engine::fixes`), then
+//!    the stage's [`Hooks::before_forces`] (prescribed velocities, a
+//!    probe's drive);
 //! 3. the engine step ([`super::step_with`]): contacts, bonds, walls, Mie
-//!    passes, then **after forces** ([`Hooks::after_forces`]: body forces
-//!    such as buoyancy), then servo, motion, agitation;
-//! 4. **end of step** ([`Hooks::end_of_step`]): splits, nucleation,
-//!    events, measurements, the stop criterion;
+//!    passes, then **after forces** (the fixes' body forces, then
+//!    [`Hooks::after_forces`]), then wall control (servo), motion, the
+//!    fixes after motion (agitation);
+//! 4. **end of step**: the scene's fixes (splitting), then the stage's
+//!    [`Hooks::end_of_step`]: events, measurements, the stop criterion;
 //! 5. **output** ([`Hooks::output`]) every `every` steps, at the stop and at
 //!    the last step.
 //!
-//! New physics that needs a slot is a `Hooks` implementation, not an edit
-//! of the loop or of the engine.
+//! New physics is a fix of the scene (`model::fixes`, kept in the
+//! checkpoint); what only a stage needs (its telemetry, its stop test) is
+//! a `Hooks` implementation — neither is an edit of the loop or the engine.
 
+use super::fixes::{self, FixReport};
 use super::{step_with, time_step, StepStats, Workspace};
 use crate::model::Scene;
 use anyhow::{Context, Result};
@@ -78,8 +82,11 @@ pub fn step_once(
         TimeStep::Fixed(dt) => dt,
         TimeStep::FromState => time_step(scene).context("no free particle to integrate")?,
     };
+    ws.fix_report = FixReport::default();
+    fixes::before_forces(scene, dt, &mut ws.fix_report)?;
     hooks.before_forces(scene, k, dt)?;
     let stats = step_with(scene, ws, dt, &mut |s, f| hooks.after_forces(s, f))?;
+    fixes::end_of_step(scene, &mut ws.fix_report)?;
     let flow = hooks.end_of_step(scene, ws, &stats, k, dt)?;
     Ok((stats, flow, dt))
 }

@@ -13,7 +13,7 @@
 //! Adding a fix: its payload type (serde), one line in the `fixes!` table
 //! below, and its slots in one engine file (`engine::fixes`).
 
-use super::{Agitation, Servo};
+use super::{Agitation, ParticleKind, Servo};
 use serde::{Deserialize, Serialize};
 
 /// The servo of one wall (index into `WallSet::walls`): each step, before
@@ -22,6 +22,34 @@ use serde::{Deserialize, Serialize};
 pub struct WallServo {
     pub wall: u32,
     pub servo: Servo,
+}
+
+/// Growth of the disks of one kind (thesis p2 §2.5, `engine::growth`):
+/// before forces, every free disk of `kind` expands by the smallest of its
+/// share of the area rate, the energy limit Δr_E and the motion limit Δr_t.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GrowthFix {
+    pub kind: ParticleKind,
+    /// Area rate per box area (the rate in m²/s is this × the box area at
+    /// each step), 1/s.
+    pub area_rate: f64,
+    /// Energy fraction of eq. 15.
+    pub fract: f64,
+    /// γ · correction of the kind's Mie law, J/m².
+    pub gamma_eff: f64,
+}
+
+/// Splitting into three (thesis p2 §2.5, `engine::splitting`): at the end
+/// of a step every free disk of `kind` past its maximum radius (the
+/// smallest grain near it / `split_ratio`, or `max_radius`) splits.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SplitFix {
+    pub kind: ParticleKind,
+    pub split_ratio: f64,
+    /// A fixed maximum radius, m, instead of the grain rule.
+    pub max_radius: Option<f64>,
+    /// Seed of the children's orientation draws (keyed by step and id).
+    pub seed: u64,
 }
 
 /// A fix as it is stored: tag, payload version, payload bytes.
@@ -106,6 +134,8 @@ macro_rules! fixes {
 fixes! {
     Agitation(Agitation) = "agitation", version 1;
     Servo(WallServo) = "servo", version 1;
+    Growth(GrowthFix) = "growth", version 1;
+    Split(SplitFix) = "split", version 1;
 }
 
 impl Fix {
@@ -128,6 +158,20 @@ impl Fix {
                 s.servo.target_stress,
                 s.servo.gain,
                 s.servo.max_speed
+            ),
+            Fix::Growth(g) => format!(
+                "growth of {} ({:.3e} box areas/s, fract {})",
+                g.kind.name(),
+                g.area_rate,
+                g.fract
+            ),
+            Fix::Split(s) => format!(
+                "splitting of {} (max radius {})",
+                s.kind.name(),
+                s.max_radius
+                    .map_or(format!("smallest grain / {}", s.split_ratio), |r| {
+                        format!("{r:.3e} m")
+                    })
             ),
         }
     }
@@ -171,7 +215,7 @@ mod tests {
         };
         let e = Fix::try_from(future.clone()).unwrap_err();
         assert!(
-            e.contains("`buoyancy`") && e.contains("agitation, servo"),
+            e.contains("`buoyancy`") && e.contains("agitation, servo, growth, split"),
             "{e}"
         );
         // Through the decoder, as a checkpoint would meet it.

@@ -1,6 +1,7 @@
 //! Integration parameters scoped to one stage (rapier's
 //! `IntegrationParameters`): local damping, the time-step safety factor,
-//! the overlap bound, density (mass) scaling and wall control. A stage
+//! the overlap bound, density (mass) scaling, wall control, and the fixes
+//! that act only while the stage runs (grow's growth and splitting). A stage
 //! declares which it sets ([`StageKnobs`]); the runner **pushes** them onto
 //! the stage's input before it runs and **pops** them off its output
 //! after, so no stage restores anything by hand and nothing a stage sets
@@ -13,7 +14,7 @@ use super::{Fix, Scene, Settings};
 use anyhow::{bail, Result};
 
 /// The knobs one stage sets for itself; `None` = the scene's own.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Integration {
     /// PFC local damping α.
     pub damping: Option<f64>,
@@ -27,6 +28,9 @@ pub struct Integration {
     /// The stage may change the walls' servos and speeds; the input's come
     /// back after it (a servo-less wall at rest).
     pub scoped_walls: bool,
+    /// Fixes appended to the scene's list for the stage and removed after
+    /// it (what the stage's process is, not what it leaves behind).
+    pub fixes: Vec<Fix>,
 }
 
 /// Implemented by every stage's params: the knobs it scopes to itself.
@@ -40,6 +44,8 @@ pub trait StageKnobs {
 #[derive(Debug)]
 pub struct Pushed {
     settings: Settings,
+    /// The stage-scoped fixes, to take off again.
+    fixes: Vec<Fix>,
     /// Particle ids and their true densities, when mass was scaled.
     densities: Option<(Vec<u32>, Vec<f64>)>,
     /// The input's servo fixes, with scoped walls.
@@ -56,6 +62,7 @@ impl Integration {
     pub fn push(&self, scene: &mut Scene) -> Result<Pushed> {
         let saved = Pushed {
             settings: scene.settings.clone(),
+            fixes: self.fixes.clone(),
             densities: self
                 .mass_scale
                 .map(|_| (scene.particles.id.clone(), scene.particles.density.clone())),
@@ -72,6 +79,7 @@ impl Integration {
         s.damping = self.damping.unwrap_or(s.damping);
         s.dt_safety = self.dt_safety.unwrap_or(s.dt_safety);
         s.max_overlap_ratio = self.max_overlap_ratio.unwrap_or(s.max_overlap_ratio);
+        scene.fixes.extend(self.fixes.iter().cloned());
         if let Some(m) = self.mass_scale {
             if !scene.clumps.is_empty() {
                 return Err(crate::error::bad_input(
@@ -91,6 +99,14 @@ impl Pushed {
     /// the true densities, and with scoped walls the input's servos.
     pub fn pop(self, scene: &mut Scene) -> Result<()> {
         scene.settings = self.settings;
+        for f in &self.fixes {
+            match scene.fixes.iter().position(|g| g == f) {
+                Some(k) => {
+                    scene.fixes.remove(k);
+                }
+                None => bail!("the stage-scoped fix `{}` is gone from the output", f.tag()),
+            }
+        }
         if let Some((ids, densities)) = self.densities {
             if scene.particles.id != ids {
                 bail!("`mass_scale` is not supported by a stage that inserts or removes particles");

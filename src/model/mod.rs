@@ -20,7 +20,7 @@ pub mod walls;
 pub use bonds::{Bond, BondFailure};
 pub use clumps::Clump;
 pub use contacts::{ContactStore, PairContact, WallContact};
-pub use fixes::{Fix, WallServo};
+pub use fixes::{Fix, GrowthFix, SplitFix, WallServo};
 pub use interactions::{InteractionTable, PairLaw};
 pub use particles::{ParticleKind, Particles};
 pub use surface::{Agitation, SurfaceTension};
