@@ -68,6 +68,29 @@ impl Scene {
                 self.materials.len()
             );
         }
+        // A disk of a kind the scene does not hold yet must have a law with
+        // every kind present (and its own kind): never a silent default.
+        // (Only when the table lacks a pair with this kind is the scene
+        // scanned for the kinds present.)
+        let complete = super::interactions::KINDS
+            .iter()
+            .all(|&k| self.interactions.law(n.kind, k).is_some());
+        if !complete && !self.particles.kind.contains(&n.kind) {
+            let mut kinds = self.kinds_present();
+            kinds.push(n.kind);
+            kinds.sort();
+            for &other in &kinds {
+                if self.interactions.law(n.kind, other).is_none() {
+                    bail!(
+                        "insert: a {} disk has no interaction law with {} disks: add the pair ({}, {}) to the scene's interaction table first",
+                        n.kind.name(),
+                        other.name(),
+                        n.kind.name().min(other.name()),
+                        n.kind.name().max(other.name())
+                    );
+                }
+            }
+        }
         let id = self.take_id();
         self.particles.push(
             id, n.pos, n.vel, n.omega, n.radius, n.density, n.material, n.kind,
@@ -256,6 +279,59 @@ mod tests {
             Settings::default(),
             1,
         )
+    }
+
+    #[test]
+    fn inserting_a_disk_of_a_kind_without_laws_is_refused_naming_both_kinds() {
+        let mut p = Particles::default();
+        p.push(
+            0,
+            Vector2::new(0.5, 0.5),
+            Vector2::zeros(),
+            0.0,
+            0.1,
+            1000.0,
+            0,
+            ParticleKind::Sediment,
+        );
+        let mat = Material {
+            kn: 1e6,
+            ks: 1e6,
+            friction: 0.5,
+            density: 1000.0,
+        };
+        let mut s = Scene::new(
+            p,
+            vec![mat],
+            WallSet::rectangle(1.0, 1.0, 1e6, 1e6, 0.5),
+            Settings::default(),
+            1,
+        );
+        let hydrate = NewParticle {
+            pos: Vector2::new(0.2, 0.2),
+            vel: Vector2::zeros(),
+            omega: 0.0,
+            radius: 0.05,
+            density: 920.0,
+            material: 0,
+            kind: ParticleKind::Hydrate,
+        };
+        let e = s.insert_particle(hydrate.clone()).unwrap_err().to_string();
+        assert!(e.contains("(hydrate, sediment)"), "{e}");
+        assert_eq!(s.particles.len(), 1, "nothing was inserted");
+        s.interactions.set(
+            ParticleKind::Sediment,
+            ParticleKind::Hydrate,
+            crate::model::PairLaw::LinearContact,
+        );
+        let e = s.insert_particle(hydrate.clone()).unwrap_err().to_string();
+        assert!(e.contains("(hydrate, hydrate)"), "{e}");
+        s.interactions.set(
+            ParticleKind::Hydrate,
+            ParticleKind::Hydrate,
+            crate::model::PairLaw::None,
+        );
+        assert!(s.insert_particle(hydrate).is_ok());
     }
 
     #[test]
