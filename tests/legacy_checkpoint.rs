@@ -148,6 +148,8 @@ fn a_format_2_checkpoint_reads_to_the_same_state_with_its_fixes_and_continues_al
         out.contains("format_version: 2 -> 3; format 2 lacks fixes"),
         "{out}"
     );
+    // The upgraded fixes are the ones today's code makes.
+    assert!(!out.contains("fixes: ["), "{out}");
     assert!(!out.contains("displacement"), "{out}");
 }
 

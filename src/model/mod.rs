@@ -224,7 +224,8 @@ impl Scene {
     }
 
     /// Give wall `w` a servo (replacing its old one in its place in the
-    /// list), or take it away with `None`.
+    /// list; a new one goes before the first servo of a later wall, so
+    /// servos keep wall order), or take it away with `None`.
     pub fn set_servo(&mut self, w: usize, servo: Option<Servo>) {
         let at = self
             .fixes
@@ -237,10 +238,20 @@ impl Scene {
                     servo,
                 })
             }
-            (None, Some(servo)) => self.fixes.push(Fix::Servo(WallServo {
-                wall: w as u32,
-                servo,
-            })),
+            (None, Some(servo)) => {
+                let at = self
+                    .fixes
+                    .iter()
+                    .position(|f| matches!(f, Fix::Servo(s) if s.wall as usize > w))
+                    .unwrap_or(self.fixes.len());
+                self.fixes.insert(
+                    at,
+                    Fix::Servo(WallServo {
+                        wall: w as u32,
+                        servo,
+                    }),
+                )
+            }
             (Some(k), None) => {
                 self.fixes.remove(k);
             }

@@ -28,6 +28,18 @@ fn flatten(prefix: &str, v: &serde_json::Value, out: &mut BTreeMap<String, Strin
 /// Lines describing every difference; empty when the checkpoints are equal.
 pub fn diff(a: &Checkpoint, b: &Checkpoint) -> Vec<String> {
     let mut out = Vec::new();
+    physics(a, b, &mut out);
+    provenance(a, b, &mut out);
+    state(&a.scene, &b.scene, &mut out);
+    displacement(&a.scene, &b.scene, &mut out);
+    if out.is_empty() && a != b {
+        out.push("state: other fields differ (velocities, walls, contact history or RNG)".into());
+    }
+    out
+}
+
+/// The format, the laws and the fixes.
+fn physics(a: &Checkpoint, b: &Checkpoint, out: &mut Vec<String>) {
     if a.format_version != b.format_version {
         let lacks = |c: &Checkpoint| match c.derived_fields() {
             [] => String::new(),
@@ -57,6 +69,21 @@ pub fn diff(a: &Checkpoint, b: &Checkpoint) -> Vec<String> {
         };
         out.push(format!("interactions: [{}] -> [{}]", show(a), show(b)));
     }
+    if a.scene.fixes != b.scene.fixes {
+        let show = |c: &Checkpoint| {
+            c.scene
+                .fixes
+                .iter()
+                .map(|f| f.describe(&c.scene.walls))
+                .collect::<Vec<_>>()
+                .join("; ")
+        };
+        out.push(format!("fixes: [{}] -> [{}]", show(a), show(b)));
+    }
+}
+
+/// Stage, params, parent and code.
+fn provenance(a: &Checkpoint, b: &Checkpoint, out: &mut Vec<String>) {
     let (pa, pb) = (&a.provenance, &b.provenance);
     if pa.stage != pb.stage {
         out.push(format!("provenance.stage: {} -> {}", pa.stage, pb.stage));
@@ -98,8 +125,10 @@ pub fn diff(a: &Checkpoint, b: &Checkpoint) -> Vec<String> {
             pa.code_version, pb.code_version
         ));
     }
+}
 
-    let (sa, sb) = (&a.scene, &b.scene);
+/// Clock, porosity, stresses, coordination, energy, counts, contacts.
+fn state(sa: &crate::model::Scene, sb: &crate::model::Scene, out: &mut Vec<String>) {
     let (ma, mb) = (Summary::of(sa), Summary::of(sb));
     let mut num = |name: &str, x: f64, y: f64| {
         if x.to_bits() != y.to_bits() {
@@ -146,7 +175,10 @@ pub fn diff(a: &Checkpoint, b: &Checkpoint) -> Vec<String> {
             ma.pair_contacts, ma.wall_contacts, mb.pair_contacts, mb.wall_contacts
         ));
     }
-    // Displacement of particles matched by id.
+}
+
+/// Displacement of particles matched by id, and the unmatched ones.
+fn displacement(sa: &crate::model::Scene, sb: &crate::model::Scene, out: &mut Vec<String>) {
     let index_b: BTreeMap<u32, usize> = sb
         .particles
         .id
@@ -182,8 +214,4 @@ pub fn diff(a: &Checkpoint, b: &Checkpoint) -> Vec<String> {
             "particles: {unmatched} present in only one checkpoint"
         ));
     }
-    if out.is_empty() && a != b {
-        out.push("state: other fields differ (velocities, walls, contact history or RNG)".into());
-    }
-    out
 }

@@ -183,35 +183,13 @@ pub fn run_pipeline(
             let (id, hit) = match found {
                 Some(id) => (id, true),
                 None => {
-                    let parent = match &input {
-                        Some(id) => Some(cache.load(id)?),
-                        None => None,
+                    let run = StageRun {
+                        path,
+                        stage,
+                        input: input.as_deref(),
+                        limits: &opts.limits,
                     };
-                    // The budget again, now that the input scene exists.
-                    let input_scene = parent.as_ref().map(|c| &c.scene);
-                    let n_in = input_scene.map_or(0.0, |s| s.particles.len() as f64);
-                    let need = stage.params.need(n_in, input_scene);
-                    if input_scene.is_some() {
-                        budget::check(&stage.label, &need, &opts.limits)
-                            .with_context(|| format!("{}", path.display()))?;
-                    }
-                    let mut tel = TelemetryWriter::new(stage.params.kind())?;
-                    crate::observe::begin(&stage.label, need.steps);
-                    let ran = stage
-                        .params
-                        .run(parent.as_ref().map(|c| &c.scene), &mut tel);
-                    crate::observe::end();
-                    // Context, not a new error: the cause keeps its type
-                    // (an `Instability` stays one for `error::kind`).
-                    let scene = ran.with_context(|| {
-                        format!(
-                            "{}: stage `{}` failed, no checkpoint written",
-                            path.display(),
-                            stage.label
-                        )
-                    })?;
-                    let ckpt = Checkpoint::new(provenance, scene);
-                    (cache.store(&key, &ckpt.encode(), &tel.finish()?)?, false)
+                    (run.compute(&cache, &key, provenance)?, false)
                 }
             };
             drop(lock);
@@ -230,4 +208,47 @@ pub fn run_pipeline(
         }
         Ok(results)
     })
+}
+
+/// One stage run that missed the cache.
+struct StageRun<'a> {
+    path: &'a Path,
+    stage: &'a super::spec::StageSpec,
+    input: Option<&'a str>,
+    limits: &'a Limits,
+}
+
+impl StageRun<'_> {
+    /// Load the input, check the budget against it, run the stage and
+    /// store its checkpoint and telemetry under `key`; returns the id.
+    fn compute(&self, cache: &Cache, key: &str, provenance: Provenance) -> Result<String> {
+        let (path, stage) = (self.path, self.stage);
+        let parent = match self.input {
+            Some(id) => Some(cache.load(id)?),
+            None => None,
+        };
+        // The budget again, now that the input scene exists.
+        let input_scene = parent.as_ref().map(|c| &c.scene);
+        let n_in = input_scene.map_or(0.0, |s| s.particles.len() as f64);
+        let need = stage.params.need(n_in, input_scene);
+        if input_scene.is_some() {
+            budget::check(&stage.label, &need, self.limits)
+                .with_context(|| format!("{}", path.display()))?;
+        }
+        let mut tel = TelemetryWriter::new(stage.params.kind())?;
+        crate::observe::begin(&stage.label, need.steps);
+        let ran = stage.params.run(input_scene, &mut tel);
+        crate::observe::end();
+        // Context, not a new error: the cause keeps its type (an
+        // `Instability` stays one for `error::kind`).
+        let scene = ran.with_context(|| {
+            format!(
+                "{}: stage `{}` failed, no checkpoint written",
+                path.display(),
+                stage.label
+            )
+        })?;
+        let ckpt = Checkpoint::new(provenance, scene);
+        cache.store(key, &ckpt.encode(), &tel.finish()?)
+    }
 }

@@ -224,7 +224,7 @@ impl PipelineSpec {
     fn load_checked(path: &Path, scale: Scale, overrides: &[Override]) -> Result<Self> {
         let text = std::fs::read_to_string(path)
             .with_context(|| format!("reading pipeline {}", path.display()))?;
-        let shown = path.display();
+        let shown = path.display().to_string();
         let raw: RawPipeline = toml::from_str(&text).map_err(|e| anyhow!("{shown}: {e}"))?;
         let mut labels: Vec<&str> = Vec::new();
         for s in &raw.stages {
@@ -243,130 +243,14 @@ impl PipelineSpec {
                 );
             }
         }
+        let file = PipelineText {
+            text: &text,
+            shown: &shown,
+            stages: &raw.stages,
+        };
         let mut stages = Vec::new();
-        for (index, s) in raw.stages.iter().enumerate() {
-            let kind = s.kind.clone().unwrap_or_else(|| s.name.clone());
-            if !crate::registry::STAGE_KINDS.contains(&kind.as_str()) {
-                let line = locate_key(&text, index, if s.kind.is_some() { "kind" } else { "name" });
-                bail!(
-                    "{shown}{}: stage `{}` has unknown kind `{kind}` (known: {})",
-                    line.map(|l| format!(":{l}")).unwrap_or_default(),
-                    s.name,
-                    crate::registry::STAGE_KINDS.join(", ")
-                );
-            }
-            let mut table = s.params.clone();
-            merge(
-                &mut table,
-                match scale {
-                    Scale::Smoke => &s.smoke,
-                    Scale::Full => &s.full,
-                },
-            );
-            if s.name.contains('.') {
-                let line = locate_key(&text, index, "name");
-                bail!(
-                    "{shown}{}: stage name `{}` contains a dot, so `--set {}.KEY=…` could not target it: rename it",
-                    line.map(|l| format!(":{l}")).unwrap_or_default(),
-                    s.name,
-                    s.name
-                );
-            }
-            let from_file = StageParams::parse(&kind, table.clone()).map_err(|e| {
-                let msg = e.to_string();
-                let tb = error_table(&msg);
-                let line = unknown_field(&msg)
-                    .and_then(|k| locate_key_in(&text, index, tb.as_deref(), &k));
-                anyhow!(
-                    "{shown}{}: stage `{}`: {}",
-                    line.map(|l| format!(":{l}")).unwrap_or_default(),
-                    s.name,
-                    msg.trim()
-                )
-            })?;
-            let mine: Vec<&Override> = overrides.iter().filter(|o| o.stage == s.name).collect();
-            let file_valid = from_file.validate();
-            let params = if mine.is_empty() {
-                from_file
-            } else {
-                for o in &mine {
-                    set_path(&mut table, &o.key, o.value.clone());
-                }
-                StageParams::parse(&kind, table).map_err(|e| {
-                    let texts: Vec<&str> = mine.iter().map(|o| o.text.as_str()).collect();
-                    anyhow!(
-                        "--set {}: stage `{}`: {}",
-                        texts.join(" "),
-                        s.name,
-                        e.to_string().trim()
-                    )
-                })?
-            };
-            if let Err(e) = params.validate() {
-                // Blame the --set when the file alone was valid; otherwise the
-                // file, at the line of the key.
-                if file_valid.is_ok() {
-                    let texts: Vec<&str> = mine.iter().map(|o| o.text.as_str()).collect();
-                    bail!("--set {}: stage `{}`: {e}", texts.join(" "), s.name);
-                }
-                let line = error_key(&e.to_string()).and_then(|k| locate_key(&text, index, &k));
-                bail!(
-                    "{shown}{}: stage `{}`: {e}",
-                    line.map(|l| format!(":{l}")).unwrap_or_default(),
-                    s.name
-                );
-            }
-            // Every scale table is checked, whichever scale runs: a typo in
-            // [stage.full] must not wait for a full-scale run.
-            for (other, name) in [(Scale::Smoke, "smoke"), (Scale::Full, "full")] {
-                if other == scale {
-                    continue;
-                }
-                let mut t = s.params.clone();
-                merge(
-                    &mut t,
-                    if other == Scale::Smoke {
-                        &s.smoke
-                    } else {
-                        &s.full
-                    },
-                );
-                if let Err(e) = StageParams::parse(&kind, t).and_then(|p| p.validate()) {
-                    let msg = e.to_string();
-                    let table = error_table(&msg);
-                    let line = unknown_field(&msg)
-                        .or_else(|| error_key(&msg))
-                        .and_then(|k| locate_key_in(&text, index, table.as_deref(), &k));
-                    bail!(
-                        "{shown}{}: stage `{}` at {name} scale ([stage.{name}] merged over [stage.params]): {}",
-                        line.map(|l| format!(":{l}")).unwrap_or_default(),
-                        s.name,
-                        msg.trim()
-                    );
-                }
-            }
-            let after = match &s.after {
-                None => None,
-                Some(a) => match raw.stages[..index].iter().position(|t| &t.name == a) {
-                    Some(j) if params.needs_input() => Some(j),
-                    Some(_) => bail!(
-                        "{shown}{}: stage `{}` has `after` = \"{a}\", but a `{kind}` stage takes no input",
-                        locate_key(&text, index, "after").map(|l| format!(":{l}")).unwrap_or_default(),
-                        s.name
-                    ),
-                    None => bail!(
-                        "{shown}{}: stage `{}` has `after` = \"{a}\", which is not an earlier stage (earlier: {})",
-                        locate_key(&text, index, "after").map(|l| format!(":{l}")).unwrap_or_default(),
-                        s.name,
-                        if index == 0 { "none".to_string() } else { labels[..index].join(", ") }
-                    ),
-                },
-            };
-            stages.push(StageSpec {
-                label: s.name.clone(),
-                params,
-                after,
-            });
+        for index in 0..raw.stages.len() {
+            stages.push(file.stage(index, scale, overrides)?);
         }
         if stages.is_empty() {
             bail!("{shown}: no [[stage]] defined");
@@ -383,5 +267,180 @@ impl PipelineSpec {
             description: raw.description,
             stages,
         })
+    }
+}
+
+/// A pipeline file as read: its text (for the line of a key in a message),
+/// its shown path and its raw stages.
+struct PipelineText<'a> {
+    text: &'a str,
+    shown: &'a str,
+    stages: &'a [RawStage],
+}
+
+/// `:LINE` when known.
+fn at_line(line: Option<usize>) -> String {
+    line.map(|l| format!(":{l}")).unwrap_or_default()
+}
+
+impl PipelineText<'_> {
+    /// Stage `index`: its kind, params merged for `scale` with the
+    /// overrides, type-checked and validated, every other scale checked
+    /// too, and its input.
+    fn stage(&self, index: usize, scale: Scale, overrides: &[Override]) -> Result<StageSpec> {
+        let (text, shown) = (self.text, self.shown);
+        let s = &self.stages[index];
+        let kind = s.kind.clone().unwrap_or_else(|| s.name.clone());
+        if !crate::registry::STAGE_KINDS.contains(&kind.as_str()) {
+            let line = locate_key(text, index, if s.kind.is_some() { "kind" } else { "name" });
+            bail!(
+                "{shown}{}: stage `{}` has unknown kind `{kind}` (known: {})",
+                at_line(line),
+                s.name,
+                crate::registry::STAGE_KINDS.join(", ")
+            );
+        }
+        if s.name.contains('.') {
+            let line = locate_key(text, index, "name");
+            bail!(
+                "{shown}{}: stage name `{}` contains a dot, so `--set {}.KEY=…` could not target it: rename it",
+                at_line(line),
+                s.name,
+                s.name
+            );
+        }
+        let params = self.params(index, &kind, scale, overrides)?;
+        self.check_other_scales(index, &kind, scale)?;
+        let after = self.after(index, &kind, params.needs_input())?;
+        Ok(StageSpec {
+            label: s.name.clone(),
+            params,
+            after,
+        })
+    }
+
+    /// The stage's params at `scale` with its `--set`s; a range error
+    /// blames the `--set` when the file alone was valid, else the file at
+    /// the line of the key.
+    fn params(
+        &self,
+        index: usize,
+        kind: &str,
+        scale: Scale,
+        overrides: &[Override],
+    ) -> Result<StageParams> {
+        let (text, shown) = (self.text, self.shown);
+        let s = &self.stages[index];
+        let mut table = s.params.clone();
+        merge(
+            &mut table,
+            match scale {
+                Scale::Smoke => &s.smoke,
+                Scale::Full => &s.full,
+            },
+        );
+        let from_file = StageParams::parse(kind, table.clone()).map_err(|e| {
+            let msg = e.to_string();
+            let tb = error_table(&msg);
+            let line =
+                unknown_field(&msg).and_then(|k| locate_key_in(text, index, tb.as_deref(), &k));
+            anyhow!(
+                "{shown}{}: stage `{}`: {}",
+                at_line(line),
+                s.name,
+                msg.trim()
+            )
+        })?;
+        let mine: Vec<&Override> = overrides.iter().filter(|o| o.stage == s.name).collect();
+        let texts: Vec<&str> = mine.iter().map(|o| o.text.as_str()).collect();
+        let file_valid = from_file.validate();
+        let params = if mine.is_empty() {
+            from_file
+        } else {
+            for o in &mine {
+                set_path(&mut table, &o.key, o.value.clone());
+            }
+            StageParams::parse(kind, table).map_err(|e| {
+                anyhow!(
+                    "--set {}: stage `{}`: {}",
+                    texts.join(" "),
+                    s.name,
+                    e.to_string().trim()
+                )
+            })?
+        };
+        if let Err(e) = params.validate() {
+            if file_valid.is_ok() {
+                bail!("--set {}: stage `{}`: {e}", texts.join(" "), s.name);
+            }
+            let line = error_key(&e.to_string()).and_then(|k| locate_key(text, index, &k));
+            bail!("{shown}{}: stage `{}`: {e}", at_line(line), s.name);
+        }
+        Ok(params)
+    }
+
+    /// Every scale table is checked, whichever scale runs: a typo in
+    /// [stage.full] must not wait for a full-scale run.
+    fn check_other_scales(&self, index: usize, kind: &str, scale: Scale) -> Result<()> {
+        let s = &self.stages[index];
+        for (other, name) in [(Scale::Smoke, "smoke"), (Scale::Full, "full")] {
+            if other == scale {
+                continue;
+            }
+            let mut t = s.params.clone();
+            merge(
+                &mut t,
+                if other == Scale::Smoke {
+                    &s.smoke
+                } else {
+                    &s.full
+                },
+            );
+            if let Err(e) = StageParams::parse(kind, t).and_then(|p| p.validate()) {
+                let msg = e.to_string();
+                let table = error_table(&msg);
+                let line = unknown_field(&msg)
+                    .or_else(|| error_key(&msg))
+                    .and_then(|k| locate_key_in(self.text, index, table.as_deref(), &k));
+                bail!(
+                    "{}{}: stage `{}` at {name} scale ([stage.{name}] merged over [stage.params]): {}",
+                    self.shown,
+                    at_line(line),
+                    s.name,
+                    msg.trim()
+                );
+            }
+        }
+        Ok(())
+    }
+
+    /// The index of the stage named by `after`, if any: an earlier stage,
+    /// and only for a stage that takes an input.
+    fn after(&self, index: usize, kind: &str, needs_input: bool) -> Result<Option<usize>> {
+        let s = &self.stages[index];
+        let Some(a) = &s.after else {
+            return Ok(None);
+        };
+        let line = at_line(locate_key(self.text, index, "after"));
+        match self.stages[..index].iter().position(|t| &t.name == a) {
+            Some(j) if needs_input => Ok(Some(j)),
+            Some(_) => bail!(
+                "{}{line}: stage `{}` has `after` = \"{a}\", but a `{kind}` stage takes no input",
+                self.shown,
+                s.name
+            ),
+            None => {
+                let earlier: Vec<&str> = self.stages[..index]
+                    .iter()
+                    .map(|t| t.name.as_str())
+                    .collect();
+                bail!(
+                    "{}{line}: stage `{}` has `after` = \"{a}\", which is not an earlier stage (earlier: {})",
+                    self.shown,
+                    s.name,
+                    if index == 0 { "none".to_string() } else { earlier.join(", ") }
+                )
+            }
+        }
     }
 }
