@@ -145,7 +145,7 @@ enum Command {
         #[arg(long, default_value = "data/cache")]
         cache: PathBuf,
     },
-    /// Compare two checkpoints; exit 0 identical, 1 different, 2 error.
+    /// Compare two checkpoints; exit 0 identical, 1 different, ≥ 2 error.
     Diff {
         a: String,
         b: String,
@@ -229,6 +229,12 @@ fn inspect(what: &str, json: bool, cache: &Cache) -> Result<()> {
                 "code_fingerprint": c.provenance.code_fingerprint, "code_version": c.provenance.code_version,
             },
             "summary": summary,
+            "laws": c.scene.interactions.entries.iter()
+                .map(|e| format!("{}-{} {}", e.a.name(), e.b.name(), e.law.name()))
+                .collect::<Vec<_>>(),
+            "fixes": c.scene.fixes.iter()
+                .map(|f| serde_json::json!({"tag": f.tag(), "what": f.describe(&c.scene.walls)}))
+                .collect::<Vec<_>>(),
             "particles": table,
         });
         clathrate::say!("{}", serde_json::to_string_pretty(&out)?);
@@ -338,22 +344,7 @@ fn main() -> ExitCode {
             inspect(&checkpoint, json, &Cache::new(cache))?;
             Ok(ExitCode::SUCCESS)
         }
-        Command::Diff { a, b, cache } => {
-            let cache = Cache::new(cache);
-            let (ba, ia) = cache.resolve(&a)?;
-            let (bb, ib) = cache.resolve(&b)?;
-            if ia == ib {
-                clathrate::say!("identical: {ia}");
-                return Ok(ExitCode::SUCCESS);
-            }
-            let ca = Checkpoint::decode(&ba).with_context(|| format!("checkpoint {ia}"))?;
-            let cb = Checkpoint::decode(&bb).with_context(|| format!("checkpoint {ib}"))?;
-            clathrate::say!("a: {ia}\nb: {ib}");
-            for line in diff(&ca, &cb) {
-                clathrate::say!("{line}");
-            }
-            Ok(ExitCode::from(1))
-        }
+        Command::Diff { a, b, cache } => diff_cmd(a, b, cache),
         Command::Status {
             pipeline,
             scale,
@@ -380,40 +371,12 @@ fn main() -> ExitCode {
             sweeps,
             snakemake,
             cache,
-        } => {
-            use clathrate::pipeline::plan;
-            let members = plan::members(&sets, &sweeps)?;
-            let jobs = plan::jobs(&pipeline, scale, &members)?;
-            let exe = std::env::current_exe().context("locating the clathrate binary")?;
-            let text = plan::snakefile(&jobs, &exe.to_string_lossy(), &pipeline, scale, &cache);
-            clathrate::pipeline::cache::atomic_write(&snakemake, text.as_bytes())?;
-            clathrate::say!(
-                "{}: {} jobs for {} members",
-                snakemake.display(),
-                jobs.len(),
-                members.len()
-            );
-            Ok(ExitCode::SUCCESS)
-        }
+        } => plan_cmd(pipeline, scale, sets, sweeps, snakemake, cache),
         Command::Export {
             checkpoint,
             vtk,
             cache,
-        } => {
-            let cache = Cache::new(cache);
-            let (bytes, id) = cache.resolve(&checkpoint)?;
-            let c = Checkpoint::decode(&bytes).with_context(|| format!("checkpoint {id}"))?;
-            // A checkpoint given as a file outside the cache has no telemetry.
-            let records = match cache.telemetry(&id) {
-                Ok(t) => clathrate::telemetry::read_scalars(&t)?,
-                Err(_) if !cache.telemetry_path(&id).exists() => Vec::new(),
-                Err(e) => return Err(e),
-            };
-            for path in clathrate::export::export(&c.scene, &records, &id, &vtk)? {
-                clathrate::say!("{}", path.display());
-            }
-            Ok(ExitCode::SUCCESS)
-        }
+        } => export_cmd(checkpoint, vtk, cache),
         Command::Figures {
             only,
             scale,
@@ -423,35 +386,16 @@ fn main() -> ExitCode {
             threads,
             jobs,
             limits,
-        } => {
-            if !(1..=clathrate::budget::max_threads()).contains(&jobs) {
-                return Err(bad_input(format!(
-                    "--jobs {jobs} must be between 1 and {} (four per core)",
-                    clathrate::budget::max_threads()
-                )));
-            }
-            let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-            let threads = match (threads, jobs) {
-                (None, j) if j > 1 => Some((cores / j).max(1)),
-                (t, _) => t,
-            };
-            let out = out.unwrap_or_else(|| match scale {
-                Scale::Full => PathBuf::from("figures"),
-                Scale::Smoke => PathBuf::from("figures/smoke"),
-            });
-            let ctx = clathrate::figures::FigureContext {
-                scale,
-                out,
-                cache,
-                pipelines,
-                threads,
-                limits: limits.limits()?,
-                jobs,
-                slots: clathrate::figures::JobSlots::new(jobs),
-            };
-            clathrate::figures::generate(&ctx, &only, |id| clathrate::say!("figure {id}"))?;
-            Ok(ExitCode::SUCCESS)
-        }
+        } => figures(FiguresArgs {
+            only,
+            scale,
+            out,
+            cache,
+            pipelines,
+            threads,
+            jobs,
+            limits,
+        }),
         Command::Bench {
             sizes,
             threads,
@@ -459,107 +403,7 @@ fn main() -> ExitCode {
             only,
             errors,
             tsv,
-        } => {
-            use clathrate::bench::harness;
-            if steps == 0 {
-                return Err(bad_input(
-                    "--steps 0: a timed block needs at least one step",
-                ));
-            }
-            if let Some(t) = threads
-                .iter()
-                .find(|&&t| t == 0 || t > clathrate::budget::max_threads())
-            {
-                return Err(bad_input(format!(
-                    "--threads {t}: each count must be between 1 and {} (four per core)",
-                    clathrate::budget::max_threads()
-                )));
-            }
-            let mut cases = Vec::new();
-            let mut growth = false;
-            for group in &only {
-                match group.as_str() {
-                    "growth" => growth = true,
-                    "granular" => cases.extend(harness::granular_cases(&sizes, &threads)),
-                    "features" => cases.extend(harness::feature_cases()),
-                    "mie" => cases.extend(harness::mie_cases(&threads)),
-                    "skin" => cases.extend(harness::skin_cases()),
-                    other => {
-                        return Err(bad_input(format!(
-                        "unknown benchmark group `{other}` (granular, features, skin, mie, growth)"
-                    )))
-                    }
-                }
-            }
-            if tsv {
-                for r in harness::measure_all(&cases, steps) {
-                    clathrate::say!(
-                        "{}\t{}\t{}\t{}\t{:.4e}",
-                        r.group,
-                        r.label,
-                        r.particles,
-                        r.threads,
-                        r.particle_steps_per_s
-                    );
-                }
-                return Ok(ExitCode::SUCCESS);
-            }
-            clathrate::say!(
-                "{} cores available; best of {} blocks of {steps} steps per case",
-                std::thread::available_parallelism().map_or(1, |n| n.get()),
-                harness::BLOCKS
-            );
-            let rows = harness::measure_all(&cases, steps);
-            harness::print_table(&rows);
-            if growth {
-                clathrate::say!();
-                clathrate::say!("growth (grow stage step: expansion + engine step + splits; cluster in a ring of grains; best of 3 interleaved rounds of 20 steps)");
-                clathrate::say!(
-                    "{:>8} {:>7} {:>4} {:>12} {:>16} {:>16} {:>12} {:>12}",
-                    "hydrate",
-                    "grains",
-                    "thr",
-                    "Mie pairs/d",
-                    "p-s/s split",
-                    "p-s/s no split",
-                    "splits/step",
-                    "µs/split"
-                );
-                for &n in &[1_000usize, 10_000, 100_000] {
-                    for &t in &threads {
-                        let r = clathrate::bench::growth::measure(n, t, 20, 3);
-                        clathrate::say!(
-                            "{:>8} {:>7} {:>4} {:>12.1} {:>16.3e} {:>16.3e} {:>12.2} {:>12.1}",
-                            r.hydrate,
-                            r.grains,
-                            r.threads,
-                            r.mie_pairs_per_disk,
-                            r.particle_steps_per_s,
-                            r.particle_steps_per_s_no_split,
-                            r.splits_per_step,
-                            r.us_per_split
-                        );
-                    }
-                }
-            }
-            if errors {
-                clathrate::say!();
-                clathrate::say!("{:<10} {:>26}", "Mie cutoff", "separation-energy error");
-                for c in [2.5, 3.0, 4.0, 6.0] {
-                    clathrate::say!(
-                        "{:<10} {:>+26.3e}",
-                        format!("{c}σ"),
-                        clathrate::bench::cutoff_error(c)
-                    );
-                }
-                clathrate::say!();
-                clathrate::say!("{:<12} {:>24}", "dt_safety", "max |ΔE| / well depth");
-                for f in [0.05, 0.1, 0.2, 0.4, 0.8, 1.6] {
-                    clathrate::say!("{f:<12} {:>24.3e}", clathrate::bench::dt_error(f));
-                }
-            }
-            Ok(ExitCode::SUCCESS)
-        }
+        } => bench(sizes, threads, steps, only, errors, tsv),
     })();
     match result {
         Ok(code) => code,
@@ -568,4 +412,226 @@ fn main() -> ExitCode {
             ExitCode::from(clathrate::error::exit_code(&e))
         }
     }
+}
+
+/// `bench`: the kernel groups asked for, then the error tables.
+fn bench(
+    sizes: Vec<usize>,
+    threads: Vec<usize>,
+    steps: u64,
+    only: Vec<String>,
+    errors: bool,
+    tsv: bool,
+) -> Result<ExitCode> {
+    use clathrate::bench::harness;
+    if steps == 0 {
+        return Err(bad_input(
+            "--steps 0: a timed block needs at least one step",
+        ));
+    }
+    if let Some(t) = threads
+        .iter()
+        .find(|&&t| t == 0 || t > clathrate::budget::max_threads())
+    {
+        return Err(bad_input(format!(
+            "--threads {t}: each count must be between 1 and {} (four per core)",
+            clathrate::budget::max_threads()
+        )));
+    }
+    let mut cases = Vec::new();
+    let mut growth = false;
+    for group in &only {
+        match group.as_str() {
+            "growth" => growth = true,
+            "granular" => cases.extend(harness::granular_cases(&sizes, &threads)),
+            "features" => cases.extend(harness::feature_cases()),
+            "mie" => cases.extend(harness::mie_cases(&threads)),
+            "skin" => cases.extend(harness::skin_cases()),
+            other => {
+                return Err(bad_input(format!(
+                    "unknown benchmark group `{other}` (granular, features, skin, mie, growth)"
+                )))
+            }
+        }
+    }
+    if tsv {
+        for r in harness::measure_all(&cases, steps) {
+            clathrate::say!(
+                "{}\t{}\t{}\t{}\t{:.4e}",
+                r.group,
+                r.label,
+                r.particles,
+                r.threads,
+                r.particle_steps_per_s
+            );
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
+    clathrate::say!(
+        "{} cores available; best of {} blocks of {steps} steps per case",
+        std::thread::available_parallelism().map_or(1, |n| n.get()),
+        harness::BLOCKS
+    );
+    let rows = harness::measure_all(&cases, steps);
+    harness::print_table(&rows);
+    if growth {
+        clathrate::say!();
+        clathrate::say!("growth (grow stage step: expansion + engine step + splits; cluster in a ring of grains; best of 3 interleaved rounds of 20 steps)");
+        clathrate::say!(
+            "{:>8} {:>7} {:>4} {:>12} {:>16} {:>16} {:>12} {:>12}",
+            "hydrate",
+            "grains",
+            "thr",
+            "Mie pairs/d",
+            "p-s/s split",
+            "p-s/s no split",
+            "splits/step",
+            "µs/split"
+        );
+        for &n in &[1_000usize, 10_000, 100_000] {
+            for &t in &threads {
+                let r = clathrate::bench::growth::measure(n, t, 20, 3);
+                clathrate::say!(
+                    "{:>8} {:>7} {:>4} {:>12.1} {:>16.3e} {:>16.3e} {:>12.2} {:>12.1}",
+                    r.hydrate,
+                    r.grains,
+                    r.threads,
+                    r.mie_pairs_per_disk,
+                    r.particle_steps_per_s,
+                    r.particle_steps_per_s_no_split,
+                    r.splits_per_step,
+                    r.us_per_split
+                );
+            }
+        }
+    }
+    if errors {
+        clathrate::say!();
+        clathrate::say!("{:<10} {:>26}", "Mie cutoff", "separation-energy error");
+        for c in [2.5, 3.0, 4.0, 6.0] {
+            clathrate::say!(
+                "{:<10} {:>+26.3e}",
+                format!("{c}σ"),
+                clathrate::bench::cutoff_error(c)
+            );
+        }
+        clathrate::say!();
+        clathrate::say!("{:<12} {:>24}", "dt_safety", "max |ΔE| / well depth");
+        for f in [0.05, 0.1, 0.2, 0.4, 0.8, 1.6] {
+            clathrate::say!("{f:<12} {:>24.3e}", clathrate::bench::dt_error(f));
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The `figures` arguments.
+struct FiguresArgs {
+    only: Vec<String>,
+    scale: Scale,
+    out: Option<PathBuf>,
+    cache: PathBuf,
+    pipelines: PathBuf,
+    threads: Option<usize>,
+    jobs: usize,
+    limits: LimitArgs,
+}
+
+/// `figures`: the figures asked for, `jobs` pipeline runs at a time.
+fn figures(a: FiguresArgs) -> Result<ExitCode> {
+    let FiguresArgs {
+        only,
+        scale,
+        out,
+        cache,
+        pipelines,
+        threads,
+        jobs,
+        limits,
+    } = a;
+    if !(1..=clathrate::budget::max_threads()).contains(&jobs) {
+        return Err(bad_input(format!(
+            "--jobs {jobs} must be between 1 and {} (four per core)",
+            clathrate::budget::max_threads()
+        )));
+    }
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let threads = match (threads, jobs) {
+        (None, j) if j > 1 => Some((cores / j).max(1)),
+        (t, _) => t,
+    };
+    let out = out.unwrap_or_else(|| match scale {
+        Scale::Full => PathBuf::from("figures"),
+        Scale::Smoke => PathBuf::from("figures/smoke"),
+    });
+    let ctx = clathrate::figures::FigureContext {
+        scale,
+        out,
+        cache,
+        pipelines,
+        threads,
+        limits: limits.limits()?,
+        jobs,
+        slots: clathrate::figures::JobSlots::new(jobs),
+    };
+    clathrate::figures::generate(&ctx, &only, |id| clathrate::say!("figure {id}"))?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `diff`: exit 0 identical, 1 different.
+fn diff_cmd(a: String, b: String, cache: PathBuf) -> Result<ExitCode> {
+    let cache = Cache::new(cache);
+    let (ba, ia) = cache.resolve(&a)?;
+    let (bb, ib) = cache.resolve(&b)?;
+    if ia == ib {
+        clathrate::say!("identical: {ia}");
+        return Ok(ExitCode::SUCCESS);
+    }
+    let ca = Checkpoint::decode(&ba).with_context(|| format!("checkpoint {ia}"))?;
+    let cb = Checkpoint::decode(&bb).with_context(|| format!("checkpoint {ib}"))?;
+    clathrate::say!("a: {ia}\nb: {ib}");
+    for line in diff(&ca, &cb) {
+        clathrate::say!("{line}");
+    }
+    Ok(ExitCode::from(1))
+}
+
+/// `plan --snakemake`: the stage runs of the members as a Snakefile.
+fn plan_cmd(
+    pipeline: PathBuf,
+    scale: Scale,
+    sets: Vec<String>,
+    sweeps: Vec<String>,
+    snakemake: PathBuf,
+    cache: String,
+) -> Result<ExitCode> {
+    use clathrate::pipeline::plan;
+    let members = plan::members(&sets, &sweeps)?;
+    let jobs = plan::jobs(&pipeline, scale, &members)?;
+    let exe = std::env::current_exe().context("locating the clathrate binary")?;
+    let text = plan::snakefile(&jobs, &exe.to_string_lossy(), &pipeline, scale, &cache);
+    clathrate::pipeline::cache::atomic_write(&snakemake, text.as_bytes())?;
+    clathrate::say!(
+        "{}: {} jobs for {} members",
+        snakemake.display(),
+        jobs.len(),
+        members.len()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `export --vtk`: particles, contacts and telemetry for ParaView.
+fn export_cmd(checkpoint: String, vtk: PathBuf, cache: PathBuf) -> Result<ExitCode> {
+    let cache = Cache::new(cache);
+    let (bytes, id) = cache.resolve(&checkpoint)?;
+    let c = Checkpoint::decode(&bytes).with_context(|| format!("checkpoint {id}"))?;
+    // A checkpoint given as a file outside the cache has no telemetry.
+    let records = match cache.telemetry(&id) {
+        Ok(t) => clathrate::telemetry::read_scalars(&t)?,
+        Err(_) if !cache.telemetry_path(&id).exists() => Vec::new(),
+        Err(e) => return Err(e),
+    };
+    for path in clathrate::export::export(&c.scene, &records, &id, &vtk)? {
+        clathrate::say!("{}", path.display());
+    }
+    Ok(ExitCode::SUCCESS)
 }

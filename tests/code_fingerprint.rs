@@ -53,7 +53,8 @@ fn hashed_edits_miss_and_figure_edits_hit() {
     for must in [
         "src/engine/step.rs",
         "src/engine/pores.rs",
-        "src/stages/grow.rs",
+        "src/stages/grow/mod.rs",
+        "src/stages/grow/nucleation.rs",
         "src/registry.rs",
         "src/pipeline/spec.rs",
         "src/pipeline/runner.rs",
@@ -211,7 +212,7 @@ fn no_hashed_file_uses_a_non_simulating_module() {
     );
     // The check does find such a use.
     let found = referenced_paths(
-        "src/stages/grow.rs",
+        "src/stages/grow/nucleation.rs",
         "use crate::analysis::pores::largest_pore_near;\nuse crate::{model::Scene, figures::plot};",
     );
     let files: Vec<String> = found.iter().map(|p| file_of(&root, p)).collect();

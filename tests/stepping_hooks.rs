@@ -20,6 +20,12 @@ fn one_disk() -> Scene {
         friction: 0.0,
         density: 1000.0,
     });
+    // The empty box has no laws: a disk of a kind without one is refused.
+    s.interactions.set(
+        ParticleKind::Sediment,
+        ParticleKind::Sediment,
+        clathrate::model::PairLaw::LinearContact,
+    );
     s.insert_particle(NewParticle {
         pos: Vector2::new(0.5, 0.5),
         vel: Vector2::zeros(),

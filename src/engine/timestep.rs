@@ -18,7 +18,7 @@ use crate::model::Scene;
 pub fn critical_dt(scene: &Scene) -> Option<f64> {
     let p = &scene.particles;
     // Per surface-tensed kind: its overlap-spring constant and smallest disk.
-    let mut mie = [None; 3];
+    let mut mie = [None; crate::model::interactions::KINDS.len()];
     for st in scene.surface_tensions() {
         let r_min = (0..p.len())
             .filter(|&i| p.kind[i] == st.kind)

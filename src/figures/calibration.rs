@@ -63,6 +63,51 @@ fn sets_of(friction: f64, stress: f64) -> Vec<String> {
     ]
 }
 
+/// Panel (c) of p3-f4: peak shear stress against normal stress per
+/// inter-particle friction, with each Mohr–Coulomb fit (also returned).
+fn envelope_panel(tests: &[Test]) -> Result<(Panel, Vec<(f64, MohrCoulomb)>)> {
+    // (c) peak shear stress vs normal stress with the envelopes.
+    let mut c_series = Vec::new();
+    let mut fits = Vec::new();
+    for (k, &f) in FRICTIONS.iter().enumerate() {
+        let pts: Vec<(f64, f64)> = tests
+            .iter()
+            .filter(|t| t.friction == f)
+            .map(|t| (t.stress, t.peak))
+            .collect();
+        let fit = MohrCoulomb::fit(&pts).context("two normal stresses at least")?;
+        let line = vec![
+            (0.0, fit.shear_strength(0.0) / 1e3),
+            (350.0, fit.shear_strength(350e3) / 1e3),
+        ];
+        c_series.push(Series::markers(
+            format!("μ = {f}"),
+            pts.iter().map(|p| (p.0 / 1e3, p.1 / 1e3)).collect(),
+            PALETTE[k],
+        ));
+        c_series.push(Series::line(
+            format!(
+                "φ = {:.1}°, c = {:.0} kPa",
+                fit.friction_angle_deg,
+                fit.cohesion / 1e3
+            ),
+            line,
+            PALETTE[k],
+        ));
+        fits.push((f, fit));
+    }
+    let mut c_panel = Panel {
+        title: "(c) peak shear stress vs normal stress, Mohr–Coulomb fits".into(),
+        x_label: "normal stress σn (kPa)".into(),
+        y_label: "peak shear stress (kPa)".into(),
+        x_range: (0.0, 350.0),
+        series: c_series,
+        ..Default::default()
+    };
+    c_panel.fit_y(0.05);
+    Ok((c_panel, fits))
+}
+
 pub fn shear_calibration(ctx: &FigureContext, id: &str) -> Result<()> {
     // The nine runs are independent: run them `jobs` at a time first (the
     // loop below then reads them from the cache).
@@ -134,45 +179,7 @@ pub fn shear_calibration(ctx: &FigureContext, id: &str) -> Result<()> {
         ..Default::default()
     };
     b.fit_y(0.05);
-    // (c) peak shear stress vs normal stress with the envelopes.
-    let mut c_series = Vec::new();
-    let mut fits = Vec::new();
-    for (k, &f) in FRICTIONS.iter().enumerate() {
-        let pts: Vec<(f64, f64)> = tests
-            .iter()
-            .filter(|t| t.friction == f)
-            .map(|t| (t.stress, t.peak))
-            .collect();
-        let fit = MohrCoulomb::fit(&pts).context("two normal stresses at least")?;
-        let line = vec![
-            (0.0, fit.shear_strength(0.0) / 1e3),
-            (350.0, fit.shear_strength(350e3) / 1e3),
-        ];
-        c_series.push(Series::markers(
-            format!("μ = {f}"),
-            pts.iter().map(|p| (p.0 / 1e3, p.1 / 1e3)).collect(),
-            PALETTE[k],
-        ));
-        c_series.push(Series::line(
-            format!(
-                "φ = {:.1}°, c = {:.0} kPa",
-                fit.friction_angle_deg,
-                fit.cohesion / 1e3
-            ),
-            line,
-            PALETTE[k],
-        ));
-        fits.push((f, fit));
-    }
-    let mut c_panel = Panel {
-        title: "(c) peak shear stress vs normal stress, Mohr–Coulomb fits".into(),
-        x_label: "normal stress σn (kPa)".into(),
-        y_label: "peak shear stress (kPa)".into(),
-        x_range: (0.0, 350.0),
-        series: c_series,
-        ..Default::default()
-    };
-    c_panel.fit_y(0.05);
+    let (c_panel, fits) = envelope_panel(&tests)?;
     // (d) micro → macro.
     let angle: Vec<(f64, f64)> = fits
         .iter()

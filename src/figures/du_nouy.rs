@@ -288,16 +288,16 @@ fn seed_mean(ctx: &FigureContext, seed: u64) -> Result<f64> {
     Ok(mean_sd(&g).0)
 }
 
-pub fn statistics(ctx: &FigureContext, id: &str) -> Result<()> {
-    let run = load(ctx)?;
-    let g: Vec<f64> = series(&run).iter().map(|q| q.1).collect();
-    let (mean, sd) = mean_sd(&g);
+/// Panel (a) of the du Noüy statistics: the histogram of one run's γ
+/// samples with the normal density of the same mean and sd (returned for
+/// the CSV).
+fn histogram_panel(g: &[f64], mean: f64, sd: f64, gamma: f64) -> (Panel, Vec<(f64, f64)>) {
     // (a) histogram with the normal density of the same mean and sd.
     let bins = 40;
     let (lo, hi) = (mean - 4.0 * sd, mean + 4.0 * sd);
     let width = (hi - lo) / bins as f64;
     let mut counts = vec![0.0; bins];
-    for v in &g {
+    for v in g {
         let b = ((v - lo) / width).floor();
         if b >= 0.0 && (b as usize) < bins {
             counts[b as usize] += 1.0;
@@ -322,7 +322,7 @@ pub fn statistics(ctx: &FigureContext, id: &str) -> Result<()> {
     let mut a = Panel {
         title: format!(
             "(a) one run: mean = {mean:.5} J/m², sd = {sd:.5} (input {})",
-            run.gamma
+            gamma
         ),
         x_label: "surface energy from attractive force (J/m²)".into(),
         y_label: "probability density".into(),
@@ -331,10 +331,18 @@ pub fn statistics(ctx: &FigureContext, id: &str) -> Result<()> {
             Series::markers("histogram", density.clone(), HYDRATE),
             Series::line("normal fit", normal, RGBColor(120, 120, 120)),
         ],
-        marks: vec![(run.gamma, "input γ".into())],
+        marks: vec![(gamma, "input γ".into())],
         ..Default::default()
     };
     a.fit_y(0.05);
+    (a, density)
+}
+
+pub fn statistics(ctx: &FigureContext, id: &str) -> Result<()> {
+    let run = load(ctx)?;
+    let g: Vec<f64> = series(&run).iter().map(|q| q.1).collect();
+    let (mean, sd) = mean_sd(&g);
+    let (a, density) = histogram_panel(&g, mean, sd, run.gamma);
     // (b) autocorrelation with exponential fit.
     let lags = 60.min(g.len() / 4).max(2);
     let ac = autocorrelation(&g, lags);

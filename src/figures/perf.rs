@@ -158,40 +158,10 @@ fn pareto_front(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
     front
 }
 
-/// perf-pareto: error against work for the compressed packing (time-step
-/// safety factor, mass scaling) and the close-packed shells (Mie cutoff,
-/// probe step count), on log–log axes with the Pareto front and the
-/// defaults marked. Work is counted, not timed, so the figure is
-/// byte-reproducible; wall time = work / the particle-steps per second that
-/// `make bench` measures. The compress sweep always runs the smoke-size
-/// oedometer sample (the parameters, not the sample size, are studied).
-/// The du Noüy sweep of earlier versions is gone: the seed-to-seed scatter
-/// of γ (standard error 2 % over 32 full-scale seeds, ±70 % per smoke seed)
-/// is larger than anything a cutoff or time step changes, so a panel of it
-/// plotted noise (README, Runtime against error).
-pub fn pareto(ctx: &FigureContext, id: &str) -> Result<()> {
-    let target = 1.0e5; // the oedometer's final vertical stress, Pa
-    let dts = [0.05, 0.1, 0.2, 0.4, 0.8];
-    let masses = [1.0, 10.0, 100.0, 1000.0];
-    let (default_dt, default_mass) = (0.2, 1.0);
-    let mut rows: Vec<SweepPoint> = Vec::new();
-    let (_, n_ref, _) = compress_variant(ctx, 0.05, 1.0)?;
-    let compress = |dt: f64, mass: f64| -> Result<SweepPoint> {
-        let (work, n, syy) = compress_variant(ctx, dt, mass)?;
-        Ok(SweepPoint {
-            params: [dt, mass, 0.0, 0.0],
-            work,
-            errors: vec![(n - n_ref) / n_ref, (syy - target) / target],
-        })
-    };
-    let by_dt: Vec<SweepPoint> = dts
-        .iter()
-        .map(|&dt| compress(dt, 1.0))
-        .collect::<Result<_>>()?;
-    let by_mass: Vec<SweepPoint> = masses
-        .iter()
-        .map(|&m| compress(default_dt, m))
-        .collect::<Result<_>>()?;
+/// Panel (c) of perf-pareto: the close-packed shells' separation-energy
+/// error against work, one series per Mie cutoff over the probe step
+/// counts; its sweep points are appended to `rows` (for the CSV).
+fn shells_panel(ctx: &FigureContext, rows: &mut Vec<SweepPoint>) -> Result<Panel> {
     let c_blue = RGBColor(30, 60, 170);
     let c_red = RGBColor(190, 50, 40);
     let c_green = RGBColor(30, 130, 60);
@@ -199,71 +169,6 @@ pub fn pareto(ctx: &FigureContext, id: &str) -> Result<()> {
     let c_orange = RGBColor(210, 120, 20);
     let c_purple = RGBColor(120, 50, 150);
     let c_black = RGBColor(0, 0, 0);
-    // (work, error %) of the points with a nonzero error, in knob order.
-    let series = |pts: &[SweepPoint], k: usize| -> Vec<(f64, f64)> {
-        pts.iter()
-            .filter_map(|p| percent(p.errors[k]).map(|e| (p.work, e)))
-            .collect()
-    };
-    let labels = |pts: &[SweepPoint], k: usize, label: &dyn Fn(&SweepPoint) -> String, up: bool| {
-        pts.iter()
-            .filter_map(|p| {
-                percent(p.errors[k])
-                    .map(|e| (p.work * 1.08, if up { e * 1.35 } else { e / 1.5 }, label(p)))
-            })
-            .collect::<Vec<_>>()
-    };
-    let works: Vec<f64> = by_dt.iter().chain(&by_mass).map(|p| p.work).collect();
-    let (wlo, whi) = works
-        .iter()
-        .fold((f64::MAX, f64::MIN), |(a, b), &w| (a.min(w), b.max(w)));
-    let compress_panel = |k: usize, title: &str, y: &str| {
-        let mut notes = labels(&by_dt, k, &|p| format!("dt {}", p.params[0]), true);
-        notes.extend(labels(&by_mass, k, &|p| format!("×{}", p.params[1]), false));
-        let all: Vec<(f64, f64)> = series(&by_dt, k)
-            .into_iter()
-            .chain(series(&by_mass, k))
-            .collect();
-        let default: Vec<(f64, f64)> = by_dt
-            .iter()
-            .filter(|p| p.params[0] == default_dt && p.params[1] == default_mass)
-            .filter_map(|p| percent(p.errors[k]).map(|e| (p.work, e)))
-            .collect();
-        let mut p = Panel {
-            title: title.into(),
-            x_label: "work: particle-steps of the compress stage (∝ wall time)".into(),
-            y_label: y.into(),
-            x_range: decades(wlo, whi),
-            series: vec![
-                Series::line("Pareto front", pareto_front(&all), c_front),
-                Series::line(
-                    "time-step safety factor dt (no mass scaling)",
-                    series(&by_dt, k),
-                    c_blue,
-                ),
-                Series::markers("", series(&by_dt, k), c_blue),
-                Series::line("mass scaling ×m at dt 0.2", series(&by_mass, k), c_red),
-                Series::markers("", series(&by_mass, k), c_red),
-                Series::markers("default: dt 0.2, no mass scaling", default, c_black),
-            ],
-            notes,
-            log_x: true,
-            log_y: true,
-            ..Default::default()
-        };
-        p.fit_y(0.1);
-        p
-    };
-    let pa = compress_panel(
-        0,
-        "(a) compressed packing: porosity vs the dt 0.05 run (the reference, not drawn)",
-        "|porosity error| (%)",
-    );
-    let pb = compress_panel(
-        1,
-        "(b) compressed packing: contact stress σyy vs the 100 kPa target",
-        "|σyy error| (%)",
-    );
     // (c) shells: one series per cutoff in cutoff order, points over the
     // probe step counts.
     let ShellsCurve {
@@ -333,6 +238,113 @@ pub fn pareto(ctx: &FigureContext, id: &str) -> Result<()> {
         ..Default::default()
     };
     pc.fit_y(0.1);
+    Ok(pc)
+}
+
+/// perf-pareto: error against work for the compressed packing (time-step
+/// safety factor, mass scaling) and the close-packed shells (Mie cutoff,
+/// probe step count), on log–log axes with the Pareto front and the
+/// defaults marked. Work is counted, not timed, so the figure is
+/// byte-reproducible; wall time = work / the particle-steps per second that
+/// `make bench` measures. The compress sweep always runs the smoke-size
+/// oedometer sample (the parameters, not the sample size, are studied).
+/// The du Noüy sweep of earlier versions is gone: the seed-to-seed scatter
+/// of γ (standard error 2 % over 32 full-scale seeds, ±70 % per smoke seed)
+/// is larger than anything a cutoff or time step changes, so a panel of it
+/// plotted noise (README, Runtime against error).
+pub fn pareto(ctx: &FigureContext, id: &str) -> Result<()> {
+    let target = 1.0e5; // the oedometer's final vertical stress, Pa
+    let dts = [0.05, 0.1, 0.2, 0.4, 0.8];
+    let masses = [1.0, 10.0, 100.0, 1000.0];
+    let (default_dt, default_mass) = (0.2, 1.0);
+    let mut rows: Vec<SweepPoint> = Vec::new();
+    let (_, n_ref, _) = compress_variant(ctx, 0.05, 1.0)?;
+    let compress = |dt: f64, mass: f64| -> Result<SweepPoint> {
+        let (work, n, syy) = compress_variant(ctx, dt, mass)?;
+        Ok(SweepPoint {
+            params: [dt, mass, 0.0, 0.0],
+            work,
+            errors: vec![(n - n_ref) / n_ref, (syy - target) / target],
+        })
+    };
+    let by_dt: Vec<SweepPoint> = dts
+        .iter()
+        .map(|&dt| compress(dt, 1.0))
+        .collect::<Result<_>>()?;
+    let by_mass: Vec<SweepPoint> = masses
+        .iter()
+        .map(|&m| compress(default_dt, m))
+        .collect::<Result<_>>()?;
+    let c_blue = RGBColor(30, 60, 170);
+    let c_red = RGBColor(190, 50, 40);
+    let c_front = RGBColor(175, 175, 175);
+    let c_black = RGBColor(0, 0, 0);
+    // (work, error %) of the points with a nonzero error, in knob order.
+    let series = |pts: &[SweepPoint], k: usize| -> Vec<(f64, f64)> {
+        pts.iter()
+            .filter_map(|p| percent(p.errors[k]).map(|e| (p.work, e)))
+            .collect()
+    };
+    let labels = |pts: &[SweepPoint], k: usize, label: &dyn Fn(&SweepPoint) -> String, up: bool| {
+        pts.iter()
+            .filter_map(|p| {
+                percent(p.errors[k])
+                    .map(|e| (p.work * 1.08, if up { e * 1.35 } else { e / 1.5 }, label(p)))
+            })
+            .collect::<Vec<_>>()
+    };
+    let works: Vec<f64> = by_dt.iter().chain(&by_mass).map(|p| p.work).collect();
+    let (wlo, whi) = works
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), &w| (a.min(w), b.max(w)));
+    let compress_panel = |k: usize, title: &str, y: &str| {
+        let mut notes = labels(&by_dt, k, &|p| format!("dt {}", p.params[0]), true);
+        notes.extend(labels(&by_mass, k, &|p| format!("×{}", p.params[1]), false));
+        let all: Vec<(f64, f64)> = series(&by_dt, k)
+            .into_iter()
+            .chain(series(&by_mass, k))
+            .collect();
+        let default: Vec<(f64, f64)> = by_dt
+            .iter()
+            .filter(|p| p.params[0] == default_dt && p.params[1] == default_mass)
+            .filter_map(|p| percent(p.errors[k]).map(|e| (p.work, e)))
+            .collect();
+        let mut p = Panel {
+            title: title.into(),
+            x_label: "work: particle-steps of the compress stage (∝ wall time)".into(),
+            y_label: y.into(),
+            x_range: decades(wlo, whi),
+            series: vec![
+                Series::line("Pareto front", pareto_front(&all), c_front),
+                Series::line(
+                    "time-step safety factor dt (no mass scaling)",
+                    series(&by_dt, k),
+                    c_blue,
+                ),
+                Series::markers("", series(&by_dt, k), c_blue),
+                Series::line("mass scaling ×m at dt 0.2", series(&by_mass, k), c_red),
+                Series::markers("", series(&by_mass, k), c_red),
+                Series::markers("default: dt 0.2, no mass scaling", default, c_black),
+            ],
+            notes,
+            log_x: true,
+            log_y: true,
+            ..Default::default()
+        };
+        p.fit_y(0.1);
+        p
+    };
+    let pa = compress_panel(
+        0,
+        "(a) compressed packing: porosity vs the dt 0.05 run (the reference, not drawn)",
+        "|porosity error| (%)",
+    );
+    let pb = compress_panel(
+        1,
+        "(b) compressed packing: contact stress σyy vs the 100 kPa target",
+        "|σyy error| (%)",
+    );
+    let pc = shells_panel(ctx, &mut rows)?;
     line_figure(&ctx.out, id, &[pa, pb, pc])?;
     // CSV: family 0 = compress (errors: porosity, σyy), 1 = shells (energy).
     let mut csv: Vec<Vec<f64>> = Vec::new();

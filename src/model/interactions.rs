@@ -14,7 +14,8 @@ use super::{ParticleKind, SurfaceTension};
 use anyhow::{bail, Result};
 use serde::{Deserialize, Serialize};
 
-/// Every kind, in index order.
+/// Every kind, in index order: the one list the engine sizes its per-kind
+/// tables by (kinds are still this enum, not data — issue 17, item 1).
 pub const KINDS: [ParticleKind; 3] = [
     ParticleKind::Sediment,
     ParticleKind::Hydrate,
@@ -169,8 +170,8 @@ impl InteractionTable {
     }
 
     /// `linear[a][b]`: whether the contact pass owns pairs of kinds a, b.
-    pub fn linear_matrix(&self) -> [[bool; 3]; 3] {
-        let mut m = [[false; 3]; 3];
+    pub fn linear_matrix(&self) -> [[bool; KINDS.len()]; KINDS.len()] {
+        let mut m = [[false; KINDS.len()]; KINDS.len()];
         for (i, &a) in KINDS.iter().enumerate() {
             for (j, &b) in KINDS.iter().enumerate() {
                 m[i][j] = matches!(self.law(a, b), Some(PairLaw::LinearContact));
