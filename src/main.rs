@@ -57,7 +57,7 @@ impl LimitArgs {
     fn limits(&self) -> Result<clathrate::budget::Limits> {
         let mut l = clathrate::budget::Limits::default();
         if let Some(n) = self.max_particles {
-            if !(n > 0.0) {
+            if n.is_nan() || n <= 0.0 {
                 return Err(bad_input(format!("--max-particles {n} must be > 0")));
             }
             l.max_particles = n;
@@ -67,7 +67,7 @@ impl LimitArgs {
                 .map_err(|e| bad_input(format!("--max-memory {m}: {e:#}")))?;
         }
         if let Some(n) = self.max_steps {
-            if !(n > 0.0) {
+            if n.is_nan() || n <= 0.0 {
                 return Err(bad_input(format!("--max-steps {n} must be > 0")));
             }
             l.max_steps = n;
