@@ -76,6 +76,34 @@ impl LimitArgs {
     }
 }
 
+/// The `figures` arguments.
+#[derive(clap::Args)]
+struct FiguresArgs {
+    #[arg(long = "only", value_name = "ID")]
+    only: Vec<String>,
+    #[arg(long, value_enum, default_value = "smoke")]
+    scale: Scale,
+    /// Output folder (default `figures` at full scale, `figures/smoke`
+    /// at smoke scale, so a smoke run never overwrites the committed
+    /// full-scale figures).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    #[arg(long, default_value = "data/cache")]
+    cache: PathBuf,
+    /// Folder holding the pipeline files.
+    #[arg(long, default_value = "pipeline")]
+    pipelines: PathBuf,
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Independent figures and sweep members run this many at a time,
+    /// sharing the cache (bytes identical to --jobs 1); each run gets
+    /// `threads / jobs` worker threads unless --threads says otherwise.
+    #[arg(long, default_value_t = 1)]
+    jobs: usize,
+    #[command(flatten)]
+    limits: LimitArgs,
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Run a pipeline; prints `<stage> <hit|miss> <checkpoint-id>` per stage.
@@ -153,31 +181,7 @@ enum Command {
         cache: PathBuf,
     },
     /// Regenerate figures (PNG + SVG + CSV), running pipelines as needed.
-    Figures {
-        #[arg(long = "only", value_name = "ID")]
-        only: Vec<String>,
-        #[arg(long, value_enum, default_value = "smoke")]
-        scale: Scale,
-        /// Output folder (default `figures` at full scale, `figures/smoke`
-        /// at smoke scale, so a smoke run never overwrites the committed
-        /// full-scale figures).
-        #[arg(long)]
-        out: Option<PathBuf>,
-        #[arg(long, default_value = "data/cache")]
-        cache: PathBuf,
-        /// Folder holding the pipeline files.
-        #[arg(long, default_value = "pipeline")]
-        pipelines: PathBuf,
-        #[arg(long)]
-        threads: Option<usize>,
-        /// Independent figures and sweep members run this many at a time,
-        /// sharing the cache (bytes identical to --jobs 1); each run gets
-        /// `threads / jobs` worker threads unless --threads says otherwise.
-        #[arg(long, default_value_t = 1)]
-        jobs: usize,
-        #[command(flatten)]
-        limits: LimitArgs,
-    },
+    Figures(FiguresArgs),
     /// Benchmark the kernels: particle-steps/s, ns per interaction, memory, ratios
     Bench {
         /// Particle counts of the granular cases.
@@ -377,25 +381,7 @@ fn main() -> ExitCode {
             vtk,
             cache,
         } => export_cmd(checkpoint, vtk, cache),
-        Command::Figures {
-            only,
-            scale,
-            out,
-            cache,
-            pipelines,
-            threads,
-            jobs,
-            limits,
-        } => figures(FiguresArgs {
-            only,
-            scale,
-            out,
-            cache,
-            pipelines,
-            threads,
-            jobs,
-            limits,
-        }),
+        Command::Figures(args) => figures(args),
         Command::Bench {
             sizes,
             threads,
@@ -522,18 +508,6 @@ fn bench(
         }
     }
     Ok(ExitCode::SUCCESS)
-}
-
-/// The `figures` arguments.
-struct FiguresArgs {
-    only: Vec<String>,
-    scale: Scale,
-    out: Option<PathBuf>,
-    cache: PathBuf,
-    pipelines: PathBuf,
-    threads: Option<usize>,
-    jobs: usize,
-    limits: LimitArgs,
 }
 
 /// `figures`: the figures asked for, `jobs` pipeline runs at a time.
