@@ -1,4 +1,5 @@
-//! One time step as a fixed sequence of phases:
+//! One time step as a fixed sequence of phases (the contact phases in
+//! `contact_pass`, motion in `motion`):
 //!
 //! 1. detect  — refresh the Verlet list if needed, and in one fused pass over
 //!    its candidate pairs (parallel, fixed chunks) keep the touching ones,
@@ -26,45 +27,45 @@
 //! overlap beyond the bound, a particle moving more than half its radius in
 //! one step) is refused with an `Instability` naming step and particle.
 
-use super::bond_contact::bond_forces;
-use super::clump_motion::advance_clumps;
 use super::contact_linear::LinearSpring;
+use super::contact_pass::{bond_forces_pass, detect, gather, PairOut, Span};
 use super::fixes;
-use super::integrate::advance;
 use super::mie_pass::{self, MieWorkspace};
+use super::motion::motion;
 use super::neighbours::NeighbourList;
-use crate::model::{Axis, BondFailure, PairContact, PairLaw, Particles, Scene, Wall, WallContact};
+use crate::model::{BondFailure, PairContact, Scene, WallContact};
 use nalgebra::Vector2;
-use rayon::prelude::*;
 use std::fmt;
 
 /// Scratch buffers reused between steps. Holds nothing that matters for the
 /// result: a fresh workspace gives the same step.
 #[derive(Default)]
 pub struct Workspace {
-    neighbours: NeighbourList,
+    pub(super) neighbours: NeighbourList,
     /// Output of the fused contact pass, one buffer per candidate chunk
     /// (kept between steps so the pass allocates nothing once warm).
-    pair_out: Vec<Vec<PairOut>>,
+    pub(super) pair_out: Vec<Vec<PairOut>>,
     /// Particle indices each `pair_out` chunk touches (for the gather).
-    pair_span: Vec<Span>,
+    pub(super) pair_span: Vec<Span>,
     /// Contact law of each material pair (row-major).
-    laws: Vec<LinearSpring>,
-    pairs: Vec<PairContact>,
-    walls: Vec<WallContact>,
-    force: Vec<Vector2<f64>>,
-    torque: Vec<f64>,
+    pub(super) laws: Vec<LinearSpring>,
+    /// The materials `laws` was built from.
+    pub(super) laws_of: Vec<crate::model::Material>,
+    pub(super) pairs: Vec<PairContact>,
+    pub(super) walls: Vec<WallContact>,
+    pub(super) force: Vec<Vector2<f64>>,
+    pub(super) torque: Vec<f64>,
     /// Scratch of the Mie pass (public so experiments can read the
     /// attractive forces it records).
     pub mie: MieWorkspace,
     /// Scratch of the Mie passes of further surface-tensed kinds.
-    mie_more: Vec<MieWorkspace>,
+    pub(super) mie_more: Vec<MieWorkspace>,
     /// What the fixes did in the last step (growth counts, splits), for
     /// the stage's telemetry.
     pub fix_report: fixes::FixReport,
     /// Force on the first particle of each bond, and the bonds that broke.
-    bond_force: Vec<Vector2<f64>>,
-    broken: Vec<usize>,
+    pub(super) bond_force: Vec<Vector2<f64>>,
+    pub(super) broken: Vec<usize>,
     /// Leave out the kinetic energy and the unbalanced force (a square root
     /// per disk) from `StepStats` — for runs that record no telemetry and
     /// test no convergence; both read 0 then.
@@ -161,37 +162,8 @@ impl fmt::Display for Instability {
 
 impl std::error::Error for Instability {}
 
-const CHUNK: usize = 4096;
-
 /// Walls a scene may have (the box's four plus the shear box's two).
 pub const MAX_WALLS: usize = 8;
-
-/// Coordinate of a point along a wall's axis.
-#[inline]
-fn along(wall: &Wall, p: &Vector2<f64>) -> f64 {
-    match wall.axis {
-        Axis::X => p.x,
-        Axis::Y => p.y,
-    }
-}
-
-/// Coordinate of a point along the wall line (the other axis).
-#[inline]
-fn across(wall: &Wall, p: &Vector2<f64>) -> f64 {
-    match wall.axis {
-        Axis::X => p.y,
-        Axis::Y => p.x,
-    }
-}
-
-/// Unit vector of a wall's axis.
-#[inline]
-fn axis_unit(wall: &Wall) -> Vector2<f64> {
-    match wall.axis {
-        Axis::X => Vector2::new(1.0, 0.0),
-        Axis::Y => Vector2::new(0.0, 1.0),
-    }
-}
 
 /// Advance `scene` by one step of length `dt`.
 pub fn step(scene: &mut Scene, ws: &mut Workspace, dt: f64) -> Result<StepStats, Instability> {
@@ -254,539 +226,4 @@ pub fn step_with(
     scene.time += dt;
     scene.step += 1;
     Ok(stats)
-}
-
-/// Shear force stored for `key` in the key-sorted history `old`, advancing
-/// the forward-only cursor `k` (keys are queried in increasing order); zero
-/// for a new contact.
-fn carried_shear<T>(old: &[T], k: &mut usize, key: u64, entry: impl Fn(&T) -> (u64, f64)) -> f64 {
-    while *k < old.len() && entry(&old[*k]).0 < key {
-        *k += 1;
-    }
-    match old.get(*k).map(&entry) {
-        Some((found, fs)) if found == key => fs,
-        _ => 0.0,
-    }
-}
-
-/// A touching pair and what the contact law made of it this step.
-#[derive(Clone, Copy)]
-struct PairOut {
-    contact: PairContact,
-    /// Force on i (j gets the opposite), N.
-    force: Vector2<f64>,
-    torque_i: f64,
-    torque_j: f64,
-    /// Overlap / smaller radius.
-    overlap_ratio: f64,
-}
-
-/// Candidate pairs per task of the fused contact pass.
-const PAIR_CHUNK: usize = 8192;
-
-/// Phase 1: the contacts of this step, carrying their shear-force history,
-/// with their forces (pairs) and the disk–wall contacts (forces in gather).
-fn detect(scene: &Scene, ws: &mut Workspace, dt: f64) {
-    let p = &scene.particles;
-    let walls: Vec<(usize, f64, f64)> = scene
-        .walls
-        .walls
-        .iter()
-        .map(|w| {
-            (
-                if w.axis == Axis::X { 0 } else { 1 },
-                w.position,
-                w.inward(),
-            )
-        })
-        .collect();
-    ws.neighbours.update(&p.pos, &p.radius, &walls);
-    pair_contacts(scene, ws, dt);
-    ws.walls.clear();
-    let old = &scene.contacts.walls;
-    let mut k = 0;
-    for &(w, i) in &ws.neighbours.walls {
-        let wall = &scene.walls.walls[w as usize];
-        let gap = (along(wall, &p.pos[i as usize]) - wall.position) * wall.inward();
-        if gap < p.radius[i as usize] && wall.covers(across(wall, &p.pos[i as usize])) {
-            let key = ((w as u64) << 32) | i as u64;
-            // Corners of finite walls (the shear box's halves) are not
-            // modelled: a disk reaching a face from beyond its end would
-            // start with a deep overlap; such a new contact is not made,
-            // the disk is left to the other half.
-            let corner = wall.extent.is_some()
-                && gap < 0.75 * p.radius[i as usize]
-                && old.binary_search_by_key(&key, |c| c.key()).is_err();
-            if !corner {
-                let fs = carried_shear(old, &mut k, key, |c| (c.key(), c.fs));
-                ws.walls.push(WallContact { i, w, fs, fn_: 0.0 });
-            }
-        }
-    }
-}
-
-/// Geometry and relative motion of a disk pair: n from i to j, t = perp(n).
-struct PairKinematics {
-    n: Vector2<f64>,
-    t: Vector2<f64>,
-    dist: f64,
-    overlap: f64,
-    /// Tangential velocity of j relative to i at the contact point.
-    vt: f64,
-}
-
-impl PairKinematics {
-    #[inline(always)]
-    fn of(p: &Particles, i: usize, j: usize) -> Self {
-        let d = p.pos[j] - p.pos[i];
-        let dist = d.norm();
-        let n = d / dist;
-        let t = Vector2::new(-n.y, n.x);
-        let overlap = p.radius[i] + p.radius[j] - dist;
-        // Contact point in the middle of the overlap: arms r − δ/2, so the
-        // two torques balance the couple of the shear force exactly
-        // (angular momentum is conserved).
-        let (ai, aj) = (p.radius[i] - 0.5 * overlap, p.radius[j] - 0.5 * overlap);
-        let vt = (p.vel[j] - p.vel[i]).dot(&t) - p.omega[j] * aj - p.omega[i] * ai;
-        PairKinematics {
-            n,
-            t,
-            dist,
-            overlap,
-            vt,
-        }
-    }
-}
-
-/// The fused pair pass: of the Verlet candidates, the touching pairs that
-/// the contact law owns (not members of one clump, not bonded, not two
-/// surface-tensed disks), with the shear force carried from the last step
-/// and the new forces. Candidates are sorted, so each chunk finds its place
-/// in the (sorted) history and bond lists by bisection and then walks them
-/// forward; the output is in candidate order for any thread count.
-fn pair_contacts(scene: &Scene, ws: &mut Workspace, dt: f64) {
-    let p = &scene.particles;
-    let nm = scene.materials.len();
-    ws.laws.clear();
-    for a in &scene.materials {
-        for b in &scene.materials {
-            ws.laws.push(LinearSpring::between(a, b));
-        }
-    }
-    let cands = &ws.neighbours.pairs;
-    let chunks = cands.len().div_ceil(PAIR_CHUNK);
-    if ws.pair_out.len() < chunks {
-        ws.pair_out.resize_with(chunks, Vec::new);
-        ws.pair_span.resize(chunks, Span::EMPTY);
-    }
-    let (old, bonds, laws) = (&scene.contacts.pairs, &scene.bonds, &ws.laws);
-    // Pairs of kinds whose law is not the linear contact (Mie 7-6, none)
-    // are not this pass's; when every entry of the table is (and the stage
-    // boundaries checked that every pair present has one), skip the
-    // per-pair lookup — without scanning the particles each step.
-    let linear = scene.interactions.linear_matrix();
-    let all_linear = scene
-        .interactions
-        .entries
-        .iter()
-        .all(|e| e.law == PairLaw::LinearContact);
-    let has_clumps = !scene.clumps.is_empty();
-    let key_of = |(i, j): (u32, u32)| ((i as u64) << 32) | j as u64;
-    cands
-        .par_chunks(PAIR_CHUNK)
-        .zip(ws.pair_out[..chunks].par_iter_mut())
-        .zip(ws.pair_span[..chunks].par_iter_mut())
-        .for_each(|((cs, out), span)| {
-            out.clear();
-            *span = Span::EMPTY;
-            let first = key_of(cs[0]);
-            let mut k_old = old.partition_point(|c| c.key() < first);
-            let mut k_bond = bonds.partition_point(|b| b.key() < first);
-            for &(i, j) in cs {
-                let (iu, ju) = (i as usize, j as usize);
-                let d = p.pos[ju] - p.pos[iu];
-                let rs = p.radius[iu] + p.radius[ju];
-                if d.norm_squared() >= rs * rs {
-                    continue;
-                }
-                if has_clumps && p.clump[iu].is_some() && p.clump[iu] == p.clump[ju] {
-                    continue;
-                }
-                let key = key_of((i, j));
-                if !bonds.is_empty() {
-                    while k_bond < bonds.len() && bonds[k_bond].key() < key {
-                        k_bond += 1;
-                    }
-                    if k_bond < bonds.len() && bonds[k_bond].key() == key {
-                        continue;
-                    }
-                }
-                if !all_linear && !linear[p.kind[iu].index()][p.kind[ju].index()] {
-                    continue;
-                }
-                let fs_old = carried_shear(old, &mut k_old, key, |c| (c.key(), c.fs));
-                let PairKinematics {
-                    n, t, overlap, vt, ..
-                } = PairKinematics::of(p, iu, ju);
-                let law = laws[p.material[iu] as usize * nm + p.material[ju] as usize];
-                let (fn_, fsh) = law.forces(overlap, vt, dt, fs_old);
-                *span = span.with(i).with(j);
-                out.push(PairOut {
-                    contact: PairContact { i, j, fs: fsh, fn_ },
-                    force: -fn_ * n + fsh * t,
-                    torque_i: (p.radius[iu] - 0.5 * overlap) * fsh,
-                    torque_j: (p.radius[ju] - 0.5 * overlap) * fsh,
-                    overlap_ratio: overlap / p.radius[iu].min(p.radius[ju]),
-                });
-            }
-        });
-}
-
-/// Half-open range of particle indices; empty when `lo >= hi`.
-#[derive(Clone, Copy, Debug)]
-struct Span {
-    lo: u32,
-    hi: u32,
-}
-
-impl Span {
-    const EMPTY: Span = Span {
-        lo: u32::MAX,
-        hi: 0,
-    };
-
-    fn with(self, i: u32) -> Span {
-        Span {
-            lo: self.lo.min(i),
-            hi: self.hi.max(i + 1),
-        }
-    }
-}
-
-/// Particles per task of the parallel pair gather, at least, so that small
-/// scenes keep the single pass (not tuned; `make bench` measures the
-/// parallel gather against the serial one at 10 000 and 40 000 disks).
-const GATHER_RANGE: usize = 4096;
-
-/// Add the touching pairs' forces and torques onto the particles, each
-/// particle receiving its contributions in contact order — exactly the
-/// additions of a serial loop over the contacts, so the sums are
-/// bit-identical for any number of tasks. Each task owns a contiguous range
-/// of particles and walks only the chunks whose span meets it (few, when
-/// particles are spatially ordered: a chunk of sorted pairs then touches a
-/// narrow band of indices), adding to its own particles alone.
-fn scatter_pair_forces(
-    outs: &[Vec<PairOut>],
-    spans: &[Span],
-    force: &mut [Vector2<f64>],
-    torque: &mut [f64],
-    serial: bool,
-) {
-    let n = force.len();
-    let tasks = if serial {
-        1
-    } else {
-        rayon::current_num_threads().min(n / GATHER_RANGE).max(1)
-    };
-    let len = n.div_ceil(tasks).max(1);
-    force
-        .par_chunks_mut(len)
-        .zip(torque.par_chunks_mut(len))
-        .enumerate()
-        .for_each(|(t, (f, tq))| {
-            let a = (t * len) as u32;
-            let b = a + f.len() as u32;
-            for (out, s) in outs.iter().zip(spans) {
-                if s.hi <= a || s.lo >= b {
-                    continue;
-                }
-                if s.lo >= a && s.hi <= b {
-                    // The whole chunk is this task's: no per-contact test.
-                    for o in out {
-                        let (i, j) = ((o.contact.i - a) as usize, (o.contact.j - a) as usize);
-                        f[i] += o.force;
-                        f[j] -= o.force;
-                        tq[i] += o.torque_i;
-                        tq[j] += o.torque_j;
-                    }
-                    continue;
-                }
-                for o in out {
-                    let (i, j) = (o.contact.i, o.contact.j);
-                    if (a..b).contains(&i) {
-                        let k = (i - a) as usize;
-                        f[k] += o.force;
-                        tq[k] += o.torque_i;
-                    }
-                    if (a..b).contains(&j) {
-                        let k = (j - a) as usize;
-                        f[k] -= o.force;
-                        tq[k] += o.torque_j;
-                    }
-                }
-            }
-        });
-}
-
-/// Phase 2b: bond law for every intact bond; broken ones are removed after
-/// the step and reported.
-fn bond_forces_pass(scene: &mut Scene, ws: &mut Workspace, dt: f64, stats: &mut StepStats) {
-    let p = &scene.particles;
-    ws.bond_force.clear();
-    ws.broken.clear();
-    for (k, b) in scene.bonds.iter_mut().enumerate() {
-        let (i, j) = (b.i as usize, b.j as usize);
-        let PairKinematics { n, t, dist, vt, .. } = PairKinematics::of(p, i, j);
-        match bond_forces(b, dist, vt, dt) {
-            Ok((fn_, fs)) => {
-                b.fn_ = fn_;
-                b.fs = fs;
-                ws.bond_force.push(-fn_ * n + fs * t);
-            }
-            Err(mode) => {
-                ws.broken.push(k);
-                ws.bond_force.push(Vector2::zeros());
-                stats.bond_breaks.push((p.id[i], p.id[j], mode));
-            }
-        }
-    }
-}
-
-/// Phase 3: sum forces in contact order, wall contacts included; returns
-/// the summed contact stiffness on each wall (for the servo gain).
-fn gather(
-    scene: &mut Scene,
-    ws: &mut Workspace,
-    dt: f64,
-    stats: &mut StepStats,
-) -> Result<[f64; MAX_WALLS], Instability> {
-    let p = &scene.particles;
-    let mats = &scene.materials;
-    let n = p.len();
-    ws.force.clear();
-    ws.force.resize(n, Vector2::zeros());
-    ws.torque.clear();
-    ws.torque.resize(n, 0.0);
-    let (mut fn_sum, mut worst_ratio, mut worst) = (0.0, 0.0_f64, None);
-    let chunks = ws.neighbours.pairs.len().div_ceil(PAIR_CHUNK);
-    let outs = &ws.pair_out[..chunks];
-    let (pairs, force, torque) = (&mut ws.pairs, &mut ws.force, &mut ws.torque);
-    let serial = ws.serial_gather;
-    // The forces in parallel over particle ranges; beside them, in contact
-    // order, the new contact list and the sums that do not touch particles.
-    rayon::join(
-        || scatter_pair_forces(outs, &ws.pair_span[..chunks], force, torque, serial),
-        || {
-            pairs.clear();
-            for o in outs.iter().flatten() {
-                let c = o.contact;
-                fn_sum += c.fn_;
-                if o.overlap_ratio > worst_ratio {
-                    worst_ratio = o.overlap_ratio;
-                    worst = Some((c.i as usize, Some(c.j as usize)));
-                }
-                pairs.push(c);
-            }
-        },
-    );
-    for (b, f) in scene.bonds.iter().zip(&ws.bond_force) {
-        let (i, j) = (b.i as usize, b.j as usize);
-        ws.force[i] += f;
-        ws.force[j] -= f;
-        let overlap = p.radius[i] + p.radius[j] - (p.pos[j] - p.pos[i]).norm();
-        ws.torque[i] += (p.radius[i] - 0.5 * overlap) * b.fs;
-        ws.torque[j] += (p.radius[j] - 0.5 * overlap) * b.fs;
-    }
-    let mut wall_k = [0.0; MAX_WALLS];
-    for c in ws.walls.iter_mut() {
-        let i = c.i as usize;
-        let wall = &scene.walls.walls[c.w as usize];
-        let e = axis_unit(wall);
-        let overlap = p.radius[i] - (along(wall, &p.pos[i]) - wall.position) * wall.inward();
-        let n = -wall.inward() * e; // disk → wall
-        let t = Vector2::new(-n.y, n.x);
-        let arm = p.radius[i] - 0.5 * overlap;
-        let tangent = Vector2::new(e.y, e.x);
-        let wall_vel = wall.velocity * e + wall.tangential_velocity * tangent;
-        let vt = (wall_vel - p.vel[i]).dot(&t) - p.omega[i] * arm;
-        let law = LinearSpring::with_wall(&mats[p.material[i] as usize], wall);
-        let (fn_, fsh) = law.forces(overlap, vt, dt, c.fs);
-        c.fs = fsh;
-        c.fn_ = fn_;
-        ws.force[i] += -fn_ * n + fsh * t;
-        ws.torque[i] += arm * fsh;
-        let w = c.w as usize;
-        if w < MAX_WALLS {
-            stats.wall_force[w] += fn_;
-            stats.wall_shear[w] += fsh;
-            wall_k[w] += law.kn;
-        }
-        fn_sum += fn_;
-        let ratio = overlap / p.radius[i];
-        if ratio > worst_ratio {
-            worst_ratio = ratio;
-            worst = Some((i, None));
-        }
-    }
-    let ncontacts = ws.pairs.len() + ws.walls.len();
-    stats.pair_contacts = ws.pairs.len() as u32;
-    stats.wall_contacts = ws.walls.len() as u32;
-    stats.mean_contact_force = if ncontacts > 0 {
-        fn_sum / ncontacts as f64
-    } else {
-        0.0
-    };
-    stats.max_overlap_ratio = worst_ratio;
-    for (w, s) in stats
-        .wall_stress
-        .iter_mut()
-        .enumerate()
-        .take(scene.walls.walls.len())
-    {
-        *s = stats.wall_force[w] / scene.walls.length(w);
-    }
-    if worst_ratio > scene.settings.max_overlap_ratio {
-        let (i, j) = worst.expect("a contact set the ratio");
-        return Err(Instability {
-            step: scene.step,
-            particle: p.id[i],
-            other: j.map(|j| p.id[j]),
-            reason: format!(
-                "overlap of {:.3} × radius exceeds the bound {} (max_overlap_ratio)",
-                worst_ratio, scene.settings.max_overlap_ratio
-            ),
-        });
-    }
-    Ok(wall_k)
-}
-
-/// Per-chunk partial sums of the motion phase.
-#[derive(Default)]
-struct MotionSums {
-    kinetic: f64,
-    unbalanced: f64,
-    free: u32,
-    bad: Option<(usize, String)>,
-}
-
-/// Phase 5: damped central differences, chunked so partial sums combine in
-/// a fixed order.
-fn motion(
-    scene: &mut Scene,
-    ws: &Workspace,
-    dt: f64,
-    stats: &mut StepStats,
-) -> Result<(), Instability> {
-    let alpha = scene.settings.damping;
-    // Agitated disks carry their own (slight) damping.
-    let own_damping = fixes::own_damping(scene);
-    let g = scene.settings.gravity;
-    let skip_scalars = ws.skip_scalars;
-    let (force, torque) = (&ws.force, &ws.torque);
-    let p = &mut scene.particles;
-    let (pos, vel, omega, rot) = (&mut p.pos, &mut p.vel, &mut p.omega, &mut p.rot);
-    let (radius, density, fixed, kind, clump) =
-        (&p.radius, &p.density, &p.fixed, &p.kind, &p.clump);
-    let partials: Vec<MotionSums> = pos
-        .par_chunks_mut(CHUNK)
-        .zip(vel.par_chunks_mut(CHUNK))
-        .zip(omega.par_chunks_mut(CHUNK))
-        .zip(rot.par_chunks_mut(CHUNK))
-        .enumerate()
-        .map(|(c, (((xs, vs), om), rs))| {
-            let mut sum = MotionSums::default();
-            for k in 0..xs.len() {
-                let i = c * CHUNK + k;
-                if fixed[i] {
-                    // Fixed disks are not integrated; a fixed disk with a
-                    // velocity is driven: it moves at that velocity (a
-                    // kinematic probe, a rigid block pulled out).
-                    xs[k] += vs[k] * dt;
-                    rs[k] += om[k] * dt;
-                    continue;
-                }
-                if clump[i].is_some() {
-                    // Clump members move with their clump (below).
-                    continue;
-                }
-                let r = radius[i];
-                let m = density[i] * std::f64::consts::PI * r * r;
-                let inertia = 0.5 * m * r * r;
-                let f = force[i] + m * g;
-                let a = own_damping[kind[i].index()].unwrap_or(alpha);
-                let (v, w) = advance(vs[k], om[k], f, torque[i], m, inertia, a, dt);
-                vs[k] = v;
-                om[k] = w;
-                xs[k] += v * dt;
-                rs[k] += w * dt;
-                if !skip_scalars {
-                    sum.kinetic += 0.5 * m * v.norm_squared() + 0.5 * inertia * w * w;
-                    sum.unbalanced += f.norm();
-                }
-                sum.free += 1;
-                // Squared travel against the bound: no square root per disk
-                // on the (always taken) good path.
-                let travel2 = v.norm_squared() * (dt * dt);
-                if sum.bad.is_none() && !(travel2 <= 0.25 * r * r && w.is_finite()) {
-                    let travel = v.norm() * dt;
-                    if !(xs[k].x.is_finite() && xs[k].y.is_finite() && w.is_finite()) {
-                        sum.bad = Some((i, "position or velocity is not finite (NaN/inf)".to_string()));
-                    } else if travel > 0.5 * r {
-                        sum.bad = Some((
-                            i,
-                            format!(
-                                "moved {travel:.3e} m in one step, more than half its radius {r:.3e} m (runaway kinetic energy)"
-                            ),
-                        ));
-                    }
-                }
-            }
-            sum
-        })
-        .collect();
-    let (mut free, mut unbalanced) = (0u32, 0.0);
-    for s in partials {
-        if let Some((i, reason)) = s.bad {
-            return Err(Instability {
-                step: scene.step,
-                particle: p.id[i],
-                other: None,
-                reason,
-            });
-        }
-        stats.kinetic_energy += s.kinetic;
-        unbalanced += s.unbalanced;
-        free += s.free;
-    }
-    if !scene.clumps.is_empty() {
-        let c = advance_clumps(scene, force, torque, dt);
-        stats.kinetic_energy += c.kinetic;
-        unbalanced += c.unbalanced;
-        free += c.count;
-        // The per-step travel bound applies to members as to free disks.
-        let p = &scene.particles;
-        for cl in &scene.clumps {
-            for &i in &cl.members {
-                let i = i as usize;
-                let travel = p.vel[i].norm() * dt;
-                if !(p.pos[i].x.is_finite() && p.pos[i].y.is_finite()) || travel > 0.5 * p.radius[i]
-                {
-                    return Err(Instability {
-                        step: scene.step,
-                        particle: p.id[i],
-                        other: None,
-                        reason: format!(
-                            "clump member moved {travel:.3e} m in one step (or is not finite)"
-                        ),
-                    });
-                }
-            }
-        }
-    }
-    stats.mean_unbalanced_force = if free > 0 {
-        unbalanced / free as f64
-    } else {
-        0.0
-    };
-    Ok(())
 }
