@@ -23,6 +23,7 @@
 use super::growth::GrowthCounts;
 use super::splitting::Split;
 use super::step::{StepStats, MAX_WALLS};
+use crate::model::interactions::KINDS;
 use crate::model::{Fix, ParticleKind, Scene, WallSet};
 use anyhow::Result;
 use nalgebra::Vector2;
@@ -34,6 +35,14 @@ pub struct FixReport {
     pub growth: GrowthCounts,
     /// The disks that split, in order.
     pub splits: Vec<Split>,
+}
+
+impl FixReport {
+    /// Empty, keeping the splits' buffer.
+    pub fn clear(&mut self) {
+        self.growth = GrowthCounts::default();
+        self.splits.clear();
+    }
 }
 
 /// The slots a fix may fill; each defaults to doing nothing.
@@ -124,8 +133,8 @@ pub fn wall_control(scene: &mut Scene, stats: &StepStats, wall_k: &[f64; MAX_WAL
 
 /// Slot 3: the own damping of each kind that has one (the last fix to
 /// name a kind wins), indexed by kind.
-pub fn own_damping(scene: &Scene) -> Vec<Option<f64>> {
-    let mut d = vec![None; crate::model::interactions::KINDS.len()];
+pub fn own_damping(scene: &Scene) -> [Option<f64>; KINDS.len()] {
+    let mut d = [None; KINDS.len()];
     for f in &scene.fixes {
         if let Some((kind, alpha)) = slots_of(f).own_damping() {
             d[kind.index()] = Some(alpha);

@@ -20,7 +20,7 @@
 //! checkpoint); what only a stage needs (its telemetry, its stop test) is
 //! a `Hooks` implementation — neither is an edit of the loop or the engine.
 
-use super::fixes::{self, FixReport};
+use super::fixes;
 use super::{step_with, time_step, StepStats, Workspace};
 use crate::model::Scene;
 use anyhow::{Context, Result};
@@ -82,7 +82,7 @@ pub fn step_once(
         TimeStep::Fixed(dt) => dt,
         TimeStep::FromState => time_step(scene).context("no free particle to integrate")?,
     };
-    ws.fix_report = FixReport::default();
+    ws.fix_report.clear();
     fixes::before_forces(scene, dt, &mut ws.fix_report)?;
     hooks.before_forces(scene, k, dt)?;
     let stats = step_with(scene, ws, dt, &mut |s, f| hooks.after_forces(s, f))?;

@@ -211,11 +211,8 @@ pub fn run(
     // walls keeps its speed cap: that cap comes from the time step of the
     // input without this stage's knobs (dt_safety, mass_scale), so a
     // `--set compress.dt_safety=…` does not reach the later stage.
-    let kept_speed = if p.integration().is_empty() {
-        max_speed
-    } else {
-        p.max_wall_step * r_min / time_step(base).context("compress: no free particle")?
-    };
+    let kept_speed =
+        p.max_wall_step * r_min / time_step(base).context("compress: no free particle")?;
     let final_targets = p.servo_walls();
     let (tol, ufr_tol) = (p.tolerance, p.ufr_tolerance);
     for (level, factor) in p.levels().into_iter().enumerate() {
