@@ -2,7 +2,7 @@
 //! checkpoints.
 //! Usage: cargo run --release --example fabric_of -- CACHE ID... [--pixel M] [--closing PX]
 use clathrate::analysis::fabric::fabric_of;
-use clathrate::model::ParticleKind;
+use clathrate::model::Role;
 
 fn main() -> anyhow::Result<()> {
     let mut args: Vec<String> = std::env::args().skip(1).collect();
@@ -22,7 +22,7 @@ fn main() -> anyhow::Result<()> {
     println!("id,a_m,b_m,R,angle_deg,area_m2");
     for id in &args[1..] {
         let s = cache.load(id)?.scene;
-        match fabric_of(&s, ParticleKind::Hydrate, h, closing) {
+        match fabric_of(&s, Role::Hydrate, h, closing) {
             Some(f) => println!(
                 "{},{:.4e},{:.4e},{:.3},{:.1},{:.4e}",
                 &id[..12.min(id.len())],

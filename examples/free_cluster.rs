@@ -4,7 +4,7 @@
 //! (radii in maximum hydrate radii; HOLD = steps averaged at each radius).
 use clathrate::analysis::hydrate_shape::{cluster_shape, interior_pressure};
 use clathrate::engine::{step, time_step, Workspace};
-use clathrate::model::ParticleKind;
+use clathrate::model::Role;
 use clathrate::registry::StageParams;
 use clathrate::stages::{grow, GrowParams};
 use clathrate::telemetry::TelemetryWriter;
@@ -50,20 +50,20 @@ fn main() -> anyhow::Result<()> {
         // Hold without growth and average.
         let mut ws = Workspace::default();
         let (mut psum, mut n) = (0.0, 0);
-        let mut shape = cluster_shape(&scene, ParticleKind::Hydrate).unwrap();
+        let mut shape = cluster_shape(&scene, Role::Hydrate).unwrap();
         for s in 0..hold {
             let dt = time_step(&scene).unwrap();
             step(&mut scene, &mut ws, dt)?;
             if s >= hold / 4 && s % 10 == 0 {
-                shape = cluster_shape(&scene, ParticleKind::Hydrate).unwrap();
+                shape = cluster_shape(&scene, Role::Hydrate).unwrap();
                 let r = (shape.area / std::f64::consts::PI).sqrt();
-                psum += interior_pressure(&scene, ParticleKind::Hydrate, shape.centroid, 0.5 * r);
+                psum += interior_pressure(&scene, Role::Hydrate, shape.centroid, 0.5 * r);
                 n += 1;
             }
         }
         let r = (shape.area / std::f64::consts::PI / 0.85).sqrt();
         let g = scene
-            .surface_tension(ParticleKind::Hydrate)
+            .surface_tension(scene.kind_with_role(Role::Hydrate).unwrap())
             .unwrap()
             .effective_gamma();
         let pin = psum / n as f64;

@@ -217,9 +217,9 @@ fn inspect(what: &str, json: bool, cache: &Cache) -> Result<()> {
         let table: Vec<serde_json::Value> = (0..p.len())
             .map(|i| {
                 serde_json::json!({
-                    "id": p.id[i], "kind": p.kind[i].name(), "x": p.pos[i].x, "y": p.pos[i].y,
+                    "id": p.id[i], "kind": c.scene.kind_name(p.kind[i]), "x": p.pos[i].x, "y": p.pos[i].y,
                     "r": p.radius[i], "vx": p.vel[i].x, "vy": p.vel[i].y, "omega": p.omega[i],
-                    "material": p.material[i], "fixed": p.fixed[i],
+                    "fixed": p.fixed[i],
                 })
             })
             .collect();
@@ -233,11 +233,10 @@ fn inspect(what: &str, json: bool, cache: &Cache) -> Result<()> {
                 "code_fingerprint": c.provenance.code_fingerprint, "code_version": c.provenance.code_version,
             },
             "summary": summary,
-            "laws": c.scene.interactions.entries.iter()
-                .map(|e| format!("{}-{} {}", e.a.name(), e.b.name(), e.law.name()))
-                .collect::<Vec<_>>(),
+            "kinds": c.scene.describe_kinds(),
+            "laws": c.scene.describe_laws(),
             "fixes": c.scene.fixes.iter()
-                .map(|f| serde_json::json!({"tag": f.tag(), "what": f.describe(&c.scene.walls)}))
+                .map(|f| serde_json::json!({"tag": f.tag(), "what": f.describe(&c.scene)}))
                 .collect::<Vec<_>>(),
             "particles": table,
         });
@@ -263,20 +262,9 @@ fn inspect(what: &str, json: bool, cache: &Cache) -> Result<()> {
                 f.join(", ")
             ),
         }
-        let laws: Vec<String> = c
-            .scene
-            .interactions
-            .entries
-            .iter()
-            .map(|e| format!("{}-{} {}", e.a.name(), e.b.name(), e.law.name()))
-            .collect();
-        clathrate::say!("laws         {}", laws.join("; "));
-        let fixes: Vec<String> = c
-            .scene
-            .fixes
-            .iter()
-            .map(|f| f.describe(&c.scene.walls))
-            .collect();
+        clathrate::say!("kinds        {}", c.scene.describe_kinds().join("; "));
+        clathrate::say!("laws         {}", c.scene.describe_laws().join("; "));
+        let fixes: Vec<String> = c.scene.fixes.iter().map(|f| f.describe(&c.scene)).collect();
         clathrate::say!(
             "fixes        {}",
             if fixes.is_empty() {

@@ -96,9 +96,9 @@ macro_rules! registry {
             }
 
             /// The integration knobs the stage scopes to itself.
-            pub fn integration(&self) -> Integration {
+            pub fn integration(&self, input: Option<&Scene>) -> Integration {
                 match self {
-                    $(StageParams::$variant(p) => p.integration()),*
+                    $(StageParams::$variant(p) => p.integration(input)),*
                 }
             }
 
@@ -113,7 +113,7 @@ macro_rules! registry {
                 if let Some(s) = scene {
                     s.check_interactions()?;
                 }
-                let knobs = self.integration();
+                let knobs = self.integration(scene);
                 let mut pushed = None;
                 let mut saved = None;
                 if let Some(s) = scene {

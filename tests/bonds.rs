@@ -6,7 +6,7 @@ mod common;
 
 use clathrate::engine::{step, Workspace};
 use clathrate::model::{
-    Bond, BondFailure, Material, ParticleKind, Particles, Scene, Settings, WallSet,
+    Bond, BondFailure, Kind, KindId, Material, Particles, Role, Scene, Settings, WallSet,
 };
 use nalgebra::Vector2;
 
@@ -25,8 +25,7 @@ fn pair(v: Vector2<f64>) -> Scene {
         0.0,
         R,
         2650.0,
-        0,
-        ParticleKind::Sediment,
+        KindId(0),
     );
     p.push(
         1,
@@ -35,8 +34,7 @@ fn pair(v: Vector2<f64>) -> Scene {
         0.0,
         R,
         2650.0,
-        0,
-        ParticleKind::Sediment,
+        KindId(0),
     );
     p.fixed = vec![true, true];
     let mat = Material {
@@ -47,7 +45,7 @@ fn pair(v: Vector2<f64>) -> Scene {
     };
     let mut s = Scene::new(
         p,
-        vec![mat],
+        vec![Kind::of_role(Role::Sediment, mat)],
         WallSet::rectangle(0.1, 0.1, KN, 0.0, 0.0),
         Settings::default(),
         1,

@@ -3,7 +3,7 @@
 //! resting on a wall under gravity.
 
 use clathrate::engine::{step, time_step, Workspace};
-use clathrate::model::{Material, ParticleKind, Particles, Scene, Settings, WallSet};
+use clathrate::model::{Kind, KindId, Material, Particles, Role, Scene, Settings, WallSet};
 use nalgebra::Vector2;
 
 const R: f64 = 1e-3;
@@ -26,8 +26,7 @@ fn plates(centres: &[(f64, f64, f64)], k: usize, damping: f64, gravity: f64, sid
                 0.0,
                 R,
                 2650.0,
-                0,
-                ParticleKind::Sediment,
+                KindId(0),
             );
         }
         groups.push(g);
@@ -46,7 +45,7 @@ fn plates(centres: &[(f64, f64, f64)], k: usize, damping: f64, gravity: f64, sid
     };
     let mut s = Scene::new(
         p,
-        vec![mat],
+        vec![Kind::of_role(Role::Sediment, mat)],
         WallSet::rectangle(side, side, 1e6, 5e5, 0.5),
         settings,
         1,

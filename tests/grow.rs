@@ -10,7 +10,7 @@ use clathrate::analysis::state_digest::state_digest;
 use clathrate::engine::growth::{self, Growth};
 use clathrate::engine::mie_7_6::pair_potential;
 use clathrate::engine::{step, time_step, Workspace};
-use clathrate::model::{ParticleKind, Scene};
+use clathrate::model::{Kind, Role, Scene};
 use clathrate::registry::StageParams;
 use clathrate::stages::grow::empty_box;
 use clathrate::stages::GrowParams;
@@ -68,13 +68,7 @@ fn grow_restarted_from_a_mid_growth_checkpoint_equals_the_one_go_run() {
     assert!(half.step < whole.step && rest.step == whole.step);
     assert_eq!(state_digest(&rest), state_digest(&whole));
     // And the hydrate did grow and split on the way.
-    let hydrate = |s: &Scene| {
-        s.particles
-            .kind
-            .iter()
-            .filter(|k| **k == ParticleKind::Hydrate)
-            .count()
-    };
+    let hydrate = |s: &Scene| s.has_role(Role::Hydrate).iter().filter(|h| **h).count();
     assert!(hydrate(&whole) > 30, "{} hydrate disks", hydrate(&whole));
 }
 
@@ -94,13 +88,15 @@ fn free_growth(r_max: f64, side: f64, radius: f64, first: bool) -> GrowParams {
 fn growth_adds_at_most_fract_of_the_separation_energy_per_step() {
     let (r_max, side) = (1e-6, 120e-6);
     let s = run(&empty_box(side), &free_growth(r_max, side, 8.0, true)).unwrap();
-    let st = s.surface_tension(ParticleKind::Hydrate).unwrap();
+    let st = s
+        .surface_tension(s.kind_with_role(Role::Hydrate).unwrap())
+        .unwrap();
     let (g, cutoff) = (st.effective_gamma(), st.cutoff.unwrap());
     let mut grown = s.clone();
     let dt = time_step(&s).unwrap();
     // A rate far above the limits, so every increment is a limit.
     let law = Growth {
-        kind: ParticleKind::Hydrate,
+        kind: s.kind_with_role(Role::Hydrate).unwrap(),
         area_rate: 1.0,
         fract: 0.2,
         gamma_eff: g,
@@ -144,16 +140,16 @@ fn a_free_cluster_grows_round_at_three_radii() {
             let dt = time_step(&s).unwrap();
             step(&mut s, &mut ws, dt).unwrap();
             if t >= 1000 && t % 20 == 0 {
-                let sh = cluster_shape(&s, ParticleKind::Hydrate).unwrap();
+                let sh = cluster_shape(&s, Role::Hydrate).unwrap();
                 let r = (sh.area / std::f64::consts::PI).sqrt();
-                p_sum += interior_pressure(&s, ParticleKind::Hydrate, sh.centroid, 0.5 * r);
+                p_sum += interior_pressure(&s, Role::Hydrate, sh.centroid, 0.5 * r);
                 n += 1;
             }
         }
-        let sh = cluster_shape(&s, ParticleKind::Hydrate).unwrap();
+        let sh = cluster_shape(&s, Role::Hydrate).unwrap();
         let r = (sh.area / 0.85 / std::f64::consts::PI).sqrt();
         let g = s
-            .surface_tension(ParticleKind::Hydrate)
+            .surface_tension(s.kind_with_role(Role::Hydrate).unwrap())
             .unwrap()
             .effective_gamma();
         report.push((
@@ -217,7 +213,9 @@ fn bad_grow_input_is_refused_with_the_key_named() {
     // Hydrate in a scene whose table has no law for (sediment, hydrate):
     // refused before any stepping, the pair named.
     let mut s = compressed_sand();
-    s.particles.kind[0] = ParticleKind::Hydrate;
+    let spring = s.kinds[0].material.clone();
+    let hydrate = s.add_kind(Kind::of_role(Role::Hydrate, spring)).unwrap();
+    s.particles.kind[0] = hydrate;
     let mut compress = toml::Table::new();
     compress.insert("stress".into(), f(2.0e4));
     let c = StageParams::parse("compress", compress).unwrap();

@@ -4,7 +4,7 @@
 
 mod common;
 
-use clathrate::model::ParticleKind;
+use clathrate::model::Role;
 use clathrate::pipeline::{PipelineSpec, Scale};
 use common::{load, root, run, tree};
 
@@ -23,7 +23,7 @@ fn id<'a>(r: &'a [clathrate::pipeline::StageResult], label: &str) -> &'a str {
 fn hydrate_area(c: &clathrate::pipeline::Checkpoint) -> f64 {
     let p = &c.scene.particles;
     (0..p.len())
-        .filter(|&i| p.kind[i] == ParticleKind::Hydrate)
+        .filter(|&i| c.scene.role_of(i) == Role::Hydrate)
         .map(|i| std::f64::consts::PI * p.radius[i] * p.radius[i])
         .sum()
 }
@@ -139,7 +139,7 @@ fn fabric_growth_reaches_each_recorded_area_with_a_fixed_disk_size() {
         // Disk size from `max_radius`, not from the 5-member plates' grains.
         let p = &c.scene.particles;
         let rmax = (0..p.len())
-            .filter(|&i| p.kind[i] == ParticleKind::Hydrate)
+            .filter(|&i| c.scene.role_of(i) == Role::Hydrate)
             .map(|i| p.radius[i])
             .fold(0.0, f64::max);
         assert!(

@@ -5,7 +5,7 @@
 use clathrate::engine::mie_7_6::pair_force;
 use clathrate::engine::{step, time_step, Workspace};
 use clathrate::model::{
-    Material, PairLaw, ParticleKind, Particles, Scene, Settings, SurfaceTension, WallSet,
+    Kind, KindId, Material, PairLaw, Particles, Role, Scene, Settings, SurfaceTension, WallSet,
 };
 use nalgebra::Vector2;
 
@@ -14,11 +14,11 @@ fn two_surface_tensed_kinds_each_attract_their_own_kind_only() {
     let r = 0.5;
     let mut p = Particles::default();
     let at = [
-        (10.0, 10.0, ParticleKind::Hydrate),
-        (10.0 + 1.2, 10.0, ParticleKind::Hydrate),
-        (30.0, 10.0, ParticleKind::Methane),
-        (30.0 + 1.2, 10.0, ParticleKind::Methane),
-        (10.6, 11.2, ParticleKind::Methane),
+        (10.0, 10.0, KindId(0)),
+        (10.0 + 1.2, 10.0, KindId(0)),
+        (30.0, 10.0, KindId(1)),
+        (30.0 + 1.2, 10.0, KindId(1)),
+        (10.6, 11.2, KindId(1)),
     ];
     for (k, &(x, y, kind)) in at.iter().enumerate() {
         p.push(
@@ -28,7 +28,6 @@ fn two_surface_tensed_kinds_each_attract_their_own_kind_only() {
             0.0,
             r,
             900.0,
-            0,
             kind,
         );
     }
@@ -40,25 +39,28 @@ fn two_surface_tensed_kinds_each_attract_their_own_kind_only() {
     };
     let mut s = Scene::new(
         p,
-        vec![m],
+        vec![
+            Kind::of_role(Role::Hydrate, m.clone()),
+            Kind::of_role(Role::Methane, m),
+        ],
         WallSet::rectangle(50.0, 50.0, 1e3, 0.0, 0.0),
         Settings::default(),
         1,
     );
     let (gh, gm) = (0.078, 0.02);
-    for (kind, gamma) in [(ParticleKind::Hydrate, gh), (ParticleKind::Methane, gm)] {
+    for (kind, gamma) in [(KindId(0), gh), (KindId(1), gm)] {
         s.set_surface_tension(SurfaceTension {
             kind,
             gamma,
             correction: 1.0,
             cutoff: Some(3.0),
-        });
+        })
+        .unwrap();
     }
     assert!(s.check_interactions().is_ok());
     assert_eq!(
-        s.interactions
-            .law(ParticleKind::Hydrate, ParticleKind::Methane),
-        Some(&PairLaw::LinearContact)
+        s.interactions.law(KindId(0), KindId(1)),
+        Some(&PairLaw::linear_between(&s.kinds[0], &s.kinds[1]))
     );
     let dt = time_step(&s).unwrap();
     let mut ws = Workspace::default();

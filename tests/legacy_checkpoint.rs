@@ -9,7 +9,7 @@
 mod common;
 
 use clathrate::analysis::state_digest::state_digest;
-use clathrate::model::{PairLaw, ParticleKind};
+use clathrate::model::{KindId, PairLaw, Role};
 use clathrate::pipeline::Checkpoint;
 
 const ID: &str = "7d5013d1e1a26e4add30b6f86e8680a1895b66b41050ea8cfdb50a4d1edcf442";
@@ -24,12 +24,18 @@ fn a_format_1_checkpoint_reads_to_the_same_simulated_state() {
     assert_eq!(Checkpoint::id_of(&bytes), ID);
     let c = Checkpoint::decode(&bytes).unwrap();
     assert_eq!(c.format_version, 1);
-    assert_eq!(c.derived_fields(), &["interactions", "next_id", "fixes"]);
-    let s = &c.scene;
     assert_eq!(
-        s.interactions
-            .law(ParticleKind::Sediment, ParticleKind::Sediment),
-        Some(&PairLaw::LinearContact)
+        c.derived_fields(),
+        &["interactions", "next_id", "fixes", "kinds"]
+    );
+    let s = &c.scene;
+    // One material of sediment: one kind, its springs the material's, and
+    // the pair's linear contact those in series.
+    assert_eq!(s.kinds.len(), 1);
+    assert_eq!(s.kinds[0].role, Role::Sediment);
+    assert_eq!(
+        s.interactions.law(KindId(0), KindId(0)),
+        Some(&PairLaw::linear_between(&s.kinds[0], &s.kinds[0]))
     );
     assert!(s.check_interactions().is_ok());
     assert_eq!(s.next_id, s.particles.id.iter().max().unwrap() + 1);
@@ -51,7 +57,7 @@ fn inspect_and_diff_work_across_formats() {
     let o = common::cli(&["inspect", &fixture()]);
     assert!(o.status.success(), "{}", common::stderr(&o));
     assert!(common::stdout(&o).contains(
-        "format       1 (read by the legacy reader; interactions, next_id, fixes derived)"
+        "format       1 (read by the legacy reader; interactions, next_id, fixes, kinds derived)"
     ));
     // The same sample written by today's code.
     let dir = tempfile::tempdir().unwrap();
@@ -62,7 +68,7 @@ fn inspect_and_diff_work_across_formats() {
     let out = common::stdout(&o);
     assert_eq!(o.status.code(), Some(1), "{out}");
     assert!(
-        out.contains("format_version: 1 -> 3; format 1 lacks interactions, next_id, fixes"),
+        out.contains("format_version: 1 -> 4; format 1 lacks interactions, next_id, fixes, kinds"),
         "{out}"
     );
     // Only the format and provenance differ: no particle moved.
@@ -96,24 +102,32 @@ fn a_format_2_checkpoint_reads_to_the_same_state_with_its_fixes_and_continues_al
     assert_eq!(Checkpoint::id_of(&bytes), ID2);
     let c = Checkpoint::decode(&bytes).unwrap();
     assert_eq!(c.format_version, 2);
-    assert_eq!(c.derived_fields(), &["fixes"]);
+    assert_eq!(c.derived_fields(), &["fixes", "kinds"]);
     let s = &c.scene;
     assert_eq!(state_digest(s), golden("pore_growth grow "));
     // Agitation first, then the servos in wall order.
     let tags: Vec<&str> = s.fixes.iter().map(Fix::tag).collect();
     assert_eq!(tags, ["agitation", "servo", "servo"]);
-    assert!(s.agitation_of(ParticleKind::Hydrate).is_some());
+    // Sediment and hydrate materials: two kinds; the agitation names the
+    // hydrate's.
+    let names: Vec<&str> = s.kinds.iter().map(|k| k.name.as_str()).collect();
+    assert_eq!(names, ["sediment", "hydrate"]);
+    assert!(s.agitation_of(KindId(1)).is_some());
     assert!(s.servo_of(walls::RIGHT).is_some() && s.servo_of(walls::TOP).is_some());
     assert!(s.servo_of(walls::LEFT).is_none());
 
-    // Today's code makes the same state (as a format-3 checkpoint); both
+    // Today's code makes the same state (as a format-4 checkpoint), with
+    // the same kinds and laws; both
     // continue bit-identically.
     let dir = tempfile::tempdir().unwrap();
     let path = common::root().join("pipeline/pore_growth.toml");
     let r = common::run(&path, dir.path(), None, &[], None);
     let now = common::load(dir.path(), &r[2].id);
-    assert_eq!(now.format_version, 3);
+    assert_eq!(now.format_version, 4);
     assert_eq!(state_digest(&now.scene), state_digest(s));
+    assert_eq!(now.scene.kinds, s.kinds);
+    assert_eq!(now.scene.interactions, s.interactions);
+    assert_eq!(now.scene.fixes, s.fixes);
     let (mut a, mut b) = (s.clone(), now.scene.clone());
     let (mut wa, mut wb) = (
         clathrate::engine::Workspace::default(),
@@ -135,7 +149,7 @@ fn a_format_2_checkpoint_reads_to_the_same_state_with_its_fixes_and_continues_al
     let out = common::stdout(&o);
     assert!(o.status.success(), "{}", common::stderr(&o));
     assert!(
-        out.contains("format       2 (read by the legacy reader; fixes derived)"),
+        out.contains("format       2 (read by the legacy reader; fixes, kinds derived)"),
         "{out}"
     );
     assert!(out.contains("fixes        agitation of hydrate"), "{out}");
@@ -145,7 +159,7 @@ fn a_format_2_checkpoint_reads_to_the_same_state_with_its_fixes_and_continues_al
     let out = common::stdout(&o);
     assert_eq!(o.status.code(), Some(1), "{out}");
     assert!(
-        out.contains("format_version: 2 -> 3; format 2 lacks fixes"),
+        out.contains("format_version: 2 -> 4; format 2 lacks fixes, kinds"),
         "{out}"
     );
     // The upgraded fixes are the ones today's code makes.

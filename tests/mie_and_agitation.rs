@@ -4,7 +4,7 @@
 
 use clathrate::engine::agitation::mean_energy;
 use clathrate::engine::{step, time_step, Workspace};
-use clathrate::model::{Agitation, ParticleKind, Scene};
+use clathrate::model::{Agitation, KindId, Scene};
 use nalgebra::Vector2;
 
 const R: f64 = 0.5e-6;
@@ -62,7 +62,7 @@ fn no_force_beyond_the_cutoff() {
     assert_eq!(ws.force(0), Vector2::zeros());
     let mut st = s.surface_tensions()[0].clone();
     st.cutoff = None;
-    s.set_surface_tension(st);
+    s.set_surface_tension(st).unwrap();
     let mut ws = Workspace::default();
     step(&mut s, &mut ws, dt).unwrap();
     assert!(
@@ -85,7 +85,7 @@ fn agitated_box(n_side: usize) -> Scene {
     let side = (8.0 + 2.0 * n_side as f64) * R;
     let mut s = hydrate_scene(&pts, side, 0.0);
     s.set_agitation(Agitation {
-        kind: ParticleKind::Hydrate,
+        kind: KindId(0),
         target_energy: 0.05 * GAMMA * 2.0 * R,
         kick_probability: 0.05,
         damping: 0.02,

@@ -18,10 +18,10 @@
 //!   bond breaks the step reports.
 
 use clathrate::bench::dense_packing;
-use clathrate::engine::contact_linear::LinearSpring;
+use clathrate::engine::contact_linear::LinearContact;
 use clathrate::engine::{critical_dt, step, time_step, Workspace};
 use clathrate::model::{
-    Material, ParticleKind, Particles, Scene, Settings, SurfaceTension, WallSet,
+    Kind, KindId, Material, PairLaw, Particles, Role, Scene, Settings, SurfaceTension, WallSet,
 };
 use clathrate::telemetry::TelemetryWriter;
 use nalgebra::Vector2;
@@ -30,22 +30,29 @@ use nalgebra::Vector2;
 /// ½ fn²/kn + ½ fs²/ks per contact.
 fn elastic_energy(s: &Scene) -> f64 {
     let p = &s.particles;
-    let m = &s.materials;
     let stored =
-        |law: LinearSpring, fn_: f64, fs: f64| 0.5 * fn_ * fn_ / law.kn + 0.5 * fs * fs / law.ks;
-    let mat = |i: u32| &m[p.material[i as usize] as usize];
+        |law: LinearContact, fn_: f64, fs: f64| 0.5 * fn_ * fn_ / law.kn + 0.5 * fs * fs / law.ks;
+    let mat = |i: u32| &s.kind_of(i as usize).material;
     let pairs: f64 = s
         .contacts
         .pairs
         .iter()
-        .map(|c| stored(LinearSpring::between(mat(c.i), mat(c.j)), c.fn_, c.fs))
+        .map(|c| {
+            match s
+                .interactions
+                .law(p.kind[c.i as usize], p.kind[c.j as usize])
+            {
+                Some(PairLaw::LinearContact(law)) => stored(*law, c.fn_, c.fs),
+                other => panic!("a contact of law {other:?}"),
+            }
+        })
         .sum();
     let walls: f64 = s
         .contacts
         .walls
         .iter()
         .map(|c| {
-            let law = LinearSpring::with_wall(mat(c.i), &s.walls.walls[c.w as usize]);
+            let law = LinearContact::with_wall(mat(c.i), &s.walls.walls[c.w as usize]);
             stored(law, c.fn_, c.fs)
         })
         .sum();
@@ -150,9 +157,11 @@ fn time_step_sweep_to_ten_times_critical_catches_every_instability() {
 fn undamped_frictionless_packing_keeps_total_energy_over_1e5_steps() {
     let mut s = dense_packing(150, 5);
     s.settings.damping = 0.0;
-    for m in s.materials.iter_mut() {
-        m.friction = 0.0;
+    for k in s.kinds.iter_mut() {
+        k.material.friction = 0.0;
     }
+    // The pair laws hold their own friction: rebuild them from the kinds.
+    s.interactions = clathrate::model::InteractionTable::linear_between(&s.kinds);
     for w in s.walls.walls.iter_mut() {
         w.friction = 0.0;
     }
@@ -192,8 +201,7 @@ fn two_disks(overlap_ratio: f64) -> Scene {
             0.0,
             r,
             2650.0,
-            0,
-            ParticleKind::Sediment,
+            KindId(0),
         );
     }
     let mat = Material {
@@ -208,7 +216,7 @@ fn two_disks(overlap_ratio: f64) -> Scene {
     };
     Scene::new(
         p,
-        vec![mat],
+        vec![Kind::of_role(Role::Sediment, mat)],
         WallSet::rectangle(0.1, 0.1, 1e8, 0.0, 0.0),
         settings,
         1,
@@ -265,8 +273,7 @@ fn grains_with_hydrate(stiff_ratio: f64) -> Scene {
             0.0,
             r,
             2650.0,
-            if k == 0 { 1 } else { 0 },
-            ParticleKind::Sediment,
+            KindId(if k == 0 { 1 } else { 0 }),
         );
     }
     // The pore centre, and a ring of hydrate disks around it, overlapping.
@@ -281,8 +288,7 @@ fn grains_with_hydrate(stiff_ratio: f64) -> Scene {
             0.0,
             rh,
             910.0,
-            2,
-            ParticleKind::Hydrate,
+            KindId(2),
         );
     }
     let sand = Material {
@@ -306,17 +312,26 @@ fn grains_with_hydrate(stiff_ratio: f64) -> Scene {
     };
     let mut s = Scene::new(
         p,
-        vec![sand, stiff, hydrate],
+        vec![
+            Kind::of_role(Role::Sediment, sand),
+            Kind {
+                name: "stiff sand".into(),
+                role: Role::Sediment,
+                material: stiff,
+            },
+            Kind::of_role(Role::Hydrate, hydrate),
+        ],
         WallSet::rectangle(3e-3, 3e-3, 1e6, 0.0, 0.0),
         Settings::default(),
         3,
     );
     s.set_surface_tension(SurfaceTension {
-        kind: ParticleKind::Hydrate,
+        kind: KindId(2),
         gamma: 0.078,
         correction: 0.8,
         cutoff: Some(6.0),
-    });
+    })
+    .unwrap();
     s
 }
 
@@ -333,7 +348,7 @@ fn extreme_size_and_stiffness_ratios_keep_the_time_step_safe() {
         let rh = p.radius[3];
         let k_mie = 4.0 * 42.0 * 0.078 * 0.8 / (2.0 * rh);
         let hydrate = (p.mass(3) / k_mie).sqrt();
-        let grain = (p.mass(1) / s.materials[1].kn).sqrt();
+        let grain = (p.mass(1) / s.kinds[1].material.kn).sqrt();
         let safety = Settings::default().dt_safety;
         assert!(
             dt <= safety * hydrate.min(grain) * (1.0 + 1e-12),

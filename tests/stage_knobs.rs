@@ -38,7 +38,7 @@ fn inherited(scene: &Scene, caps: bool) -> Vec<u8> {
     let mut b = Vec::new();
     for part in [
         bincode::serde::encode_to_vec(&scene.settings, cfg).unwrap(),
-        bincode::serde::encode_to_vec(&scene.materials, cfg).unwrap(),
+        bincode::serde::encode_to_vec(&scene.kinds, cfg).unwrap(),
         bincode::serde::encode_to_vec(&scene.interactions, cfg).unwrap(),
         bincode::serde::encode_to_vec(&agitation, cfg).unwrap(),
         bincode::serde::encode_to_vec(&servos, cfg).unwrap(),

@@ -6,7 +6,7 @@ use anyhow::Result;
 use clathrate::engine::stepping::{self, Flow, Hooks, TimeStep};
 use clathrate::engine::{StepStats, Workspace};
 use clathrate::model::topology::NewParticle;
-use clathrate::model::{Material, ParticleKind, Scene};
+use clathrate::model::{Kind, Material, PairLaw, Role, Scene};
 use nalgebra::Vector2;
 
 /// A free disk (r = 1 mm, 1000 kg/m³) in the middle of a 1 m empty box,
@@ -14,26 +14,27 @@ use nalgebra::Vector2;
 fn one_disk() -> Scene {
     let mut s = clathrate::stages::grow::empty_box(1.0);
     s.settings.damping = 0.0;
-    s.materials.push(Material {
-        kn: 1e6,
-        ks: 1e6,
-        friction: 0.0,
-        density: 1000.0,
-    });
-    // The empty box has no laws: a disk of a kind without one is refused.
-    s.interactions.set(
-        ParticleKind::Sediment,
-        ParticleKind::Sediment,
-        clathrate::model::PairLaw::LinearContact,
-    );
+    let kind = s
+        .add_kind(Kind::of_role(
+            Role::Sediment,
+            Material {
+                kn: 1e6,
+                ks: 1e6,
+                friction: 0.0,
+                density: 1000.0,
+            },
+        ))
+        .unwrap();
+    // A new kind has no laws: a disk of a kind without one is refused.
+    let law = PairLaw::linear_between(&s.kinds[0], &s.kinds[0]);
+    s.set_law(kind, kind, law).unwrap();
     s.insert_particle(NewParticle {
         pos: Vector2::new(0.5, 0.5),
         vel: Vector2::zeros(),
         omega: 0.0,
         radius: 1e-3,
         density: 1000.0,
-        material: 0,
-        kind: ParticleKind::Sediment,
+        kind,
     })
     .unwrap();
     s

@@ -64,7 +64,6 @@ fn scattered_run(threads: usize) -> Vec<u8> {
                 q.omega[i],
                 q.radius[i],
                 q.density[i],
-                q.material[i],
                 q.kind[i],
             );
         }

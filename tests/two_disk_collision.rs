@@ -17,8 +17,8 @@
 
 use clathrate::engine::{step, Workspace};
 use clathrate::model::{
-    ContactStore, InteractionTable, Material, ParticleKind, Particles, RngState, Scene, Settings,
-    WallSet,
+    ContactStore, InteractionTable, Kind, KindId, Material, Particles, RngState, Role, Scene,
+    Settings, WallSet,
 };
 use nalgebra::Vector2;
 use std::f64::consts::PI;
@@ -38,8 +38,7 @@ fn scene(alpha: f64) -> Scene {
         0.0,
         R,
         RHO,
-        0,
-        ParticleKind::Sediment,
+        KindId(0),
     );
     p.push(
         1,
@@ -48,17 +47,21 @@ fn scene(alpha: f64) -> Scene {
         0.0,
         R,
         RHO,
-        0,
-        ParticleKind::Sediment,
+        KindId(0),
     );
-    Scene {
-        particles: p,
-        materials: vec![Material {
+    let kinds = vec![Kind::of_role(
+        Role::Sediment,
+        Material {
             kn: KN,
             ks: KN,
             friction: 0.0,
             density: RHO,
-        }],
+        },
+    )];
+    Scene {
+        particles: p,
+        interactions: InteractionTable::linear_between(&kinds),
+        kinds,
         walls: WallSet::rectangle(1.0, 1.0, KN, 0.0, 0.0),
         contacts: ContactStore::default(),
         settings: Settings {
@@ -68,7 +71,6 @@ fn scene(alpha: f64) -> Scene {
         time: 0.0,
         step: 0,
         rng: RngState::from_seed_u64(0),
-        interactions: InteractionTable::linear_between(&[ParticleKind::Sediment]),
         fixes: Vec::new(),
         clumps: Vec::new(),
         bonds: Vec::new(),

@@ -6,7 +6,7 @@
 //! along a principal axis is (semi-axis)²/4, so a = 2√λ₁, b = 2√λ₂ with
 //! λ the eigenvalues of the pixel covariance.
 
-use crate::model::{ParticleKind, Scene};
+use crate::model::{Role, Scene};
 use imageproc::distance_transform::Norm;
 use imageproc::image::{GrayImage, Luma};
 
@@ -207,18 +207,19 @@ impl Raster {
     }
 }
 
-/// The fabric of the `kind` disks of a scene: rasterised with pixel `h`,
+/// The fabric of the disks of kinds with `role` of a scene: rasterised with pixel `h`,
 /// voids closed with a disk of `closing` pixels, the largest connected
 /// body kept, ellipse fitted.
-pub fn fabric_of(scene: &Scene, kind: ParticleKind, h: f64, closing: u8) -> Option<Fabric> {
-    body_of(scene, kind, h, closing).map(|(_, f)| f)
+pub fn fabric_of(scene: &Scene, role: Role, h: f64, closing: u8) -> Option<Fabric> {
+    body_of(scene, role, h, closing).map(|(_, f)| f)
 }
 
 /// As [`fabric_of`], with the closed raster of the body (for drawing).
-pub fn body_of(scene: &Scene, kind: ParticleKind, h: f64, closing: u8) -> Option<(Raster, Fabric)> {
+pub fn body_of(scene: &Scene, role: Role, h: f64, closing: u8) -> Option<(Raster, Fabric)> {
     let p = &scene.particles;
+    let mine = scene.has_role(role);
     let disks: Vec<(f64, f64, f64)> = (0..p.len())
-        .filter(|&i| p.kind[i] == kind)
+        .filter(|&i| mine[i])
         .map(|i| (p.pos[i].x, p.pos[i].y, p.radius[i]))
         .collect();
     let bounds = disks.iter().fold(

@@ -3,7 +3,7 @@
 //! pushes grains apart in fine sediment, but fills the pore corners and
 //! leaves the grains in coarse sediment (p1 §2.2.1, p2 §3.4).
 
-use crate::model::{ParticleKind, Scene};
+use crate::model::{Role, Scene};
 use nalgebra::{Matrix2, Vector2};
 use std::collections::BTreeMap;
 use std::f64::consts::PI;
@@ -28,9 +28,10 @@ pub struct ClusterShape {
     pub major_angle: f64,
 }
 
-pub fn cluster_shape(scene: &Scene, kind: ParticleKind) -> Option<ClusterShape> {
+pub fn cluster_shape(scene: &Scene, role: Role) -> Option<ClusterShape> {
     let p = &scene.particles;
-    let idx: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] == kind).collect();
+    let mine = scene.has_role(role);
+    let idx: Vec<usize> = (0..p.len()).filter(|&i| mine[i]).collect();
     if idx.is_empty() {
         return None;
     }
@@ -80,20 +81,21 @@ pub struct GrainMotion {
 pub fn grain_motion(
     before: &Scene,
     after: &Scene,
-    kind: ParticleKind,
+    role: Role,
     centre: Vector2<f64>,
     within: f64,
 ) -> GrainMotion {
     let a = &after.particles;
+    let (in_a, in_b) = (after.has_role(role), before.has_role(role));
     let now: BTreeMap<u32, Vector2<f64>> = (0..a.len())
-        .filter(|&i| a.kind[i] != kind)
+        .filter(|&i| !in_a[i])
         .map(|i| (a.id[i], a.pos[i]))
         .collect();
     let b = &before.particles;
     let (mut sum, mut out, mut rsum, mut n) = (0.0, 0.0, 0.0, 0usize);
     for i in 0..b.len() {
         let arm = b.pos[i] - centre;
-        if b.kind[i] == kind || arm.norm() > within {
+        if in_b[i] || arm.norm() > within {
             continue;
         }
         if let Some(q) = now.get(&b.id[i]) {
@@ -124,20 +126,18 @@ pub fn grain_motion(
 /// for pairs whose midpoint is inside, and v̄ the cluster's mean velocity.
 /// For a round cluster of radius R at rest this is the Laplace pressure
 /// γ/R (2D) — what `tests/grow.rs` measures.
-pub fn interior_pressure(
-    scene: &Scene,
-    kind: ParticleKind,
-    centre: Vector2<f64>,
-    radius: f64,
-) -> f64 {
+pub fn interior_pressure(scene: &Scene, role: Role, centre: Vector2<f64>, radius: f64) -> f64 {
     use crate::engine::mie_7_6::pair_force;
     let p = &scene.particles;
-    let Some(st) = scene.surface_tension(kind) else {
+    let Some(st) = scene
+        .kind_with_role(role)
+        .and_then(|k| scene.surface_tension(k))
+    else {
         return 0.0;
     };
     let gamma = st.effective_gamma();
     let cutoff = st.cutoff.unwrap_or(f64::INFINITY);
-    let members: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] == kind).collect();
+    let members: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] == st.kind).collect();
     let (mut mv, mut m) = (Vector2::zeros(), 0.0);
     for &i in &members {
         mv += p.mass(i) * p.vel[i];
@@ -174,7 +174,7 @@ pub fn interior_pressure(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::{Material, Particles, Settings, WallSet};
+    use crate::model::{Kind, KindId, Material, Particles, Settings, WallSet};
 
     fn scene_of(disks: &[(f64, f64, f64)]) -> Scene {
         let mut p = Particles::default();
@@ -186,8 +186,7 @@ mod tests {
                 0.0,
                 r,
                 1.0,
-                0,
-                ParticleKind::Hydrate,
+                KindId(0),
             );
         }
         let m = Material {
@@ -198,7 +197,7 @@ mod tests {
         };
         Scene::new(
             p,
-            vec![m],
+            vec![Kind::of_role(Role::Hydrate, m)],
             WallSet::rectangle(100.0, 100.0, 1.0, 1.0, 0.0),
             Settings::default(),
             1,
@@ -207,7 +206,7 @@ mod tests {
 
     #[test]
     fn one_disk_is_round_and_fully_compact() {
-        let s = cluster_shape(&scene_of(&[(5.0, 5.0, 2.0)]), ParticleKind::Hydrate).unwrap();
+        let s = cluster_shape(&scene_of(&[(5.0, 5.0, 2.0)]), Role::Hydrate).unwrap();
         assert!((s.compactness - 1.0).abs() < 1e-12);
         assert!((s.aspect_ratio - 1.0).abs() < 1e-12);
         assert!((s.centroid - Vector2::new(5.0, 5.0)).norm() < 1e-12);
@@ -226,7 +225,7 @@ mod tests {
                 )
             })
             .collect();
-        let s = cluster_shape(&scene_of(&d), ParticleKind::Hydrate).unwrap();
+        let s = cluster_shape(&scene_of(&d), Role::Hydrate).unwrap();
         assert!((s.major_angle - a).abs() < 1e-9, "{s:?}");
         // Moments: along Σ(2k − 9)²/10 + 1/4 = 33.25, across 1/4.
         assert!((s.aspect_ratio - (33.25f64 / 0.25).sqrt()).abs() < 1e-9);
@@ -243,18 +242,16 @@ mod tests {
             })
             .collect();
         let mut before = scene_of(&ring);
-        for k in before.particles.kind.iter_mut() {
-            *k = ParticleKind::Sediment;
-        }
+        before.kinds[0].role = Role::Sediment;
         let mut after = before.clone();
         let c = Vector2::new(50.0, 50.0);
         for q in after.particles.pos.iter_mut() {
             *q = c + (*q - c) * 1.05; // every grain 0.5 further out
         }
-        let m = grain_motion(&before, &after, ParticleKind::Hydrate, c, 20.0);
+        let m = grain_motion(&before, &after, Role::Hydrate, c, 20.0);
         assert_eq!(m.grains, 6);
         assert!((m.radial - 0.25).abs() < 1e-12 && (m.displacement - 0.25).abs() < 1e-12);
-        let inward = grain_motion(&after, &before, ParticleKind::Hydrate, c, 20.0);
+        let inward = grain_motion(&after, &before, Role::Hydrate, c, 20.0);
         assert!((inward.radial + 0.25).abs() < 1e-12);
     }
 }

@@ -24,7 +24,9 @@ pub fn state_digest(scene: &Scene) -> String {
         f(p.omega[i]);
         f(p.radius[i]);
         f(p.density[i]);
-        f(p.material[i] as f64);
+        // The kind index: the material index of formats 1–3, which it
+        // equals in every stored pipeline (each kind held one material).
+        f(p.kind[i].0 as f64);
         f(if p.fixed[i] { 1.0 } else { 0.0 });
         f(p.clump[i].map_or(-1.0, |c| c as f64));
     }

@@ -1,7 +1,7 @@
 //! The summary figures `inspect` prints and `diff` compares.
 
 use super::stress::{contact_stress, wall_stress};
-use crate::model::{ParticleKind, Scene};
+use crate::model::Scene;
 use serde::Serialize;
 use std::collections::BTreeMap;
 
@@ -31,14 +31,10 @@ impl Summary {
     pub fn of(scene: &Scene) -> Self {
         let p = &scene.particles;
         let mut per_kind = BTreeMap::new();
-        for k in [
-            ParticleKind::Sediment,
-            ParticleKind::Hydrate,
-            ParticleKind::Methane,
-        ] {
-            let c = p.kind.iter().filter(|&&x| x == k).count();
+        for (k, kind) in scene.kinds.iter().enumerate() {
+            let c = p.kind.iter().filter(|x| x.index() == k).count();
             if c > 0 {
-                per_kind.insert(k.name().to_string(), c);
+                per_kind.insert(kind.name.clone(), c);
             }
         }
         let ws = wall_stress(scene);

@@ -8,7 +8,7 @@
 use super::lattice_block;
 use crate::engine::Workspace;
 use crate::model::{
-    Agitation, Material, PairLaw, ParticleKind, Scene, Settings, SurfaceTension, WallSet,
+    Agitation, Kind, KindId, Material, Role, Scene, Settings, SurfaceTension, WallSet,
 };
 use crate::registry::StageParams;
 use crate::stages::grow::{growth_step, MEAN_RADIUS_RATIO};
@@ -41,18 +41,8 @@ const R_MAX: f64 = 1e-6;
 /// radii uniform in [0.464, 0.99998] r_max: a fresh child up to a split) inside a ring of grains of radius
 /// 30 r_max, γ = 0.078 J/m² × 0.6308, cutoff 3σ, agitation 0.2 well depths.
 pub fn growing_cluster(n: usize) -> Scene {
-    let (mut p, cols, rows) = lattice_block(
-        n,
-        2.0 * R_MAX,
-        1.0,
-        (0.232, 0.49999),
-        920.0,
-        ParticleKind::Hydrate,
-        11,
-    );
-    for m in p.material.iter_mut() {
-        *m = 1;
-    }
+    let (mut p, cols, rows) =
+        lattice_block(n, 2.0 * R_MAX, 1.0, (0.232, 0.49999), 920.0, KindId(1), 11);
     let grain = 30.0 * R_MAX;
     let (w, h) = (
         2.0 * R_MAX * (cols as f64 + 2.0),
@@ -81,30 +71,36 @@ pub fn growing_cluster(n: usize) -> Scene {
             0.0,
             grain,
             2650.0,
-            0,
-            ParticleKind::Sediment,
+            KindId(0),
         );
     }
     let g_eff = 0.078 * 0.6308;
     let k_h = 4.0 * 42.0 * g_eff / (2.0 * R_MAX);
-    let mats = vec![
-        Material {
-            kn: 1e10,
-            ks: 1e10,
-            friction: 0.3,
-            density: 2650.0,
-        },
-        Material {
-            kn: k_h,
-            ks: k_h,
-            friction: 0.0,
-            density: 920.0,
-        },
+    let kinds = vec![
+        Kind::of_role(
+            Role::Sediment,
+            Material {
+                kn: 1e10,
+                ks: 1e10,
+                friction: 0.3,
+                density: 2650.0,
+            },
+        ),
+        Kind::of_role(
+            Role::Hydrate,
+            Material {
+                kn: k_h,
+                ks: k_h,
+                friction: 0.0,
+                density: 920.0,
+            },
+        ),
     ];
     let walls = WallSet::rectangle(w + 4.0 * grain, h + 4.0 * grain, 1e10, 1e10, 0.0);
+    // Every pair meets by linear contact, but the hydrate's own (Mie 7-6).
     let mut s = Scene::new(
         p,
-        mats,
+        kinds,
         walls,
         Settings {
             max_overlap_ratio: 1.0,
@@ -117,18 +113,14 @@ pub fn growing_cluster(n: usize) -> Scene {
         *q += Vector2::new(2.0 * grain, 2.0 * grain);
     }
     s.set_surface_tension(SurfaceTension {
-        kind: ParticleKind::Hydrate,
+        kind: KindId(1),
         gamma: 0.078,
         correction: 0.6308,
         cutoff: Some(3.0),
-    });
-    s.interactions.set(
-        ParticleKind::Sediment,
-        ParticleKind::Hydrate,
-        PairLaw::LinearContact,
-    );
+    })
+    .expect("a valid Mie law");
     s.set_agitation(Agitation {
-        kind: ParticleKind::Hydrate,
+        kind: KindId(1),
         target_energy: 0.2 * g_eff * 2.0 * MEAN_RADIUS_RATIO * R_MAX,
         kick_probability: 0.02,
         damping: 0.02,
@@ -176,7 +168,7 @@ pub fn measure(n: usize, threads: usize, steps: u64, rounds: usize) -> GrowthRow
             .particles
             .kind
             .iter()
-            .filter(|k| **k == ParticleKind::Sediment)
+            .filter(|k| **k == KindId(0))
             .count();
         let (with, without) = (params(30.0), params(1e-9));
         let mut ws = Workspace::default();
@@ -235,7 +227,7 @@ mod tests {
             .radius
             .iter()
             .zip(&s.particles.kind)
-            .filter(|(_, k)| **k == ParticleKind::Hydrate)
+            .filter(|(_, k)| **k == KindId(1))
             .map(|(r, _)| *r)
             .fold(0.0, f64::max);
         assert!(

@@ -11,7 +11,7 @@
 
 use super::{dense_packing, memory, mie_liquid};
 use crate::engine::{step, time_step, Workspace};
-use crate::model::{ParticleKind, Scene, SurfaceTension};
+use crate::model::{Kind, Role, Scene, SurfaceTension};
 use crate::telemetry::TelemetryWriter;
 use std::time::Instant;
 
@@ -247,12 +247,15 @@ pub fn feature_cases() -> Vec<Case> {
         case(g, "dense packing", 1, move || dense_packing(n, 7)),
         case(g, "+ surface tension set, no hydrate disk", 1, move || {
             let mut s = dense_packing(n, 7);
+            let spring = s.kinds[0].material.clone();
+            let kind = s.add_kind(Kind::of_role(Role::Hydrate, spring)).unwrap();
             s.set_surface_tension(SurfaceTension {
-                kind: ParticleKind::Hydrate,
+                kind,
                 gamma: 0.039,
                 correction: 0.8,
                 cutoff: Some(6.0),
-            });
+            })
+            .unwrap();
             s
         }),
         case(g, "+ a bond at every contact", 1, move || bonded_packing(n)),

@@ -11,7 +11,7 @@ pub mod harness;
 pub mod memory;
 
 use crate::engine::{step, time_step, Workspace};
-use crate::model::{Material, ParticleKind, Particles, RngState, Scene, Settings, WallSet};
+use crate::model::{Kind, KindId, Material, Particles, RngState, Role, Scene, Settings, WallSet};
 use nalgebra::Vector2;
 use rand::RngExt;
 use std::time::Instant;
@@ -25,7 +25,7 @@ fn lattice_block(
     margin: f64,
     (lo, hi): (f64, f64),
     density: f64,
-    kind: ParticleKind,
+    kind: KindId,
     seed: u64,
 ) -> (Particles, usize, usize) {
     let cols = (n as f64).sqrt().round().max(2.0) as usize;
@@ -49,7 +49,6 @@ fn lattice_block(
                 0.0,
                 rad,
                 density,
-                0,
                 kind,
             );
         }
@@ -61,15 +60,7 @@ fn lattice_block(
 pub fn dense_packing(n: usize, seed: u64) -> Scene {
     let d = 1e-3;
     let dy = d * 3f64.sqrt() / 2.0;
-    let (p, cols, rows) = lattice_block(
-        n,
-        d,
-        0.6,
-        (0.45, 0.55),
-        2650.0,
-        ParticleKind::Sediment,
-        seed,
-    );
+    let (p, cols, rows) = lattice_block(n, d, 0.6, (0.45, 0.55), 2650.0, KindId(0), seed);
     let width = d * (cols as f64 + 1.2);
     let height = d * 1.2 + dy * (rows - 1) as f64;
     let mat = Material {
@@ -79,7 +70,13 @@ pub fn dense_packing(n: usize, seed: u64) -> Scene {
         density: 2650.0,
     };
     let walls = WallSet::rectangle(width, height, 1e8, 0.0, 0.0);
-    Scene::new(p, vec![mat], walls, Settings::default(), seed)
+    Scene::new(
+        p,
+        vec![Kind::of_role(Role::Sediment, mat)],
+        walls,
+        Settings::default(),
+        seed,
+    )
 }
 
 #[derive(Clone, Debug)]
@@ -132,15 +129,7 @@ pub fn mie_liquid(n: usize, cutoff: Option<f64>, seed: u64) -> Scene {
     use crate::model::{Agitation, SurfaceTension};
     let r = 0.5e-9;
     let dy = 3f64.sqrt() * r;
-    let (p, cols, rows) = lattice_block(
-        n,
-        2.0 * r,
-        1.5,
-        (0.475, 0.525),
-        910.0,
-        ParticleKind::Hydrate,
-        seed,
-    );
+    let (p, cols, rows) = lattice_block(n, 2.0 * r, 1.5, (0.475, 0.525), 910.0, KindId(0), seed);
     let gamma = 0.039;
     let k = 4.0 * 42.0 * gamma / (2.0 * r);
     let mat = Material {
@@ -158,19 +147,20 @@ pub fn mie_liquid(n: usize, cutoff: Option<f64>, seed: u64) -> Scene {
     };
     let mut s = Scene::new(
         p,
-        vec![mat],
+        vec![Kind::of_role(Role::Hydrate, mat)],
         WallSet::rectangle(width, height, k, 0.0, 0.0),
         settings,
         seed,
     );
     s.set_surface_tension(SurfaceTension {
-        kind: ParticleKind::Hydrate,
+        kind: KindId(0),
         gamma,
         correction: 0.8,
         cutoff,
-    });
+    })
+    .expect("a valid Mie law");
     s.set_agitation(Agitation {
-        kind: ParticleKind::Hydrate,
+        kind: KindId(0),
         target_energy: 0.3 * gamma * 0.8 * 2.0 * r,
         kick_probability: 0.02,
         damping: 0.02,
@@ -244,8 +234,7 @@ pub fn hydrate_disks(
             0.0,
             r,
             900.0,
-            0,
-            ParticleKind::Hydrate,
+            KindId(0),
         );
     }
     let mat = Material {
@@ -261,17 +250,18 @@ pub fn hydrate_disks(
     };
     let mut s = Scene::new(
         p,
-        vec![mat],
+        vec![Kind::of_role(Role::Hydrate, mat)],
         WallSet::rectangle(box_side, box_side, 1.0, 0.0, 0.0),
         settings,
         1,
     );
     s.set_surface_tension(SurfaceTension {
-        kind: ParticleKind::Hydrate,
+        kind: KindId(0),
         gamma: 0.039,
         correction: 1.0,
         cutoff: Some(6.0),
-    });
+    })
+    .expect("a valid Mie law");
     s
 }
 

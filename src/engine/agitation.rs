@@ -2,7 +2,7 @@
 //! thesis p2 §3.3; the scheme is documented on `model::Agitation`.
 
 use super::fixes::FixSlots;
-use crate::model::{Agitation, ParticleKind, Scene};
+use crate::model::{Agitation, KindId, Scene};
 use nalgebra::Vector2;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -105,7 +105,7 @@ pub fn agitate(scene: &mut Scene, ag: &Agitation) -> usize {
 /// The agitation fix: its disks keep their own (slight) damping, and are
 /// kicked after motion.
 impl FixSlots for Agitation {
-    fn own_damping(&self) -> Option<(ParticleKind, f64)> {
+    fn own_damping(&self) -> Option<(KindId, f64)> {
         Some((self.kind, self.damping))
     }
     fn after_motion(&self, scene: &mut Scene) {

@@ -14,11 +14,17 @@
 //! (r_j − δ/2) F_s on j (both same sign), which conserves angular momentum
 //! exactly; the tangential velocity uses the same arms.
 
-use crate::model::{Material, Wall};
+use super::laws::{Law, Pass, Reach};
+use crate::model::{Kind, Material, Wall};
+use anyhow::{bail, Result};
+use serde::{Deserialize, Serialize};
 
-/// Effective springs of one contact.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct LinearSpring {
+/// The law's parameters, the effective springs of one contact: for a pair
+/// of kinds, by default the two kinds' own springs in series and the
+/// smaller friction (`LinearContact::between`), stored in the interaction
+/// table; for a wall contact, the kind's springs with the wall's.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LinearContact {
     pub kn: f64,
     pub ks: f64,
     pub friction: f64,
@@ -29,9 +35,9 @@ fn series(a: f64, b: f64) -> f64 {
     a * b / (a + b)
 }
 
-impl LinearSpring {
+impl LinearContact {
     pub fn between(a: &Material, b: &Material) -> Self {
-        LinearSpring {
+        LinearContact {
             kn: series(a.kn, b.kn),
             ks: series(a.ks, b.ks),
             friction: a.friction.min(b.friction),
@@ -39,7 +45,7 @@ impl LinearSpring {
     }
 
     pub fn with_wall(a: &Material, w: &Wall) -> Self {
-        LinearSpring {
+        LinearContact {
             kn: series(a.kn, w.kn),
             ks: series(a.ks, w.ks),
             friction: a.friction.min(w.friction),
@@ -58,6 +64,43 @@ impl LinearSpring {
     }
 }
 
+impl Law for LinearContact {
+    fn name(&self) -> &'static str {
+        "linear contact"
+    }
+    fn pass(&self) -> Pass {
+        Pass::Contact
+    }
+    fn validate(&self, a: &Kind, b: &Kind, _: bool) -> Result<()> {
+        let ok = |x: f64| x.is_finite() && x > 0.0;
+        if !(ok(self.kn) && ok(self.ks) && self.friction.is_finite() && self.friction >= 0.0) {
+            bail!(
+                "linear contact of ({}, {}): kn = {}, ks = {} must be > 0 and friction = {} ≥ 0",
+                a.name,
+                b.name,
+                self.kn,
+                self.ks,
+                self.friction
+            );
+        }
+        Ok(())
+    }
+    /// The kind's own spring bounds the pair's (springs in series are
+    /// softer than either), unless the pair was given stiffer springs.
+    fn timestep_stiffness(&self, own: &Material, _: f64, _: f64) -> f64 {
+        own.kn.max(own.ks).max(self.kn).max(self.ks)
+    }
+    fn reach(&self) -> Reach {
+        Reach::Sigma(1.0)
+    }
+    fn describe(&self) -> String {
+        format!(
+            "linear contact (kn {:.4e} N/m, ks {:.4e} N/m, μ {})",
+            self.kn, self.ks, self.friction
+        )
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -73,7 +116,7 @@ mod tests {
 
     #[test]
     fn springs_in_series_and_smaller_friction() {
-        let s = LinearSpring::between(&mat(2.0, 0.5), &mat(2.0, 0.3));
+        let s = LinearContact::between(&mat(2.0, 0.5), &mat(2.0, 0.3));
         assert_eq!(s.kn, 1.0);
         assert_eq!(s.ks, 0.5);
         assert_eq!(s.friction, 0.3);
@@ -81,7 +124,7 @@ mod tests {
 
     #[test]
     fn shear_force_is_capped_by_coulomb() {
-        let s = LinearSpring {
+        let s = LinearContact {
             kn: 10.0,
             ks: 10.0,
             friction: 0.5,

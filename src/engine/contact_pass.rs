@@ -6,9 +6,9 @@
 //! count).
 
 use super::bond_contact::bond_forces;
-use super::contact_linear::LinearSpring;
+use super::contact_linear::LinearContact;
 use super::step::{Instability, StepStats, Workspace, MAX_WALLS};
-use crate::model::{Axis, PairContact, PairLaw, Particles, Scene, Wall, WallContact};
+use crate::model::{Axis, PairContact, Particles, Scene, Wall, WallContact};
 use nalgebra::Vector2;
 use rayon::prelude::*;
 
@@ -149,17 +149,12 @@ impl PairKinematics {
 /// forward; the output is in candidate order for any thread count.
 fn pair_contacts(scene: &Scene, ws: &mut Workspace, dt: f64) {
     let p = &scene.particles;
-    let nm = scene.materials.len();
-    // The springs of each material pair, rebuilt only when the materials
-    // change (a stage adding the hydrate material) — not every step.
-    if ws.laws_of != scene.materials {
-        ws.laws.clear();
-        for a in &scene.materials {
-            for b in &scene.materials {
-                ws.laws.push(LinearSpring::between(a, b));
-            }
-        }
-        ws.laws_of = scene.materials.clone();
+    // The linear contact of each pair of kinds, from the table, rebuilt
+    // only when the table changes (a stage adding the hydrate kind).
+    let nk = scene.kinds.len();
+    if ws.linear_of.0 != scene.interactions || ws.linear_of.1 != nk {
+        ws.linear = scene.interactions.linear_matrix(nk);
+        ws.linear_of = (scene.interactions.clone(), nk);
     }
     let cands = &ws.neighbours.pairs;
     let chunks = cands.len().div_ceil(PAIR_CHUNK);
@@ -167,17 +162,7 @@ fn pair_contacts(scene: &Scene, ws: &mut Workspace, dt: f64) {
         ws.pair_out.resize_with(chunks, Vec::new);
         ws.pair_span.resize(chunks, Span::EMPTY);
     }
-    let (old, bonds, laws) = (&scene.contacts.pairs, &scene.bonds, &ws.laws);
-    // Pairs of kinds whose law is not the linear contact (Mie 7-6, none)
-    // are not this pass's; when every entry of the table is (and the stage
-    // boundaries checked that every pair present has one), skip the
-    // per-pair lookup — without scanning the particles each step.
-    let linear = scene.interactions.linear_matrix();
-    let all_linear = scene
-        .interactions
-        .entries
-        .iter()
-        .all(|e| e.law == PairLaw::LinearContact);
+    let (old, bonds, linear) = (&scene.contacts.pairs, &scene.bonds, &ws.linear);
     let has_clumps = !scene.clumps.is_empty();
     let key_of = |(i, j): (u32, u32)| ((i as u64) << 32) | j as u64;
     cands
@@ -209,14 +194,15 @@ fn pair_contacts(scene: &Scene, ws: &mut Workspace, dt: f64) {
                         continue;
                     }
                 }
-                if !all_linear && !linear[p.kind[iu].index()][p.kind[ju].index()] {
+                // Pairs whose law is not the linear contact (Mie 7-6,
+                // none) are not this pass's.
+                let Some(law) = linear[p.kind[iu].index() * nk + p.kind[ju].index()] else {
                     continue;
-                }
+                };
                 let fs_old = carried_shear(old, &mut k_old, key, |c| (c.key(), c.fs));
                 let PairKinematics {
                     n, t, overlap, vt, ..
                 } = PairKinematics::of(p, iu, ju);
-                let law = laws[p.material[iu] as usize * nm + p.material[ju] as usize];
                 let (fn_, fsh) = law.forces(overlap, vt, dt, fs_old);
                 *span = span.with(i).with(j);
                 out.push(PairOut {
@@ -354,7 +340,7 @@ pub(super) fn gather(
     stats: &mut StepStats,
 ) -> Result<[f64; MAX_WALLS], Instability> {
     let p = &scene.particles;
-    let mats = &scene.materials;
+    let kinds = &scene.kinds;
     let n = p.len();
     ws.force.clear();
     ws.force.resize(n, Vector2::zeros());
@@ -402,7 +388,7 @@ pub(super) fn gather(
         let tangent = Vector2::new(e.y, e.x);
         let wall_vel = wall.velocity * e + wall.tangential_velocity * tangent;
         let vt = (wall_vel - p.vel[i]).dot(&t) - p.omega[i] * arm;
-        let law = LinearSpring::with_wall(&mats[p.material[i] as usize], wall);
+        let law = LinearContact::with_wall(&kinds[p.kind[i].index()].material, wall);
         let (fn_, fsh) = law.forces(overlap, vt, dt, c.fs);
         c.fs = fsh;
         c.fn_ = fn_;

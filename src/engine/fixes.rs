@@ -23,8 +23,7 @@
 use super::growth::GrowthCounts;
 use super::splitting::Split;
 use super::step::{StepStats, MAX_WALLS};
-use crate::model::interactions::KINDS;
-use crate::model::{Fix, ParticleKind, Scene, WallSet};
+use crate::model::{Fix, KindId, Scene, WallSet};
 use anyhow::Result;
 use nalgebra::Vector2;
 
@@ -68,7 +67,7 @@ pub trait FixSlots {
     ) {
     }
     /// A kind whose disks take this local damping instead of the scene's.
-    fn own_damping(&self) -> Option<(ParticleKind, f64)> {
+    fn own_damping(&self) -> Option<(KindId, f64)> {
         None
     }
     /// Change velocities after motion.
@@ -132,15 +131,18 @@ pub fn wall_control(scene: &mut Scene, stats: &StepStats, wall_k: &[f64; MAX_WAL
 }
 
 /// Slot 3: the own damping of each kind that has one (the last fix to
-/// name a kind wins), indexed by kind.
-pub fn own_damping(scene: &Scene) -> [Option<f64>; KINDS.len()] {
-    let mut d = [None; KINDS.len()];
+/// name a kind wins), indexed by kind, into `d` (kept by the caller, so no
+/// step allocates).
+pub fn own_damping(scene: &Scene, d: &mut Vec<Option<f64>>) {
+    d.clear();
+    d.resize(scene.kinds.len(), None);
     for f in &scene.fixes {
         if let Some((kind, alpha)) = slots_of(f).own_damping() {
-            d[kind.index()] = Some(alpha);
+            if let Some(x) = d.get_mut(kind.index()) {
+                *x = Some(alpha);
+            }
         }
     }
-    d
 }
 
 /// Slot 4 for every fix, in list order.

@@ -21,7 +21,7 @@
 
 use super::fixes::{FixReport, FixSlots};
 use super::mie_7_6::OVERLAP_STIFFNESS_FACTOR;
-use crate::model::{GrowthFix, ParticleKind, Scene};
+use crate::model::{GrowthFix, KindId, Scene};
 use std::f64::consts::PI;
 
 /// Energy limit Δr_E for a disk of radius `r` (σ = 2r), m: from
@@ -66,7 +66,7 @@ impl GrowthCounts {
 /// The growth law's parameters.
 #[derive(Clone, Copy, Debug)]
 pub struct Growth {
-    pub kind: ParticleKind,
+    pub kind: KindId,
     /// Hydrate area rate Q, m²/s (per metre of depth).
     pub area_rate: f64,
     /// Energy fraction of eq. 15 (thesis: 0.2).

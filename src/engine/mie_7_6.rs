@@ -15,6 +15,11 @@
 //! This file holds the pair law itself; the Mie interaction pass of the
 //! engine (agitation, cutoff, neighbour lists) builds on it.
 
+use super::laws::{Law, Pass, Reach};
+use crate::model::{Kind, Material};
+use anyhow::{bail, Result};
+use serde::{Deserialize, Serialize};
+
 /// Constants of one pair for a surface energy γ (J/m²) and contact distance σ (m).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Mie76 {
@@ -92,6 +97,67 @@ impl Mie76 {
         } else {
             self.overlap_stiffness()
         }
+    }
+}
+
+/// The law's parameters as the interaction table holds them (one entry per
+/// surface-tensed kind, between the disks of that kind).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MieLaw {
+    /// Input surface energy γ, J/m².
+    pub gamma: f64,
+    /// Correction on γ; the law uses γ · correction.
+    pub correction: f64,
+    /// Cutoff in σ; `None` = every pair.
+    pub cutoff: Option<f64>,
+}
+
+impl Law for MieLaw {
+    fn name(&self) -> &'static str {
+        "Mie 7-6"
+    }
+    fn pass(&self) -> Pass {
+        Pass::SurfaceTension
+    }
+    fn validate(&self, a: &Kind, b: &Kind, same: bool) -> Result<()> {
+        if !same {
+            bail!(
+                "Mie 7-6 between different kinds ({}, {}) is not implemented: the Mie pass acts between disks of one kind",
+                a.name,
+                b.name
+            );
+        }
+        if !(self.gamma.is_finite() && self.gamma > 0.0 && self.correction > 0.0) {
+            bail!(
+                "Mie 7-6 of {}: γ = {} and correction = {} must be > 0",
+                a.name,
+                self.gamma,
+                self.correction
+            );
+        }
+        if self.cutoff.is_some_and(|c| c.is_nan() || c < 1.0) {
+            bail!(
+                "Mie 7-6 of {}: cutoff {:?} σ must be ≥ 1 σ",
+                a.name,
+                self.cutoff
+            );
+        }
+        Ok(())
+    }
+    /// The overlap spring 4·42γ/σ at the smallest σ the disk can form.
+    fn timestep_stiffness(&self, _: &Material, r: f64, r_partner: f64) -> f64 {
+        OVERLAP_STIFFNESS_FACTOR * 42.0 * (self.gamma * self.correction) / (r + r_partner)
+    }
+    fn reach(&self) -> Reach {
+        self.cutoff.map_or(Reach::Unbounded, Reach::Sigma)
+    }
+    fn describe(&self) -> String {
+        format!(
+            "Mie 7-6 (γ {} J/m², correction {}, cutoff {})",
+            self.gamma,
+            self.correction,
+            self.cutoff.map_or("none".to_string(), |c| format!("{c} σ"))
+        )
     }
 }
 

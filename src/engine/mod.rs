@@ -9,6 +9,7 @@ mod contact_pass;
 pub mod fixes;
 pub mod growth;
 pub mod integrate;
+pub mod laws;
 pub mod mie_7_6;
 pub mod mie_pass;
 mod motion;

@@ -25,13 +25,14 @@ struct MotionSums {
 /// a fixed order.
 pub(super) fn motion(
     scene: &mut Scene,
-    ws: &Workspace,
+    ws: &mut Workspace,
     dt: f64,
     stats: &mut StepStats,
 ) -> Result<(), Instability> {
     let alpha = scene.settings.damping;
     // Agitated disks carry their own (slight) damping.
-    let own_damping = fixes::own_damping(scene);
+    fixes::own_damping(scene, &mut ws.own_damping);
+    let own_damping = &ws.own_damping;
     let g = scene.settings.gravity;
     let skip_scalars = ws.skip_scalars;
     let (force, torque) = (&ws.force, &ws.torque);

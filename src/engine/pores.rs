@@ -83,7 +83,7 @@ pub fn largest_pore_near(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::{Material, ParticleKind, Particles, Scene, Settings, WallSet};
+    use crate::model::{Kind, KindId, Material, Particles, Role, Scene, Settings, WallSet};
 
     #[test]
     fn the_pore_between_three_touching_disks_is_their_inscribed_circle() {
@@ -99,8 +99,7 @@ mod tests {
                 0.0,
                 1.0,
                 1.0,
-                0,
-                ParticleKind::Sediment,
+                KindId(0),
             );
         }
         let m = Material {
@@ -111,7 +110,7 @@ mod tests {
         };
         let s = Scene::new(
             p,
-            vec![m],
+            vec![Kind::of_role(Role::Sediment, m)],
             WallSet::rectangle(12.0, 12.0, 1.0, 1.0, 0.0),
             Settings::default(),
             1,

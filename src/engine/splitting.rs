@@ -10,7 +10,7 @@
 //! stream keyed by (seed, step, parent id), so splits do not depend on
 //! thread count, iteration order or what else split in the step.
 
-use crate::model::{ParticleKind, Scene};
+use crate::model::{KindId, Scene};
 use anyhow::Result;
 use nalgebra::Vector2;
 use rand::{Rng, SeedableRng};
@@ -48,7 +48,7 @@ struct GrainGrid {
 }
 
 impl GrainGrid {
-    fn build(scene: &Scene, kind: ParticleKind, cell: f64) -> Self {
+    fn build(scene: &Scene, kind: KindId, cell: f64) -> Self {
         let p = &scene.particles;
         let grains: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] != kind).collect();
         let (mut lo, mut hi) = (
@@ -117,7 +117,7 @@ impl GrainGrid {
 /// The maximum radius of each disk of `kind` (0 for other disks): `fixed`
 /// if given, else the smallest grain within two largest-grain radii over
 /// `ratio` (infinite without grains).
-pub fn max_radii(scene: &Scene, kind: ParticleKind, ratio: f64, fixed: Option<f64>) -> Vec<f64> {
+pub fn max_radii(scene: &Scene, kind: KindId, ratio: f64, fixed: Option<f64>) -> Vec<f64> {
     let p = &scene.particles;
     let grains = (0..p.len()).filter(|&i| p.kind[i] != kind);
     let smallest = grains
@@ -158,7 +158,7 @@ pub fn max_radii(scene: &Scene, kind: ParticleKind, ratio: f64, fixed: Option<f6
 /// order of the parents (the children appended in that order).
 pub fn split_oversized(
     scene: &mut Scene,
-    kind: ParticleKind,
+    kind: KindId,
     ratio: f64,
     fixed: Option<f64>,
     seed: u64,

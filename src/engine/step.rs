@@ -27,7 +27,7 @@
 //! overlap beyond the bound, a particle moving more than half its radius in
 //! one step) is refused with an `Instability` naming step and particle.
 
-use super::contact_linear::LinearSpring;
+use super::contact_linear::LinearContact;
 use super::contact_pass::{bond_forces_pass, detect, gather, PairOut, Span};
 use super::fixes;
 use super::mie_pass::{self, MieWorkspace};
@@ -47,10 +47,13 @@ pub struct Workspace {
     pub(super) pair_out: Vec<Vec<PairOut>>,
     /// Particle indices each `pair_out` chunk touches (for the gather).
     pub(super) pair_span: Vec<Span>,
-    /// Contact law of each material pair (row-major).
-    pub(super) laws: Vec<LinearSpring>,
-    /// The materials `laws` was built from.
-    pub(super) laws_of: Vec<crate::model::Material>,
+    /// The linear contact of each pair of kinds (row-major, `None` where
+    /// the pair's law is another), rebuilt only when the table changes.
+    pub(super) linear: Vec<Option<LinearContact>>,
+    /// The table and kind count `linear` was built from.
+    pub(super) linear_of: (crate::model::InteractionTable, usize),
+    /// The fixes' own damping per kind (`fixes::own_damping`).
+    pub(super) own_damping: Vec<Option<f64>>,
     pub(super) pairs: Vec<PairContact>,
     pub(super) walls: Vec<WallContact>,
     pub(super) force: Vec<Vector2<f64>>,

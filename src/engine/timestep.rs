@@ -3,41 +3,50 @@
 //! A single mass m on a spring k is stable for Δt < 2 √(m/k). A disk in a
 //! packing sees several contacts at once and rotates as well (I = m r²/2), so
 //! we take the conservative estimate Δt_crit = min_i √(m_i / k_i), with k_i the
-//! stiffest spring the particle can meet: its material's normal or shear
-//! stiffness, a wall's, and for surface-tensed disks the Mie overlap spring
-//! 4·42γ/σ at the smallest σ it can form (r_i + the smallest member radius).
-//! The result is multiplied by a safety factor (default 0.2, `Settings`).
-//! The series combination of two particle springs is softer than either, so
-//! using the single-particle stiffness keeps the estimate on the safe side.
+//! stiffest spring the particle can meet: its kind's own normal or shear
+//! stiffness (a wall contact is that in series with the wall's, so never
+//! stiffer), and the stiffest spring each law of its kind's pairs with the
+//! kinds present puts on it (`Law::timestep_stiffness`: for the linear
+//! contact the pair's springs, for the Mie 7-6 law the overlap spring
+//! 4·42γ/σ at the smallest σ it can form, r_i + the partner kind's
+//! smallest radius). The result is multiplied by a safety factor (default
+//! 0.2, `Settings`).
 
-use super::mie_7_6::OVERLAP_STIFFNESS_FACTOR;
-use crate::model::Scene;
+use crate::model::{KindId, Scene};
 
 /// √(m/k) minimised over all free particles, s. `None` for a scene with no
 /// free particle (nothing to integrate).
 pub fn critical_dt(scene: &Scene) -> Option<f64> {
     let p = &scene.particles;
-    // Per surface-tensed kind: its overlap-spring constant and smallest disk.
-    let mut mie = [None; crate::model::interactions::KINDS.len()];
-    for st in scene.surface_tensions() {
-        let r_min = (0..p.len())
-            .filter(|&i| p.kind[i] == st.kind)
-            .map(|i| p.radius[i])
-            .fold(f64::INFINITY, f64::min);
-        mie[st.kind.index()] = Some((
-            OVERLAP_STIFFNESS_FACTOR * 42.0 * st.effective_gamma(),
-            r_min,
-        ));
+    let nk = scene.kinds.len();
+    // The smallest radius of each kind present (∞ for a kind absent).
+    let mut r_min = vec![f64::INFINITY; nk];
+    for i in 0..p.len() {
+        let k = p.kind[i].index();
+        r_min[k] = r_min[k].min(p.radius[i]);
     }
+    // Per kind, the laws it meets with the kinds present.
+    let laws: Vec<Vec<(&crate::model::PairLaw, f64)>> = (0..nk)
+        .map(|a| {
+            (0..nk)
+                .filter(|&b| r_min[b].is_finite())
+                .filter_map(|b| {
+                    scene
+                        .interactions
+                        .law(KindId(a as u32), KindId(b as u32))
+                        .map(|l| (l, r_min[b]))
+                })
+                .collect()
+        })
+        .collect();
     (0..p.len())
         .filter(|&i| !p.fixed[i])
         .map(|i| {
-            let m = &scene.materials[p.material[i] as usize];
-            // A wall spring acts in series with the particle's, so it is
-            // never stiffer than the particle's own: it does not enter.
-            let mut k = m.kn.max(m.ks);
-            if let Some((k_sigma, r_min)) = mie[p.kind[i].index()] {
-                k = k.max(k_sigma / (p.radius[i] + r_min));
+            let kind = scene.kind_of(i);
+            let own = &kind.material;
+            let mut k = own.kn.max(own.ks);
+            for (law, r_partner) in &laws[p.kind[i].index()] {
+                k = k.max(law.law().timestep_stiffness(own, p.radius[i], *r_partner));
             }
             (p.mass(i) / k).sqrt()
         })

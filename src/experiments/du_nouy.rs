@@ -20,7 +20,7 @@ use crate::check;
 use crate::engine::stepping::{self, Flow, Hooks, TimeStep};
 use crate::engine::{agitation::mean_energy, time_step, StepStats, Workspace};
 use crate::model::{
-    Agitation, Material, ParticleKind, Particles, RngState, Scene, Settings, SurfaceTension,
+    Agitation, Kind, KindId, Material, Particles, RngState, Role, Scene, Settings, SurfaceTension,
     WallSet,
 };
 use crate::telemetry::TelemetryWriter;
@@ -254,8 +254,7 @@ pub fn build(p: &DuNouyParams) -> Result<(Scene, usize)> {
                     0.0,
                     r,
                     p.density,
-                    0,
-                    ParticleKind::Hydrate,
+                    KindId(0),
                 );
             }
             x += spacing;
@@ -282,8 +281,7 @@ pub fn build(p: &DuNouyParams) -> Result<(Scene, usize)> {
                 0.0,
                 rm,
                 p.density,
-                0,
-                ParticleKind::Hydrate,
+                KindId(0),
             );
         }
     }
@@ -314,19 +312,19 @@ pub fn build(p: &DuNouyParams) -> Result<(Scene, usize)> {
     };
     let mut s = Scene::new(
         parts,
-        vec![mat],
+        vec![Kind::of_role(Role::Hydrate, mat)],
         WallSet::rectangle(width, height, k, 0.0, 0.0),
         settings,
         p.seed,
     );
     s.set_surface_tension(SurfaceTension {
-        kind: ParticleKind::Hydrate,
+        kind: KindId(0),
         gamma: p.gamma,
         correction: p.correction,
         cutoff: p.cutoff,
-    });
+    })?;
     s.set_agitation(Agitation {
-        kind: ParticleKind::Hydrate,
+        kind: KindId(0),
         target_energy: p.kinetic_energy * g_eff * 2.0 * rm,
         kick_probability: p.kick_probability,
         damping: p.damping,

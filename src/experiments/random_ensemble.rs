@@ -17,7 +17,7 @@ use crate::check;
 use crate::engine::stepping::{self, TimeStep};
 use crate::engine::Workspace;
 use crate::experiments::probe_work::ProbeWork;
-use crate::model::{Material, ParticleKind, Scene, SurfaceTension};
+use crate::model::{KindId, Material, Role, Scene, SurfaceTension};
 use crate::stages::prepare::{self, PrepareParams, WallParams};
 use crate::telemetry::TelemetryWriter;
 use anyhow::{bail, Context, Result};
@@ -206,8 +206,10 @@ pub fn big_block(p: &RandomEnsembleParams, seed: u64) -> Result<Scene> {
     prep.telemetry_every = u64::MAX;
     let mut tel = TelemetryWriter::new("random_ensemble/block")?;
     let mut s = prepare::run(&prep, &mut tel).context("assembling the random block")?;
+    // The block's one kind becomes the hydrate (its springs stay).
+    s.kinds[0].role = Role::Hydrate;
+    s.kinds[0].name = Role::Hydrate.name().to_string();
     let pp = &mut s.particles;
-    pp.kind.iter_mut().for_each(|k| *k = ParticleKind::Hydrate);
     pp.fixed.iter_mut().for_each(|f| *f = true);
     pp.vel.iter_mut().for_each(|v| *v = Vector2::zeros());
     pp.omega.iter_mut().for_each(|w| *w = 0.0);
@@ -247,8 +249,7 @@ pub fn ensemble(
             0.0,
             bp.radius[i],
             bp.density[i],
-            0,
-            ParticleKind::Hydrate,
+            KindId(0),
         );
     }
     let half = order
@@ -263,8 +264,7 @@ pub fn ensemble(
         0.0,
         probe_scale * p.mean_radius(),
         bp.density[0],
-        0,
-        ParticleKind::Hydrate,
+        KindId(0),
     );
     parts.fixed.iter_mut().for_each(|f| *f = true);
     s.particles = parts;
@@ -280,11 +280,12 @@ pub fn ensemble(
         };
     }
     s.set_surface_tension(SurfaceTension {
-        kind: ParticleKind::Hydrate,
+        kind: KindId(0),
         gamma: p.gamma,
         correction: p.correction,
         cutoff,
-    });
+    })
+    .expect("the Mie law was validated with the params");
     (s, half)
 }
 

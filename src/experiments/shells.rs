@@ -17,7 +17,9 @@ use crate::engine::stepping::{self, TimeStep};
 use crate::engine::Workspace;
 use crate::experiments::lattice::{half_plane_shells, site};
 use crate::experiments::probe_work::ProbeWork;
-use crate::model::{Material, ParticleKind, Particles, Scene, Settings, SurfaceTension, WallSet};
+use crate::model::{
+    Kind, KindId, Material, Particles, Role, Scene, Settings, SurfaceTension, WallSet,
+};
 use crate::telemetry::TelemetryWriter;
 use anyhow::{bail, Result};
 use nalgebra::Vector2;
@@ -119,7 +121,7 @@ impl ShellsParams {
 
     fn surface(&self) -> SurfaceTension {
         SurfaceTension {
-            kind: ParticleKind::Hydrate,
+            kind: KindId(0),
             gamma: self.gamma,
             correction: self.correction,
             cutoff: self.cutoff,
@@ -133,16 +135,7 @@ fn ensemble(p: &ShellsParams, shells: u32, probe: Vector2<f64>) -> Scene {
     let d = p.diameter;
     let r = d / 2.0;
     let mut parts = Particles::default();
-    parts.push(
-        0,
-        probe,
-        Vector2::zeros(),
-        0.0,
-        r,
-        1.0,
-        0,
-        ParticleKind::Hydrate,
-    );
+    parts.push(0, probe, Vector2::zeros(), 0.0, r, 1.0, KindId(0));
     for (k, (q, row, _)) in half_plane_shells(shells as i32).into_iter().enumerate() {
         parts.push(
             k as u32 + 1,
@@ -151,8 +144,7 @@ fn ensemble(p: &ShellsParams, shells: u32, probe: Vector2<f64>) -> Scene {
             0.0,
             r,
             1.0,
-            0,
-            ParticleKind::Hydrate,
+            KindId(0),
         );
     }
     // All fixed: the ensemble static, the probe driven once it has a velocity.
@@ -170,7 +162,7 @@ fn ensemble(p: &ShellsParams, shells: u32, probe: Vector2<f64>) -> Scene {
     }
     let mut s = Scene::new(
         parts,
-        vec![mat],
+        vec![Kind::of_role(Role::Hydrate, mat)],
         walls,
         Settings {
             damping: 0.0,
@@ -178,7 +170,8 @@ fn ensemble(p: &ShellsParams, shells: u32, probe: Vector2<f64>) -> Scene {
         },
         0,
     );
-    s.set_surface_tension(p.surface());
+    s.set_surface_tension(p.surface())
+        .expect("the Mie law was validated with the params");
     s
 }
 

@@ -21,7 +21,7 @@ use super::shells::HYDRATE;
 use super::FigureContext;
 use crate::analysis::fabric::{body_of, Fabric, Raster};
 use crate::analysis::statistics::{fisher_greater, line_fit, mean_sd, wilson95, LineFit};
-use crate::model::{ParticleKind, Scene};
+use crate::model::{Role, Scene};
 use crate::pipeline::{PipelineSpec, Scale, StageResult};
 use anyhow::{anyhow, Context, Result};
 use plotters::prelude::*;
@@ -162,7 +162,7 @@ fn read_run(
     for g in grows {
         let id = FigureContext::stage_id(results, g)?;
         let s = cache.load(&id)?.scene;
-        let f = body_of(&s, ParticleKind::Hydrate, PIXEL, CLOSING)
+        let f = body_of(&s, Role::Hydrate, PIXEL, CLOSING)
             .map(|(_, f)| f)
             .with_context(|| format!("no hydrate body in stage {g}"))?;
         path.push((hydrate_fraction(&s), f));
@@ -203,7 +203,7 @@ pub fn sample(ctx: &FigureContext, id: &str) -> Result<()> {
     let s = ctx.cache().load(run.ids.last().expect("grow"))?.scene;
     let p = &s.particles;
     let disks = disks_of(p, |i| {
-        if p.kind[i] == ParticleKind::Hydrate {
+        if s.role_of(i) == Role::Hydrate {
             HYDRATE
         } else {
             body_colour(p.clump[i], 0.55)
@@ -241,10 +241,7 @@ pub fn sample(ctx: &FigureContext, id: &str) -> Result<()> {
             3.0,
             100e3,
             run.path.last().expect("grow").0,
-            p.kind
-                .iter()
-                .filter(|k| **k == ParticleKind::Hydrate)
-                .count() as f64,
+            s.has_role(Role::Hydrate).iter().filter(|h| **h).count() as f64,
             s.bonds.len() as f64,
             f.ratio,
             f.a,
@@ -367,12 +364,11 @@ pub fn ellipses(ctx: &FigureContext, id: &str) -> Result<()> {
     let mut half: f64 = 0.0;
     for (panel, &k) in picks.iter().enumerate() {
         let s = cache.load(&run.ids[k])?.scene;
-        let (raster, f) =
-            body_of(&s, ParticleKind::Hydrate, PIXEL, CLOSING).context("hydrate body")?;
+        let (raster, f) = body_of(&s, Role::Hydrate, PIXEL, CLOSING).context("hydrate body")?;
         let c = f.centre;
         let p = &s.particles;
         let disks: Vec<(f64, f64, f64)> = (0..p.len())
-            .filter(|&i| p.kind[i] == ParticleKind::Hydrate)
+            .filter(|&i| s.role_of(i) == Role::Hydrate)
             .map(|i| (p.pos[i].x - c.0, p.pos[i].y - c.1, p.radius[i]))
             .collect();
         half = half.max(1.15 * f.a);

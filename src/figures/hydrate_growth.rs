@@ -20,7 +20,7 @@ use super::FigureContext;
 use crate::analysis::hydrate_shape::{cluster_shape, grain_motion, ClusterShape, GrainMotion};
 use crate::engine::{step, time_step, Workspace};
 use crate::model::walls::{BOTTOM, LEFT, RIGHT, TOP};
-use crate::model::{ParticleKind, Scene};
+use crate::model::{Role, Scene};
 use crate::pipeline::PipelineSpec;
 use crate::registry::StageParams;
 use anyhow::{bail, Context, Result};
@@ -82,7 +82,7 @@ pub fn grown_with(ctx: &FigureContext, factor: f64, seed: Option<u64>) -> Result
         .scene;
     let gid = FigureContext::stage_id(&results, "grow")?;
     let after = cache.load(&gid)?.scene;
-    let shape = cluster_shape(&after, ParticleKind::Hydrate).context("no hydrate grown")?;
+    let shape = cluster_shape(&after, Role::Hydrate).context("no hydrate grown")?;
     let nucleus = crate::telemetry::read_events(&cache.telemetry(&gid)?)?
         .into_iter()
         .find(|e| e["event"] == "nucleation")
@@ -95,19 +95,13 @@ pub fn grown_with(ctx: &FigureContext, factor: f64, seed: Option<u64>) -> Result
         .context("grow telemetry has no nucleation event")?;
     let p = &before.particles;
     let grains: Vec<usize> = (0..p.len())
-        .filter(|&i| p.kind[i] != ParticleKind::Hydrate)
+        .filter(|&i| before.role_of(i) != Role::Hydrate)
         .collect();
     if grains.is_empty() {
         bail!("the compressed sample has no grains");
     }
     let r_mean = grains.iter().map(|&i| p.radius[i]).sum::<f64>() / grains.len() as f64;
-    let motion = grain_motion(
-        &before,
-        &after,
-        ParticleKind::Hydrate,
-        nucleus,
-        4.0 * r_mean,
-    );
+    let motion = grain_motion(&before, &after, Role::Hydrate, nucleus, 4.0 * r_mean);
     Ok(Grown {
         factor,
         after,
@@ -150,7 +144,7 @@ fn draw(
             && q.y + p.radius[i] <= bounds.3
     };
     let disks = disks_of(p, |i| {
-        if p.kind[i] == ParticleKind::Hydrate {
+        if s.role_of(i) == Role::Hydrate {
             HYDRATE
         } else {
             SEDIMENT
@@ -165,7 +159,7 @@ fn draw(
     if arrows {
         let f = forces(s)?;
         for (i, fi) in f.iter().enumerate() {
-            if p.kind[i] != ParticleKind::Hydrate || !inside(i) || fi.norm() == 0.0 {
+            if s.role_of(i) != Role::Hydrate || !inside(i) || fi.norm() == 0.0 {
                 continue;
             }
             let d = fi / fi.norm() * p.radius[i];

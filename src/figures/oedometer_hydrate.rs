@@ -20,7 +20,7 @@ use super::shells::HYDRATE;
 use super::FigureContext;
 use crate::analysis::statistics::{mean_sd, moving_average, t_quantile};
 use crate::analysis::stress::contact_stress;
-use crate::model::{ParticleKind, Scene};
+use crate::model::{Role, Scene};
 use crate::pipeline::{PipelineSpec, StageResult};
 use crate::stages::grow::{GrowthRecord, TOPIC as GROWTH};
 use crate::telemetry::{read_records, read_scalars};
@@ -120,7 +120,7 @@ struct Path {
 fn grain_area(s: &Scene) -> f64 {
     let p = &s.particles;
     (0..p.len())
-        .filter(|&i| p.kind[i] != ParticleKind::Hydrate)
+        .filter(|&i| s.role_of(i) != Role::Hydrate)
         .map(|i| PI * p.radius[i] * p.radius[i])
         .sum()
 }
@@ -422,7 +422,7 @@ pub fn sample(ctx: &FigureContext, id: &str) -> Result<()> {
     let s = &ps[1].final_scene;
     let p = &s.particles;
     let disks = disks_of(p, |i| {
-        if p.kind[i] == ParticleKind::Hydrate {
+        if s.role_of(i) == Role::Hydrate {
             HYDRATE
         } else {
             RGBColor(200, 195, 185)
@@ -455,14 +455,8 @@ pub fn sample(ctx: &FigureContext, id: &str) -> Result<()> {
             "void_ratio",
         ],
         &[vec![
-            p.kind
-                .iter()
-                .filter(|k| **k != ParticleKind::Hydrate)
-                .count() as f64,
-            p.kind
-                .iter()
-                .filter(|k| **k == ParticleKind::Hydrate)
-                .count() as f64,
+            s.has_role(Role::Hydrate).iter().filter(|h| !**h).count() as f64,
+            s.has_role(Role::Hydrate).iter().filter(|h| **h).count() as f64,
             last.hydrate_fraction,
             last.walls.sv,
             last.walls.sh,

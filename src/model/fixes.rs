@@ -13,7 +13,7 @@
 //! Adding a fix: its payload type (serde), one line in the `fixes!` table
 //! below, and its slots in one engine file (`engine::fixes`).
 
-use super::{Agitation, ParticleKind, Servo};
+use super::{Agitation, KindId, Servo};
 use serde::{Deserialize, Serialize};
 
 /// The servo of one wall (index into `WallSet::walls`): each step, before
@@ -29,7 +29,7 @@ pub struct WallServo {
 /// share of the area rate, the energy limit Δr_E and the motion limit Δr_t.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct GrowthFix {
-    pub kind: ParticleKind,
+    pub kind: KindId,
     /// Area rate per box area (the rate in m²/s is this × the box area at
     /// each step), 1/s.
     pub area_rate: f64,
@@ -44,7 +44,7 @@ pub struct GrowthFix {
 /// smallest grain near it / `split_ratio`, or `max_radius`) splits.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SplitFix {
-    pub kind: ParticleKind,
+    pub kind: KindId,
     pub split_ratio: f64,
     /// A fixed maximum radius, m, instead of the grain rule.
     pub max_radius: Option<f64>,
@@ -139,12 +139,23 @@ fixes! {
 }
 
 impl Fix {
+    /// The kind the fix acts on, if it acts on one kind.
+    pub fn kind_mut(&mut self) -> Option<&mut KindId> {
+        match self {
+            Fix::Agitation(a) => Some(&mut a.kind),
+            Fix::Servo(_) => None,
+            Fix::Growth(g) => Some(&mut g.kind),
+            Fix::Split(s) => Some(&mut s.kind),
+        }
+    }
+
     /// One line for `inspect`: the fix and its parameters.
-    pub fn describe(&self, walls: &super::WallSet) -> String {
+    pub fn describe(&self, scene: &super::Scene) -> String {
+        let walls = &scene.walls;
         match self {
             Fix::Agitation(a) => format!(
                 "agitation of {} ({:.3e} J/m, kick probability {}, damping {})",
-                a.kind.name(),
+                scene.kind_name(a.kind),
                 a.target_energy,
                 a.kick_probability,
                 a.damping
@@ -161,13 +172,13 @@ impl Fix {
             ),
             Fix::Growth(g) => format!(
                 "growth of {} ({:.3e} box areas/s, fract {})",
-                g.kind.name(),
+                scene.kind_name(g.kind),
                 g.area_rate,
                 g.fract
             ),
             Fix::Split(s) => format!(
                 "splitting of {} (max radius {})",
-                s.kind.name(),
+                scene.kind_name(s.kind),
                 s.max_radius
                     .map_or(format!("smallest grain / {}", s.split_ratio), |r| {
                         format!("{r:.3e} m")
@@ -180,7 +191,7 @@ impl Fix {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::ParticleKind;
+    use crate::model::KindId;
 
     fn roundtrip(f: &Fix) -> Result<Fix, String> {
         let bytes = encode(f);
@@ -192,7 +203,7 @@ mod tests {
     #[test]
     fn fixes_round_trip_and_unknown_tags_are_named() {
         let ag = Fix::Agitation(Agitation {
-            kind: ParticleKind::Hydrate,
+            kind: KindId(1),
             target_energy: 1e-12,
             kick_probability: 0.1,
             damping: 0.02,

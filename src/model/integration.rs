@@ -35,7 +35,7 @@ pub struct Integration {
 
 /// Implemented by every stage's params: the knobs it scopes to itself.
 pub trait StageKnobs {
-    fn integration(&self) -> Integration {
+    fn integration(&self, _input: Option<&Scene>) -> Integration {
         Integration::default()
     }
 }

@@ -1,58 +1,65 @@
-//! The interaction table: which law acts between two kinds of particle.
-//! It lives in the scene (and so in every checkpoint), so a checkpoint says
-//! itself how its particles interact. A pair of kinds present in a scene
-//! without an entry is an error when the scene is checked (before a stage
-//! steps and before a checkpoint is written), never a silent default.
+//! The interaction table: the law between each pair of kinds, with that
+//! law's parameters. It lives in the scene (and so in every checkpoint), so
+//! a checkpoint says itself how its particles interact. A pair of kinds
+//! present in a scene without an entry is an error — when a particle of a
+//! new kind is inserted, when the table is edited, before a stage steps and
+//! before a checkpoint is written — never a silent default.
 //!
-//! Laws (each in its own engine file): `LinearContact` (springs + Coulomb
-//! friction, `engine::contact_linear`), `Mie76` (Mie 7-6 attraction with
-//! the 4× overlap spring, `engine::mie_7_6`, between disks of one kind),
-//! `None` (the pair passes through). Bonds are made per contact by the
-//! `bond` stage and override the pair's law while intact.
+//! The laws (each one engine file with its parameters and `impl Law`):
+//! `LinearContact` (springs + Coulomb friction, `engine::contact_linear`),
+//! `Mie76` (Mie 7-6 attraction with the 4× overlap spring,
+//! `engine::mie_7_6`, between disks of one kind), `None` (the pair passes
+//! through). Bonds are made per contact by the `bond` stage, with the
+//! pair's linear springs as defaults, and override its law while intact.
 
-use super::{ParticleKind, SurfaceTension};
+use super::{Kind, KindId, SurfaceTension};
+use crate::engine::contact_linear::LinearContact;
+use crate::engine::laws::{Law, PassThrough};
+use crate::engine::mie_7_6::MieLaw;
 use anyhow::{bail, Result};
 use serde::{Deserialize, Serialize};
 
-/// Every kind, in index order: the one list the engine sizes its per-kind
-/// tables by (kinds are still this enum, not data — issue 17, item 1).
-pub const KINDS: [ParticleKind; 3] = [
-    ParticleKind::Sediment,
-    ParticleKind::Hydrate,
-    ParticleKind::Methane,
-];
+macro_rules! laws {
+    ($($variant:ident($ty:ty),)*) => {
+        /// The law of one pair of kinds, with its parameters.
+        #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+        pub enum PairLaw {
+            $($variant($ty)),*
+        }
 
-/// The law of one pair of kinds.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub enum PairLaw {
-    LinearContact,
-    /// Mie 7-6 surface tension (only between disks of one kind).
-    Mie76 {
-        /// Input surface energy γ, J/m².
-        gamma: f64,
-        /// Correction on γ; the law uses γ · correction.
-        correction: f64,
-        /// Cutoff in σ; `None` = every pair.
-        cutoff: Option<f64>,
-    },
-    None,
+        impl PairLaw {
+            /// The law's answers (`engine::laws::Law`).
+            pub fn law(&self) -> &dyn Law {
+                match self {
+                    $(PairLaw::$variant(l) => l),*
+                }
+            }
+        }
+    };
+}
+
+laws! {
+    LinearContact(LinearContact),
+    Mie76(MieLaw),
+    None(PassThrough),
 }
 
 impl PairLaw {
     pub fn name(&self) -> &'static str {
-        match self {
-            PairLaw::LinearContact => "linear contact",
-            PairLaw::Mie76 { .. } => "Mie 7-6",
-            PairLaw::None => "none",
-        }
+        self.law().name()
+    }
+
+    /// The linear contact of two kinds: their own springs in series.
+    pub fn linear_between(a: &Kind, b: &Kind) -> Self {
+        PairLaw::LinearContact(LinearContact::between(&a.material, &b.material))
     }
 }
 
 /// One entry: the law between kinds `a` ≤ `b`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Interaction {
-    pub a: ParticleKind,
-    pub b: ParticleKind,
+    pub a: KindId,
+    pub b: KindId,
     pub law: PairLaw,
 }
 
@@ -62,7 +69,7 @@ pub struct InteractionTable {
     pub entries: Vec<Interaction>,
 }
 
-fn ordered(a: ParticleKind, b: ParticleKind) -> (ParticleKind, ParticleKind) {
+fn ordered(a: KindId, b: KindId) -> (KindId, KindId) {
     if a <= b {
         (a, b)
     } else {
@@ -70,21 +77,35 @@ fn ordered(a: ParticleKind, b: ParticleKind) -> (ParticleKind, ParticleKind) {
     }
 }
 
+/// The kind of an id, or an error naming the id.
+fn kind_at(kinds: &[Kind], k: KindId) -> Result<&Kind> {
+    match kinds.get(k.index()) {
+        Some(kind) => Ok(kind),
+        None => bail!(
+            "the interaction table names kind {} but the scene has {} kinds",
+            k.0,
+            kinds.len()
+        ),
+    }
+}
+
 impl InteractionTable {
-    /// Linear contact between every pair of the given kinds.
-    pub fn linear_between(kinds: &[ParticleKind]) -> Self {
+    /// Linear contact between every pair of `kinds` (their springs in series).
+    pub fn linear_between(kinds: &[Kind]) -> Self {
         let mut t = InteractionTable::default();
-        for &a in kinds {
-            for &b in kinds {
-                if t.law(a, b).is_none() {
-                    t.set(a, b, PairLaw::LinearContact);
-                }
+        for (a, ka) in kinds.iter().enumerate() {
+            for (b, kb) in kinds.iter().enumerate().skip(a) {
+                t.put(
+                    KindId(a as u32),
+                    KindId(b as u32),
+                    PairLaw::linear_between(ka, kb),
+                );
             }
         }
         t
     }
 
-    pub fn law(&self, a: ParticleKind, b: ParticleKind) -> Option<&PairLaw> {
+    pub fn law(&self, a: KindId, b: KindId) -> Option<&PairLaw> {
         let (a, b) = ordered(a, b);
         self.entries
             .iter()
@@ -92,8 +113,22 @@ impl InteractionTable {
             .map(|e| &e.law)
     }
 
-    /// Set (or replace) the law of a pair; the entries stay sorted.
-    pub fn set(&mut self, a: ParticleKind, b: ParticleKind, law: PairLaw) {
+    /// Set (or replace) the law of a pair after validating it against the
+    /// two kinds (`Law::validate`); the entries stay sorted.
+    pub fn set(&mut self, kinds: &[Kind], a: KindId, b: KindId, law: PairLaw) -> Result<()> {
+        law.law()
+            .validate(kind_at(kinds, a)?, kind_at(kinds, b)?, a == b)?;
+        self.put(a, b, law);
+        Ok(())
+    }
+
+    /// Set a law without validating it (the legacy reader, which keeps
+    /// what an old checkpoint held; `check` refuses it before a stage).
+    pub(crate) fn insert_unchecked(&mut self, a: KindId, b: KindId, law: PairLaw) {
+        self.put(a, b, law)
+    }
+
+    fn put(&mut self, a: KindId, b: KindId, law: PairLaw) {
         let (a, b) = ordered(a, b);
         match self.entries.iter_mut().find(|e| e.a == a && e.b == b) {
             Some(e) => e.law = law,
@@ -104,47 +139,25 @@ impl InteractionTable {
         }
     }
 
-    /// Every pair of the kinds present has an entry, and each entry is one
-    /// the engine implements.
-    pub fn check(&self, present: &[ParticleKind]) -> Result<()> {
+    /// Every pair of the kinds present has an entry, and every entry names
+    /// kinds of the scene and is valid for them.
+    pub fn check(&self, kinds: &[Kind], present: &[KindId]) -> Result<()> {
         for (k, &a) in present.iter().enumerate() {
             for &b in &present[k..] {
                 if self.law(a, b).is_none() {
+                    let (ka, kb) = (kind_at(kinds, a)?, kind_at(kinds, b)?);
                     bail!(
                         "no interaction law for the pair ({}, {}): the scene's interaction table needs an entry (linear contact, Mie 7-6 or none)",
-                        a.name(),
-                        b.name()
+                        ka.name,
+                        kb.name
                     );
                 }
             }
         }
         for e in &self.entries {
-            if let PairLaw::Mie76 {
-                gamma,
-                correction,
-                cutoff,
-            } = &e.law
-            {
-                if e.a != e.b {
-                    bail!(
-                        "Mie 7-6 between different kinds ({}, {}) is not implemented: the Mie pass acts between disks of one kind",
-                        e.a.name(),
-                        e.b.name()
-                    );
-                }
-                if !(gamma.is_finite() && *gamma > 0.0 && *correction > 0.0) {
-                    bail!(
-                        "Mie 7-6 of {}: γ = {gamma} and correction = {correction} must be > 0",
-                        e.a.name()
-                    );
-                }
-                if cutoff.is_some_and(|c| c.is_nan() || c < 1.0) {
-                    bail!(
-                        "Mie 7-6 of {}: cutoff {cutoff:?} σ must be ≥ 1 σ",
-                        e.a.name()
-                    );
-                }
-            }
+            e.law
+                .law()
+                .validate(kind_at(kinds, e.a)?, kind_at(kinds, e.b)?, e.a == e.b)?;
         }
         Ok(())
     }
@@ -154,27 +167,28 @@ impl InteractionTable {
         self.entries
             .iter()
             .filter_map(|e| match &e.law {
-                PairLaw::Mie76 {
-                    gamma,
-                    correction,
-                    cutoff,
-                } if e.a == e.b => Some(SurfaceTension {
+                PairLaw::Mie76(m) if e.a == e.b => Some(SurfaceTension {
                     kind: e.a,
-                    gamma: *gamma,
-                    correction: *correction,
-                    cutoff: *cutoff,
+                    gamma: m.gamma,
+                    correction: m.correction,
+                    cutoff: m.cutoff,
                 }),
                 _ => None,
             })
             .collect()
     }
 
-    /// `linear[a][b]`: whether the contact pass owns pairs of kinds a, b.
-    pub fn linear_matrix(&self) -> [[bool; KINDS.len()]; KINDS.len()] {
-        let mut m = [[false; KINDS.len()]; KINDS.len()];
-        for (i, &a) in KINDS.iter().enumerate() {
-            for (j, &b) in KINDS.iter().enumerate() {
-                m[i][j] = matches!(self.law(a, b), Some(PairLaw::LinearContact));
+    /// `linear[a · n + b]` for `n` kinds: the linear contact of kinds a, b,
+    /// if that is their law (the contact pass owns those pairs).
+    pub fn linear_matrix(&self, n: usize) -> Vec<Option<LinearContact>> {
+        let mut m = vec![None; n * n];
+        for e in &self.entries {
+            if let PairLaw::LinearContact(l) = e.law {
+                let (a, b) = (e.a.index(), e.b.index());
+                if a < n && b < n {
+                    m[a * n + b] = Some(l);
+                    m[b * n + a] = Some(l);
+                }
             }
         }
         m
@@ -184,41 +198,72 @@ impl InteractionTable {
 impl SurfaceTension {
     /// The table entry of this surface tension.
     pub fn law(&self) -> PairLaw {
-        PairLaw::Mie76 {
+        PairLaw::Mie76(MieLaw {
             gamma: self.gamma,
             correction: self.correction,
             cutoff: self.cutoff,
-        }
+        })
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use ParticleKind::*;
+    use crate::model::{Material, Role};
+
+    fn kinds() -> Vec<Kind> {
+        let m = |kn: f64| Material {
+            kn,
+            ks: kn,
+            friction: 0.5,
+            density: 2650.0,
+        };
+        vec![
+            Kind::of_role(Role::Sediment, m(1e8)),
+            Kind::of_role(Role::Hydrate, m(2e7)),
+            Kind::of_role(Role::Methane, m(1e6)),
+        ]
+    }
 
     #[test]
     fn a_missing_pair_is_named_and_mie_needs_one_kind() {
-        let mut t = InteractionTable::linear_between(&[Sediment]);
-        assert!(t.check(&[Sediment]).is_ok());
-        let e = t.check(&[Sediment, Hydrate]).unwrap_err().to_string();
+        let k = kinds();
+        let (sed, hyd, met) = (KindId(0), KindId(1), KindId(2));
+        let mut t = InteractionTable::linear_between(&k[..1]);
+        assert!(t.check(&k, &[sed]).is_ok());
+        let e = t.check(&k, &[sed, hyd]).unwrap_err().to_string();
         assert!(e.contains("(sediment, hydrate)"), "{e}");
-        let mie = PairLaw::Mie76 {
+        let mie = PairLaw::Mie76(MieLaw {
             gamma: 0.078,
             correction: 0.63,
             cutoff: Some(3.0),
-        };
-        t.set(Hydrate, Hydrate, mie.clone());
-        t.set(Hydrate, Sediment, PairLaw::LinearContact);
-        assert!(t.check(&[Sediment, Hydrate]).is_ok());
-        assert_eq!(t.law(Sediment, Hydrate), Some(&PairLaw::LinearContact));
+        });
+        t.set(&k, hyd, hyd, mie.clone()).unwrap();
+        t.set(&k, hyd, sed, PairLaw::linear_between(&k[1], &k[0]))
+            .unwrap();
+        assert!(t.check(&k, &[sed, hyd]).is_ok());
+        // The pair's springs are the two kinds' in series.
+        match t.law(sed, hyd) {
+            Some(PairLaw::LinearContact(l)) => assert_eq!(l.kn, 1e8 * 2e7 / (1e8 + 2e7)),
+            other => panic!("{other:?}"),
+        }
         assert_eq!(t.surface_tensions().len(), 1);
-        assert!(t.linear_matrix()[0][1] && !t.linear_matrix()[1][1]);
-        t.set(Hydrate, Methane, mie);
-        assert!(t
-            .check(&[Hydrate])
+        let lin = t.linear_matrix(3);
+        assert!(lin[1].is_some() && lin[3].is_some() && lin[4].is_none());
+        // Editing the table validates the entry against its kinds.
+        let e = t.set(&k, hyd, met, mie).unwrap_err().to_string();
+        assert!(e.contains("different kinds (hydrate, methane)"), "{e}");
+        let bad = PairLaw::LinearContact(LinearContact {
+            kn: -1.0,
+            ks: 1.0,
+            friction: 0.1,
+        });
+        let e = t.set(&k, sed, sed, bad).unwrap_err().to_string();
+        assert!(e.contains("(sediment, sediment)"), "{e}");
+        let e = t
+            .set(&k, sed, KindId(7), PairLaw::None(PassThrough))
             .unwrap_err()
-            .to_string()
-            .contains("different kinds"));
+            .to_string();
+        assert!(e.contains("kind 7"), "{e}");
     }
 }

@@ -11,6 +11,7 @@ mod contacts;
 pub mod fixes;
 pub mod integration;
 pub mod interactions;
+mod kinds;
 mod particles;
 mod surface;
 pub mod topology;
@@ -22,14 +23,16 @@ pub use clumps::Clump;
 pub use contacts::{ContactStore, PairContact, WallContact};
 pub use fixes::{Fix, GrowthFix, SplitFix, WallServo};
 pub use interactions::{InteractionTable, PairLaw};
-pub use particles::{ParticleKind, Particles};
+pub use kinds::{Kind, KindId, Role};
+pub use particles::Particles;
 pub use surface::{Agitation, SurfaceTension};
 pub use walls::{Axis, Servo, Side, Wall, WallSet};
 
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
-/// Linear contact material (PFC "linear model" properties of one particle).
+/// Linear contact material (PFC "linear model" properties of one body): the
+/// springs of a kind (`Kind::material`) or a wall.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Material {
@@ -94,7 +97,9 @@ impl RngState {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Scene {
     pub particles: Particles,
-    pub materials: Vec<Material>,
+    /// The kinds of particle, indexed by `KindId` (format 4; formats 1–3
+    /// had a fixed kind enum and a material per particle).
+    pub kinds: Vec<Kind>,
     pub walls: WallSet,
     pub contacts: ContactStore,
     pub settings: Settings,
@@ -121,23 +126,21 @@ pub struct Scene {
 
 impl Scene {
     /// A scene at rest at time zero, without surface tension or agitation;
-    /// every pair of the kinds present meets by linear contact.
+    /// every pair of `kinds` meets by linear contact (their springs in
+    /// series).
     pub fn new(
         particles: Particles,
-        materials: Vec<Material>,
+        kinds: Vec<Kind>,
         walls: WallSet,
         settings: Settings,
         seed: u64,
     ) -> Self {
-        let mut kinds = particles.kind.clone();
-        kinds.sort();
-        kinds.dedup();
         let next_id = particles.next_id();
         Scene {
             interactions: InteractionTable::linear_between(&kinds),
             next_id,
             particles,
-            materials,
+            kinds,
             walls,
             contacts: ContactStore::default(),
             settings,
@@ -163,20 +166,125 @@ impl Scene {
     }
 
     /// The kinds present, in kind order.
-    pub fn kinds_present(&self) -> Vec<ParticleKind> {
-        interactions::KINDS
-            .into_iter()
-            .filter(|k| self.particles.kind.contains(k))
+    pub fn kinds_present(&self) -> Vec<KindId> {
+        let mut seen = vec![false; self.kinds.len()];
+        for k in &self.particles.kind {
+            if let Some(s) = seen.get_mut(k.index()) {
+                *s = true;
+            }
+        }
+        (0..self.kinds.len() as u32)
+            .map(KindId)
+            .filter(|k| seen[k.index()])
             .collect()
     }
 
-    /// Every pair of kinds present has a law (see `InteractionTable::check`).
+    /// Every particle names a kind of the scene, and every pair of kinds
+    /// present has a valid law (see `InteractionTable::check`).
     pub fn check_interactions(&self) -> anyhow::Result<()> {
-        self.interactions.check(&self.kinds_present())
+        if let Some(i) =
+            (0..self.particles.len()).find(|&i| self.particles.kind[i].index() >= self.kinds.len())
+        {
+            anyhow::bail!(
+                "particle {} names kind {}, but the scene has {} kinds",
+                self.particles.id[i],
+                self.particles.kind[i].0,
+                self.kinds.len()
+            );
+        }
+        self.interactions.check(&self.kinds, &self.kinds_present())
+    }
+
+    /// The kind of particle `i`.
+    #[inline]
+    pub fn kind_of(&self, i: usize) -> &Kind {
+        &self.kinds[self.particles.kind[i].index()]
+    }
+
+    /// The role of particle `i` (what its kind represents).
+    #[inline]
+    pub fn role_of(&self, i: usize) -> Role {
+        self.kind_of(i).role
+    }
+
+    /// Per particle, whether its kind has `role` (for analyses that look
+    /// for the grains or the hydrate).
+    pub fn has_role(&self, role: Role) -> Vec<bool> {
+        let by_kind: Vec<bool> = self.kinds.iter().map(|k| k.role == role).collect();
+        self.particles
+            .kind
+            .iter()
+            .map(|k| by_kind[k.index()])
+            .collect()
+    }
+
+    /// The first kind of `role`, if the scene has one.
+    pub fn kind_with_role(&self, role: Role) -> Option<KindId> {
+        self.kinds
+            .iter()
+            .position(|k| k.role == role)
+            .map(|k| KindId(k as u32))
+    }
+
+    /// The name of kind `k` ("kind N" for an id the scene lacks).
+    pub fn kind_name(&self, k: KindId) -> String {
+        self.kinds
+            .get(k.index())
+            .map_or_else(|| format!("kind {}", k.0), |k| k.name.clone())
+    }
+
+    /// Add a kind (its name must be new); returns its id. Its laws with the
+    /// other kinds are set separately (`set_law`), before any particle of
+    /// it is inserted.
+    pub fn add_kind(&mut self, kind: Kind) -> anyhow::Result<KindId> {
+        if self.kinds.iter().any(|k| k.name == kind.name) {
+            anyhow::bail!("the scene already has a kind named `{}`", kind.name);
+        }
+        self.kinds.push(kind);
+        Ok(KindId(self.kinds.len() as u32 - 1))
+    }
+
+    /// One line per law: "a–b law (parameters)".
+    pub fn describe_laws(&self) -> Vec<String> {
+        self.interactions
+            .entries
+            .iter()
+            .map(|e| {
+                format!(
+                    "{}–{} {}",
+                    self.kind_name(e.a),
+                    self.kind_name(e.b),
+                    e.law.law().describe()
+                )
+            })
+            .collect()
+    }
+
+    /// One line per kind: name, role and springs.
+    pub fn describe_kinds(&self) -> Vec<String> {
+        self.kinds
+            .iter()
+            .map(|k| {
+                format!(
+                    "{} ({}; kn {:.4e} N/m, ks {:.4e} N/m, μ {}, ρ {} kg/m³)",
+                    k.name,
+                    k.role.name(),
+                    k.material.kn,
+                    k.material.ks,
+                    k.material.friction,
+                    k.material.density
+                )
+            })
+            .collect()
+    }
+
+    /// Set the law of a pair of kinds, validated against them.
+    pub fn set_law(&mut self, a: KindId, b: KindId, law: PairLaw) -> anyhow::Result<()> {
+        self.interactions.set(&self.kinds, a, b, law)
     }
 
     /// The Mie 7-6 surface tension of `kind`, if its own pairs have one.
-    pub fn surface_tension(&self, kind: ParticleKind) -> Option<SurfaceTension> {
+    pub fn surface_tension(&self, kind: KindId) -> Option<SurfaceTension> {
         self.surface_tensions().into_iter().find(|s| s.kind == kind)
     }
 
@@ -186,8 +294,8 @@ impl Scene {
     }
 
     /// Make the disks of `st.kind` attract each other by the Mie 7-6 law.
-    pub fn set_surface_tension(&mut self, st: SurfaceTension) {
-        self.interactions.set(st.kind, st.kind, st.law());
+    pub fn set_surface_tension(&mut self, st: SurfaceTension) -> anyhow::Result<()> {
+        self.set_law(st.kind, st.kind, st.law())
     }
 
     /// Every agitation fix, in list order.
@@ -199,7 +307,7 @@ impl Scene {
     }
 
     /// The agitation of `kind`, if any.
-    pub fn agitation_of(&self, kind: ParticleKind) -> Option<&Agitation> {
+    pub fn agitation_of(&self, kind: KindId) -> Option<&Agitation> {
         self.agitations().find(|a| a.kind == kind)
     }
 

@@ -1,37 +1,10 @@
 //! Disks stored as a struct of arrays: each field one contiguous vector, so
 //! force and integration passes stream through memory.
 
+use super::KindId;
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
-
-/// What a disk represents; later stages add hydrate and methane.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-pub enum ParticleKind {
-    Sediment,
-    Hydrate,
-    Methane,
-}
-
-impl ParticleKind {
-    /// Position in `model::interactions::KINDS` (and in per-kind arrays).
-    #[inline]
-    pub fn index(self) -> usize {
-        match self {
-            ParticleKind::Sediment => 0,
-            ParticleKind::Hydrate => 1,
-            ParticleKind::Methane => 2,
-        }
-    }
-
-    pub fn name(self) -> &'static str {
-        match self {
-            ParticleKind::Sediment => "sediment",
-            ParticleKind::Hydrate => "hydrate",
-            ParticleKind::Methane => "methane",
-        }
-    }
-}
 
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Particles {
@@ -50,9 +23,9 @@ pub struct Particles {
     pub radius: Vec<f64>,
     /// Density, kg/m³.
     pub density: Vec<f64>,
-    /// Index into `Scene::materials`.
-    pub material: Vec<u32>,
-    pub kind: Vec<ParticleKind>,
+    /// Index into `Scene::kinds`: the kind, and with it the springs and
+    /// the laws the particle meets others by.
+    pub kind: Vec<KindId>,
     /// Fixed particles are not integrated (they still exert forces).
     pub fixed: Vec<bool>,
     /// Index into `Scene::clumps` for members of a rigid clump.
@@ -68,7 +41,6 @@ impl Particles {
         self.pos.is_empty()
     }
 
-    #[allow(clippy::too_many_arguments)]
     pub fn push(
         &mut self,
         id: u32,
@@ -77,8 +49,7 @@ impl Particles {
         omega: f64,
         radius: f64,
         density: f64,
-        material: u32,
-        kind: ParticleKind,
+        kind: KindId,
     ) {
         self.id.push(id);
         self.pos.push(pos);
@@ -87,7 +58,6 @@ impl Particles {
         self.omega.push(omega);
         self.radius.push(radius);
         self.density.push(density);
-        self.material.push(material);
         self.kind.push(kind);
         self.fixed.push(false);
         self.clump.push(None);

@@ -1,6 +1,6 @@
 //! Settings of the surface-tensed medium (thesis article p2 §2–3).
 
-use super::ParticleKind;
+use super::KindId;
 use serde::{Deserialize, Serialize};
 
 /// Mie 7-6 attraction between disks of one kind (hydrate), see
@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SurfaceTension {
     /// Which particles attract each other (both disks of a pair must be).
-    pub kind: ParticleKind,
+    pub kind: KindId,
     /// Input surface energy γ, J/m² (J/m in 2D per metre of depth).
     pub gamma: f64,
     /// Packing correction factor applied to γ (thesis: 1/1.329 close packed,
@@ -36,7 +36,7 @@ impl SurfaceTension {
 /// they do not depend on thread count or iteration order.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Agitation {
-    pub kind: ParticleKind,
+    pub kind: KindId,
     /// Target mean translational kinetic energy per agitated disk, J/m.
     pub target_energy: f64,
     pub kick_probability: f64,

@@ -8,7 +8,7 @@
 //! a split puts its first child in the parent's slot and appends the
 //! others, a removal compacts the arrays in order (a monotone remap).
 
-use super::{ParticleKind, Scene};
+use super::{KindId, Scene};
 use anyhow::{bail, Result};
 use nalgebra::Vector2;
 use std::f64::consts::PI;
@@ -39,8 +39,7 @@ pub struct NewParticle {
     pub omega: f64,
     pub radius: f64,
     pub density: f64,
-    pub material: u32,
-    pub kind: ParticleKind,
+    pub kind: KindId,
 }
 
 impl Scene {
@@ -61,40 +60,39 @@ impl Scene {
                 n.radius
             );
         }
-        if n.material as usize >= self.materials.len() {
+        if n.kind.index() >= self.kinds.len() {
             bail!(
-                "insert: material {} does not exist ({} materials)",
-                n.material,
-                self.materials.len()
+                "insert: kind {} does not exist ({} kinds)",
+                n.kind.0,
+                self.kinds.len()
             );
         }
-        // A disk of a kind the scene does not hold yet must have a law with
-        // every kind present (and its own kind): never a silent default.
-        // (Only when the table lacks a pair with this kind is the scene
-        // scanned for the kinds present.)
-        let complete = super::interactions::KINDS
-            .iter()
-            .all(|&k| self.interactions.law(n.kind, k).is_some());
-        if !complete && !self.particles.kind.contains(&n.kind) {
+        // A disk of a kind must have a law with its own kind and with every
+        // kind present: never a silent default. (Only when the table lacks
+        // a pair with this kind is the scene scanned for the kinds present.)
+        let complete = (0..self.kinds.len() as u32)
+            .all(|k| self.interactions.law(n.kind, KindId(k)).is_some());
+        if !complete {
             let mut kinds = self.kinds_present();
             kinds.push(n.kind);
             kinds.sort();
+            kinds.dedup();
             for &other in &kinds {
                 if self.interactions.law(n.kind, other).is_none() {
+                    let (a, b) = (n.kind.min(other), n.kind.max(other));
                     bail!(
                         "insert: a {} disk has no interaction law with {} disks: add the pair ({}, {}) to the scene's interaction table first",
-                        n.kind.name(),
-                        other.name(),
-                        n.kind.name().min(other.name()),
-                        n.kind.name().max(other.name())
+                        self.kind_name(n.kind),
+                        self.kind_name(other),
+                        self.kind_name(a),
+                        self.kind_name(b)
                     );
                 }
             }
         }
         let id = self.take_id();
-        self.particles.push(
-            id, n.pos, n.vel, n.omega, n.radius, n.density, n.material, n.kind,
-        );
+        self.particles
+            .push(id, n.pos, n.vel, n.omega, n.radius, n.density, n.kind);
         Ok(self.particles.len() - 1)
     }
 
@@ -154,7 +152,6 @@ impl Scene {
                 omega: p.omega[i],
                 radius: rc,
                 density: p.density[i],
-                material: p.material[i],
                 kind: p.kind[i],
             };
             let id0 = self.take_id();
@@ -220,7 +217,7 @@ impl Scene {
                     .collect();
             )*};
         }
-        compact!(id, pos, vel, rot, omega, radius, density, material, kind, fixed, clump);
+        compact!(id, pos, vel, rot, omega, radius, density, kind, fixed, clump);
         let m = |i: u32| map[i as usize];
         self.contacts
             .pairs
@@ -249,7 +246,9 @@ impl Scene {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::{Material, PairContact, Particles, Settings, WallContact, WallSet};
+    use crate::model::{
+        Kind, Material, PairContact, PairLaw, Particles, Role, Settings, WallContact, WallSet,
+    };
 
     fn scene(n: usize) -> Scene {
         let mut p = Particles::default();
@@ -262,8 +261,7 @@ mod tests {
                 0.3,
                 1.0,
                 900.0,
-                0,
-                ParticleKind::Hydrate,
+                KindId(0),
             );
         }
         let m = Material {
@@ -274,7 +272,7 @@ mod tests {
         };
         Scene::new(
             p,
-            vec![m],
+            vec![Kind::of_role(Role::Hydrate, m)],
             WallSet::rectangle(100.0, 100.0, 1.0, 1.0, 0.0),
             Settings::default(),
             1,
@@ -291,8 +289,7 @@ mod tests {
             0.0,
             0.1,
             1000.0,
-            0,
-            ParticleKind::Sediment,
+            KindId(0),
         );
         let mat = Material {
             kn: 1e6,
@@ -302,7 +299,7 @@ mod tests {
         };
         let mut s = Scene::new(
             p,
-            vec![mat],
+            vec![Kind::of_role(Role::Sediment, mat.clone())],
             WallSet::rectangle(1.0, 1.0, 1e6, 1e6, 0.5),
             Settings::default(),
             1,
@@ -313,24 +310,22 @@ mod tests {
             omega: 0.0,
             radius: 0.05,
             density: 920.0,
-            material: 0,
-            kind: ParticleKind::Hydrate,
+            kind: KindId(7),
         };
         let e = s.insert_particle(hydrate.clone()).unwrap_err().to_string();
-        assert!(e.contains("(hydrate, sediment)"), "{e}");
+        assert!(e.contains("kind 7 does not exist"), "{e}");
+        let kind = s.add_kind(Kind::of_role(Role::Hydrate, mat)).unwrap();
+        assert!(s.add_kind(s.kinds[1].clone()).is_err(), "names are unique");
+        let hydrate = NewParticle { kind, ..hydrate };
+        let e = s.insert_particle(hydrate.clone()).unwrap_err().to_string();
+        assert!(e.contains("(sediment, hydrate)"), "{e}");
         assert_eq!(s.particles.len(), 1, "nothing was inserted");
-        s.interactions.set(
-            ParticleKind::Sediment,
-            ParticleKind::Hydrate,
-            crate::model::PairLaw::LinearContact,
-        );
+        let linear = PairLaw::linear_between(&s.kinds[0], &s.kinds[1]);
+        s.set_law(KindId(0), kind, linear).unwrap();
         let e = s.insert_particle(hydrate.clone()).unwrap_err().to_string();
         assert!(e.contains("(hydrate, hydrate)"), "{e}");
-        s.interactions.set(
-            ParticleKind::Hydrate,
-            ParticleKind::Hydrate,
-            crate::model::PairLaw::None,
-        );
+        s.set_law(kind, kind, PairLaw::None(crate::engine::laws::PassThrough))
+            .unwrap();
         assert!(s.insert_particle(hydrate).is_ok());
     }
 

@@ -8,9 +8,11 @@ use serde::{Deserialize, Serialize};
 /// Bumped whenever the encoded layout changes. 2: the scene carries the
 /// interaction table, per-kind agitation and the id high-water mark. 3:
 /// agitation and wall servos are fixes, an ordered list of tagged,
-/// versioned entries (`model::fixes`) — a new fix needs no bump. Formats
-/// 1 and 2 are still read (`pipeline::legacy`).
-pub const FORMAT_VERSION: u32 = 3;
+/// versioned entries (`model::fixes`) — a new fix needs no bump. 4: kinds
+/// are data (`Scene::kinds`, each with its springs), particles name their
+/// kind, and the interaction table holds each law's parameters. Formats
+/// 1 to 3 are still read (`pipeline::legacy`).
+pub const FORMAT_VERSION: u32 = 4;
 /// Recorded in every checkpoint: how the bytes were made.
 pub const ENCODING: &str = "bincode 2.0.1 serde, config::standard (varint, little endian)";
 
@@ -35,7 +37,7 @@ pub struct Checkpoint {
 }
 
 /// An older format's layout: the same header, the scene of `S`
-/// (`legacy::SceneV1`, `legacy::SceneV2`).
+/// (`legacy::SceneV1` … `legacy::SceneV3`).
 #[derive(Deserialize)]
 struct CheckpointOld<S> {
     #[allow(dead_code)]
@@ -78,7 +80,7 @@ impl Checkpoint {
         bincode::serde::encode_to_vec(self, bincode::config::standard()).expect("checkpoint encode")
     }
 
-    /// Decode checkpoint bytes of this format or of formats 1 and 2
+    /// Decode checkpoint bytes of this format or of formats 1 to 3
     /// (upgraded by the legacy reader; `format_version` then still says
     /// which).
     pub fn decode(bytes: &[u8]) -> Result<Self> {
@@ -88,6 +90,7 @@ impl Checkpoint {
         let (c, used) = match version {
             FORMAT_VERSION => bincode::serde::decode_from_slice::<Checkpoint, _>(bytes, cfg)
                 .context("checkpoint bytes do not decode")?,
+            3 => decode_old(bytes, 3, super::legacy::SceneV3::upgrade)?,
             2 => decode_old(bytes, 2, super::legacy::SceneV2::upgrade)?,
             1 => decode_old(bytes, 1, super::legacy::SceneV1::upgrade)?,
             v => bail!("checkpoint format version {v} is not supported (this build reads 1 to {FORMAT_VERSION})"),
@@ -104,6 +107,7 @@ impl Checkpoint {
         match self.format_version {
             1 => super::legacy::DERIVED_IN_FORMAT_1,
             2 => super::legacy::DERIVED_IN_FORMAT_2,
+            3 => super::legacy::DERIVED_IN_FORMAT_3,
             _ => &[],
         }
     }

@@ -57,16 +57,12 @@ fn physics(a: &Checkpoint, b: &Checkpoint, out: &mut Vec<String>) {
             lacks(b)
         ));
     }
+    if a.scene.kinds != b.scene.kinds {
+        let show = |c: &Checkpoint| c.scene.describe_kinds().join("; ");
+        out.push(format!("kinds: [{}] -> [{}]", show(a), show(b)));
+    }
     if a.scene.interactions != b.scene.interactions {
-        let show = |c: &Checkpoint| {
-            c.scene
-                .interactions
-                .entries
-                .iter()
-                .map(|e| format!("{}-{}: {}", e.a.name(), e.b.name(), e.law.name()))
-                .collect::<Vec<_>>()
-                .join(", ")
-        };
+        let show = |c: &Checkpoint| c.scene.describe_laws().join("; ");
         out.push(format!("interactions: [{}] -> [{}]", show(a), show(b)));
     }
     if a.scene.fixes != b.scene.fixes {
@@ -74,7 +70,7 @@ fn physics(a: &Checkpoint, b: &Checkpoint, out: &mut Vec<String>) {
             c.scene
                 .fixes
                 .iter()
-                .map(|f| f.describe(&c.scene.walls))
+                .map(|f| f.describe(&c.scene))
                 .collect::<Vec<_>>()
                 .join("; ")
         };

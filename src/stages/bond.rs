@@ -7,8 +7,9 @@
 
 use crate::budget::{Budgeted, Need};
 use crate::check;
-use crate::engine::contact_linear::LinearSpring;
+use crate::engine::contact_linear::LinearContact;
 use crate::engine::neighbours::CellGrid;
+use crate::model::PairLaw;
 use crate::model::{Bond, Scene};
 use crate::telemetry::TelemetryWriter;
 use anyhow::{bail, Result};
@@ -76,10 +77,23 @@ pub fn run(input: &Scene, p: &BondParams, tel: &mut TelemetryWriter) -> Result<S
         } else {
             0.0
         };
-        let spring = LinearSpring::between(
-            &s.materials[pp.material[a] as usize],
-            &s.materials[pp.material[b] as usize],
-        );
+        // The pair's linear springs are the bond's defaults.
+        let spring = match s.interactions.law(pp.kind[a], pp.kind[b]) {
+            Some(PairLaw::LinearContact(l)) => *l,
+            other => match (p.kn, p.ks) {
+                (Some(kn), Some(ks)) => LinearContact {
+                    kn,
+                    ks,
+                    friction: 0.0,
+                },
+                _ => bail!(
+                    "bond: the pair ({}, {}) meets by {}, not by linear contact: give the bonds `kn` and `ks`",
+                    s.kind_name(pp.kind[a]),
+                    s.kind_name(pp.kind[b]),
+                    other.map_or("no law", |l| l.name())
+                ),
+            },
+        };
         let d = (pp.pos[b] - pp.pos[a]).norm();
         bonds.push(Bond {
             i,

@@ -293,7 +293,7 @@ pub fn run(
 }
 
 impl StageKnobs for CompressParams {
-    fn integration(&self) -> Integration {
+    fn integration(&self, _input: Option<&Scene>) -> Integration {
         Integration {
             damping: self.damping,
             dt_safety: self.dt_safety,

@@ -82,7 +82,7 @@ pub fn run(input: &Scene, p: &CycleParams, tel: &mut TelemetryWriter) -> Result<
 }
 
 impl StageKnobs for CycleParams {
-    fn integration(&self) -> Integration {
+    fn integration(&self, _input: Option<&Scene>) -> Integration {
         Integration {
             damping: self.damping,
             dt_safety: self.dt_safety,

@@ -75,7 +75,6 @@ pub fn run(input: &Scene, p: &PlatesParams, tel: &mut TelemetryWriter) -> Result
                 0.0,
                 r,
                 src.density[i],
-                src.material[i],
                 src.kind[i],
             );
             let last = out.len() - 1;

@@ -15,8 +15,8 @@ use crate::check;
 use crate::engine::time_step;
 use crate::model::union_area::true_porosity;
 use crate::model::{
-    ContactStore, InteractionTable, Material, ParticleKind, Particles, RngState, Scene, Settings,
-    WallSet,
+    ContactStore, InteractionTable, Kind, KindId, Material, Particles, RngState, Role, Scene,
+    Settings, WallSet,
 };
 use crate::telemetry::TelemetryWriter;
 use anyhow::{bail, Context, Result};
@@ -275,17 +275,18 @@ pub fn run(p: &PrepareParams, tel: &mut TelemetryWriter) -> Result<Scene> {
                 e.omega,
                 e.r,
                 p.material.density,
-                0,
-                ParticleKind::Sediment,
+                KindId(0),
             );
             particles.fixed[k] = e.fixed;
         }
     } else {
         generate(p, &mut rng, &mut particles)?;
     }
+    let kinds = vec![Kind::of_role(Role::Sediment, p.material.clone())];
     let mut scene = Scene {
+        interactions: InteractionTable::linear_between(&kinds),
         particles,
-        materials: vec![p.material.clone()],
+        kinds,
         walls: WallSet::rectangle(p.width, p.height, p.wall.kn, p.wall.ks, p.wall.friction),
         contacts: ContactStore::default(),
         settings: Settings {
@@ -297,7 +298,6 @@ pub fn run(p: &PrepareParams, tel: &mut TelemetryWriter) -> Result<Scene> {
         time: 0.0,
         step: 0,
         rng: RngState::capture(&rng),
-        interactions: InteractionTable::linear_between(&[ParticleKind::Sediment]),
         fixes: Vec::new(),
         clumps: Vec::new(),
         bonds: Vec::new(),
@@ -490,8 +490,7 @@ fn generate(
             0.0,
             r,
             p.material.density,
-            0,
-            ParticleKind::Sediment,
+            KindId(0),
         );
     }
     Ok(())

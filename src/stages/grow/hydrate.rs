@@ -1,9 +1,9 @@
-//! The hydrate kind in a scene: its material, Mie law, contact with
-//! grains and agitation (`install_hydrate`), and measures of it.
+//! The hydrate kind in a scene: its springs, Mie law, contact with the
+//! other kinds and agitation (`install_hydrate`), and measures of it.
 
 use super::GrowParams;
 use crate::engine::mie_7_6::OVERLAP_STIFFNESS_FACTOR;
-use crate::model::{Agitation, Material, PairLaw, ParticleKind, Scene, SurfaceTension};
+use crate::model::{Agitation, Kind, KindId, Material, PairLaw, Role, Scene, SurfaceTension};
 use anyhow::{bail, Result};
 use std::f64::consts::PI;
 
@@ -30,27 +30,41 @@ pub fn empty_box(side: f64) -> Scene {
     )
 }
 
-/// Indices of the grains (every disk that is not hydrate).
+/// Indices of the grains (every disk whose kind is not hydrate).
 pub fn grains(scene: &Scene) -> Vec<usize> {
-    let k = &scene.particles.kind;
-    (0..k.len())
-        .filter(|&i| k[i] != ParticleKind::Hydrate)
-        .collect()
+    let hydrate = scene.has_role(Role::Hydrate);
+    (0..hydrate.len()).filter(|&i| !hydrate[i]).collect()
 }
 
 /// Hydrate area of a scene, m² per metre depth.
 pub fn hydrate_area(scene: &Scene) -> f64 {
     let p = &scene.particles;
+    let hydrate = scene.has_role(Role::Hydrate);
     (0..p.len())
-        .filter(|&i| p.kind[i] == ParticleKind::Hydrate)
+        .filter(|&i| hydrate[i])
         .map(|i| PI * p.radius[i] * p.radius[i])
         .sum()
 }
 
-/// Add the hydrate kind to the scene: material, surface tension and
-/// agitation (idempotent, so a continued growth finds the same set-up).
-/// Returns (material index, max radius of a disk in the emptiest place).
-pub fn install_hydrate(scene: &mut Scene, p: &GrowParams) -> Result<(u32, f64)> {
+/// The kind the grow stage's hydrate disks are (the scene's `hydrate`).
+pub fn hydrate_kind(scene: &Scene) -> Option<KindId> {
+    scene
+        .kinds
+        .iter()
+        .position(|k| k.name == HYDRATE && k.role == Role::Hydrate)
+        .map(|k| KindId(k as u32))
+}
+
+/// Name of the grow stage's hydrate kind.
+pub const HYDRATE: &str = "hydrate";
+
+/// Add the hydrate kind to the scene, or retune it: its springs, its Mie
+/// law, linear contact with every other kind, agitation (idempotent, so a
+/// continued growth with the same parameters finds the same set-up; a
+/// stage with other springs retunes every hydrate disk, as one with
+/// another γ does). Returns (the kind, max radius of a disk in the
+/// emptiest place).
+pub fn install_hydrate(scene: &mut Scene, p: &GrowParams) -> Result<(KindId, f64)> {
     let g_eff = p.gamma_eff();
     let parts = &scene.particles;
     let grain = grains(scene);
@@ -89,37 +103,35 @@ pub fn install_hydrate(scene: &mut Scene, p: &GrowParams) -> Result<(u32, f64)> 
         friction: p.friction,
         density: p.density,
     };
-    let index = match scene.materials.iter().position(|m| *m == mat) {
-        Some(i) => i,
-        None => {
-            scene.materials.push(mat);
-            scene.materials.len() - 1
+    let (kind, retuned) = match hydrate_kind(scene) {
+        Some(k) => {
+            let changed = scene.kinds[k.index()].material != mat;
+            scene.kinds[k.index()].material = mat;
+            (k, changed)
         }
+        None => (scene.add_kind(Kind::of_role(Role::Hydrate, mat))?, true),
     };
     scene.set_surface_tension(SurfaceTension {
-        kind: ParticleKind::Hydrate,
+        kind,
         gamma: p.gamma,
         correction: p.correction,
         cutoff: p.cutoff,
-    });
-    // Hydrate meets grains by plain contact (unless the input says else).
-    if scene
-        .interactions
-        .law(ParticleKind::Sediment, ParticleKind::Hydrate)
-        .is_none()
-    {
-        scene.interactions.set(
-            ParticleKind::Sediment,
-            ParticleKind::Hydrate,
-            PairLaw::LinearContact,
-        );
+    })?;
+    // Hydrate meets every other kind by plain contact, the two kinds'
+    // springs in series (recomputed when the hydrate's springs change).
+    for other in (0..scene.kinds.len() as u32).map(KindId) {
+        if other != kind && (retuned || scene.interactions.law(other, kind).is_none()) {
+            let law =
+                PairLaw::linear_between(&scene.kinds[other.index()], &scene.kinds[kind.index()]);
+            scene.set_law(other, kind, law)?;
+        }
     }
     scene.set_agitation(Agitation {
-        kind: ParticleKind::Hydrate,
+        kind,
         target_energy: p.kinetic_energy * g_eff * 2.0 * MEAN_RADIUS_RATIO * r_max,
         kick_probability: p.kick_probability,
         damping: p.hydrate_damping,
         seed: p.seed,
     });
-    Ok((index as u32, r_max))
+    Ok((kind, r_max))
 }

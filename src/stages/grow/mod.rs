@@ -42,10 +42,10 @@ use crate::engine::splitting::{max_radii, Split};
 use crate::engine::stepping::{self, Flow, Hooks, TimeStep};
 use crate::engine::{time_step, StepStats, Workspace};
 use crate::model::walls::{RIGHT, TOP};
-use crate::model::{Fix, ParticleKind, Scene, Servo};
+use crate::model::{Fix, Role, Scene, Servo};
 use crate::telemetry::TelemetryWriter;
 use anyhow::{bail, Context, Result};
-use hydrate::{grains, install_hydrate};
+use hydrate::{grains, hydrate_kind, install_hydrate};
 use nucleation::nucleate;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -70,7 +70,8 @@ impl Hooks for NoHooks {}
 /// scene if it lacks them.
 pub fn growth_step(scene: &mut Scene, ws: &mut Workspace, p: &GrowParams) -> Result<GrowthStep> {
     if !scene.fixes.iter().any(|f| matches!(f, Fix::Growth(_))) {
-        scene.fixes.extend(p.fixes());
+        let kind = hydrate_kind(scene).context("grow: the scene has no hydrate kind")?;
+        scene.fixes.extend(p.fixes(kind));
     }
     let (stats, _, dt) =
         stepping::step_once(scene, ws, &mut NoHooks, TimeStep::FromState, 0).context("grow")?;
@@ -140,12 +141,7 @@ impl Hooks for StageHooks<'_> {
                 dt,
                 hydrate_area: area,
                 hydrate_fraction: area / scene.box_area(),
-                hydrate_disks: scene
-                    .particles
-                    .kind
-                    .iter()
-                    .filter(|k| **k == ParticleKind::Hydrate)
-                    .count() as u32,
+                hydrate_disks: scene.has_role(Role::Hydrate).iter().filter(|h| **h).count() as u32,
                 splits: self.splits,
                 by_rate: self.counts.by_rate,
                 by_energy: self.counts.by_energy,
@@ -196,13 +192,13 @@ fn sustainable_rate(area: f64, r_max: f64, p: &GrowParams, dt: f64) -> f64 {
 /// Install the hydrate and place the nuclei (events on `tel`); returns
 /// the maximum disk radius.
 fn set_up(scene: &mut Scene, p: &GrowParams, tel: &mut TelemetryWriter) -> Result<f64> {
-    let (material, r_max) = install_hydrate(scene, p)?;
+    let (kind, r_max) = install_hydrate(scene, p)?;
     if p.nuclei == 0 {
-        if !scene.particles.kind.contains(&ParticleKind::Hydrate) {
+        if !scene.particles.kind.contains(&kind) {
             bail!("`nuclei` = 0 continues existing hydrate, but the input scene has none");
         }
     } else {
-        for n in nucleate(scene, p, material, r_max)? {
+        for n in nucleate(scene, p, kind, r_max)? {
             tel.event(
                 scene.step,
                 "nucleation",
@@ -236,7 +232,7 @@ fn control_walls(scene: &mut Scene, p: &GrowParams) -> Result<()> {
             let dt_grain = grains
                 .iter()
                 .map(|&i| {
-                    let m = &scene.materials[parts.material[i] as usize];
+                    let m = &scene.kind_of(i).material;
                     (parts.mass(i) / m.kn.max(m.ks)).sqrt()
                 })
                 .fold(f64::INFINITY, f64::min)
@@ -312,6 +308,7 @@ pub fn run(input: &Scene, p: &GrowParams, tel: &mut TelemetryWriter) -> Result<S
     .context("grow")?;
     let tel = hooks.tel;
     let area = hydrate_area(&scene);
+    let kind = hydrate_kind(&scene).context("grow: the hydrate kind is gone")?;
     if !done {
         bail!(
             "grow did not reach `target_area_fraction` = {} within `max_steps` = {} (hydrate area {:.4e} of the target): raise `max_steps` or `area_rate`",
@@ -329,8 +326,8 @@ pub fn run(input: &Scene, p: &GrowParams, tel: &mut TelemetryWriter) -> Result<S
             "steps": steps,
             "hydrate_area": area,
             "hydrate_fraction": area / scene.box_area(),
-            "hydrate_disks": scene.particles.kind.iter().filter(|k| **k == ParticleKind::Hydrate).count(),
-            "max_radius_floor": max_radii(&scene, ParticleKind::Hydrate, p.split_ratio, p.max_radius)
+            "hydrate_disks": scene.particles.kind.iter().filter(|k| **k == kind).count(),
+            "max_radius_floor": max_radii(&scene, kind, p.split_ratio, p.max_radius)
                 .iter().cloned().filter(|r| *r > 0.0).fold(f64::INFINITY, f64::min),
         }),
     )?;

@@ -6,7 +6,7 @@ use super::hydrate::grains;
 use super::GrowParams;
 use crate::engine::pores::{clearance, largest_pore_near};
 use crate::model::topology::NewParticle;
-use crate::model::{ParticleKind, Scene};
+use crate::model::{KindId, Scene};
 use anyhow::{bail, Result};
 use nalgebra::Vector2;
 use rand::{Rng, SeedableRng};
@@ -45,7 +45,7 @@ pub struct Nucleus {
 pub fn nucleate(
     scene: &mut Scene,
     p: &GrowParams,
-    material: u32,
+    kind: KindId,
     r_max: f64,
 ) -> Result<Vec<Nucleus>> {
     let parts = &scene.particles;
@@ -78,9 +78,7 @@ pub fn nucleate(
         let target = in_box(scene, f);
         let s = &*scene;
         let (q, pore) = if search > 0.0 {
-            largest_pore_near(s, target, search, |i| {
-                s.particles.kind[i] == ParticleKind::Hydrate
-            })
+            largest_pore_near(s, target, search, |i| s.particles.kind[i] == kind)
         } else {
             let c = clearance(s, target, |_| false);
             (target, c)
@@ -103,8 +101,7 @@ pub fn nucleate(
             omega: 0.0,
             radius: r_seed,
             density: p.density,
-            material,
-            kind: ParticleKind::Hydrate,
+            kind,
         })?;
         placed.push(Nucleus {
             id: scene.particles.id[i],

@@ -4,7 +4,7 @@
 use crate::budget::{Budgeted, Need};
 use crate::check;
 use crate::model::integration::{Integration, StageKnobs};
-use crate::model::{Fix, GrowthFix, ParticleKind, Scene, SplitFix};
+use crate::model::{Fix, GrowthFix, KindId, Scene, SplitFix};
 use anyhow::{bail, Result};
 use serde::{Deserialize, Serialize};
 
@@ -294,18 +294,18 @@ impl GrowParams {
 }
 
 impl GrowParams {
-    /// The stage's process: hydrate growth before forces, splitting at the
-    /// end of each step (fixes for the stage only).
-    pub fn fixes(&self) -> Vec<Fix> {
+    /// The stage's process: growth of the hydrate kind (`kind`) before
+    /// forces, splitting at the end of each step (fixes for the stage only).
+    pub fn fixes(&self, kind: KindId) -> Vec<Fix> {
         vec![
             Fix::Growth(GrowthFix {
-                kind: ParticleKind::Hydrate,
+                kind,
                 area_rate: self.area_rate,
                 fract: self.fract,
                 gamma_eff: self.gamma_eff(),
             }),
             Fix::Split(SplitFix {
-                kind: ParticleKind::Hydrate,
+                kind,
                 split_ratio: self.split_ratio,
                 max_radius: self.max_radius,
                 seed: self.seed,
@@ -318,13 +318,18 @@ impl GrowParams {
 /// splitting fixes are this stage's own: the runner adds the fixes for the
 /// stage and gives the output the input's settings and walls back.
 impl StageKnobs for GrowParams {
-    fn integration(&self) -> Integration {
+    /// The fixes act on the input's hydrate kind, or on the one the stage
+    /// adds (it is appended to the kinds).
+    fn integration(&self, input: Option<&Scene>) -> Integration {
+        let kind = input.map_or(KindId(0), |s| {
+            super::hydrate::hydrate_kind(s).unwrap_or(KindId(s.kinds.len() as u32))
+        });
         Integration {
             damping: self.damping,
             dt_safety: self.dt_safety,
             max_overlap_ratio: Some(self.max_overlap_ratio),
             scoped_walls: true,
-            fixes: self.fixes(),
+            fixes: self.fixes(kind),
             ..Integration::default()
         }
     }
@@ -338,8 +343,8 @@ impl Budgeted for GrowParams {
     fn need(&self, n: f64, input: Option<&Scene>) -> Need {
         let hydrate = input.map_or(0.0, |s| {
             let p = &s.particles;
-            let grain = (0..p.len())
-                .filter(|&i| p.kind[i] != ParticleKind::Hydrate)
+            let grain = super::hydrate::grains(s)
+                .into_iter()
                 .map(|i| p.radius[i])
                 .fold(f64::INFINITY, f64::min);
             let r_max = self.max_radius.unwrap_or(grain / self.split_ratio);

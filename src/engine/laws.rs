@@ -1,0 +1,75 @@
+//! What every pair law answers, in one place (LAMMPS pair styles): which
+//! pass computes its forces, whether it may act between two kinds, the
+//! stiffest spring it puts on a disk (for the time step), how far it
+//! reaches (for the neighbour lists) and a line for `inspect`. The forces
+//! themselves are each law's own file (`contact_linear`, `mie_7_6`).
+//!
+//! Adding a law: its parameter struct and `impl Law` in one engine file,
+//! and one line in the `laws!` list of `model::interactions`.
+
+use crate::model::{Kind, Material};
+use anyhow::Result;
+
+/// The pass of the step that computes a law's forces.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Pass {
+    /// The fused contact pass (`contact_pass`): touching pairs, with
+    /// shear-force history.
+    Contact,
+    /// The Mie pass (`mie_pass`), one per surface-tensed kind.
+    SurfaceTension,
+    /// No pass: the pair passes through.
+    Nothing,
+}
+
+/// How far a law reaches, in σ = r_i + r_j.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Reach {
+    /// Pairs closer than this many σ interact.
+    Sigma(f64),
+    /// Every pair, at any distance.
+    Unbounded,
+}
+
+pub trait Law {
+    /// Name in messages, `inspect` and `diff`.
+    fn name(&self) -> &'static str;
+    /// The pass that computes this law's forces.
+    fn pass(&self) -> Pass;
+    /// Whether the law can act between kinds `a` and `b` (`same` when they
+    /// are one kind), with parameters in range; the error names both.
+    fn validate(&self, a: &Kind, b: &Kind, same: bool) -> Result<()>;
+    /// The stiffest spring, N/m, a disk of radius `r` whose kind has the
+    /// springs `own` meets under this law, partners being at least
+    /// `r_partner` in radius.
+    fn timestep_stiffness(&self, own: &Material, r: f64, r_partner: f64) -> f64;
+    /// How far the law reaches, for the neighbour lists.
+    fn reach(&self) -> Reach;
+    /// The parameters, one line.
+    fn describe(&self) -> String;
+}
+
+/// The pair passes through: no force, no contact.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PassThrough;
+
+impl Law for PassThrough {
+    fn name(&self) -> &'static str {
+        "none"
+    }
+    fn pass(&self) -> Pass {
+        Pass::Nothing
+    }
+    fn validate(&self, _: &Kind, _: &Kind, _: bool) -> Result<()> {
+        Ok(())
+    }
+    fn timestep_stiffness(&self, _: &Material, _: f64, _: f64) -> f64 {
+        0.0
+    }
+    fn reach(&self) -> Reach {
+        Reach::Sigma(0.0)
+    }
+    fn describe(&self) -> String {
+        "none".to_string()
+    }
+}
