@@ -4,7 +4,8 @@
 //! code, and the smoke `pore_growth` grow stage (agitated hydrate, two
 //! servo walls) written by the format-2 code — decode through the legacy
 //! reader to exactly the simulated state the golden digests of those
-//! stages record, and `inspect` and `diff` work across the formats.
+//! stages record, and `inspect` and `diff` work across the formats; so
+//! does a format-3 checkpoint (before kinds were data).
 
 mod common;
 
@@ -187,4 +188,81 @@ fn an_unknown_fix_in_a_checkpoint_is_a_named_error() {
         ),
         "{e}"
     );
+}
+
+const ID3: &str = "468d0d7dd183e4409461371c05b42b04118b408727d2a81142e7ffec84b6cedc";
+
+fn fixture3() -> String {
+    format!("tests/fixtures/format3/{ID3}.ckpt")
+}
+
+/// Format 3 (before kinds were data): the smoke `fabric` pipeline's first
+/// grow stage — bonded clay plates (rigid clumps) with agitated hydrate —
+/// written by the format-3 code. Its materials and kind enum become kinds
+/// with the laws of their pairs, which are the ones today's code makes,
+/// and both continue bit-identically.
+#[test]
+fn a_format_3_checkpoint_reads_to_the_same_state_kinds_and_laws_and_continues_alike() {
+    let bytes = std::fs::read(common::root().join(fixture3())).unwrap();
+    assert_eq!(Checkpoint::id_of(&bytes), ID3);
+    let c = Checkpoint::decode(&bytes).unwrap();
+    assert_eq!(c.format_version, 3);
+    assert_eq!(c.derived_fields(), &["kinds"]);
+    let s = &c.scene;
+    assert_eq!(state_digest(s), golden("fabric grow_1 "));
+    let names: Vec<&str> = s.kinds.iter().map(|k| k.name.as_str()).collect();
+    assert_eq!(names, ["sediment", "hydrate"]);
+    assert!(!s.clumps.is_empty() && !s.bonds.is_empty());
+    assert!(s.agitation_of(KindId(1)).is_some());
+
+    let dir = tempfile::tempdir().unwrap();
+    let path = common::root().join("pipeline/fabric.toml");
+    let r = common::run(&path, dir.path(), None, &[], Some("grow_1"));
+    let now = common::load(dir.path(), &r.last().unwrap().id);
+    assert_eq!(now.format_version, 4);
+    assert_eq!(state_digest(&now.scene), state_digest(s));
+    assert_eq!(now.scene.kinds, s.kinds);
+    assert_eq!(now.scene.interactions, s.interactions);
+    assert_eq!(now.scene.fixes, s.fixes);
+    let (mut a, mut b) = (s.clone(), now.scene.clone());
+    let (mut wa, mut wb) = (
+        clathrate::engine::Workspace::default(),
+        clathrate::engine::Workspace::default(),
+    );
+    let dt = clathrate::engine::time_step(&a).unwrap();
+    for _ in 0..50 {
+        clathrate::engine::step(&mut a, &mut wa, dt).unwrap();
+        clathrate::engine::step(&mut b, &mut wb, dt).unwrap();
+    }
+    assert_eq!(state_digest(&a), state_digest(&b));
+    assert_ne!(
+        state_digest(&a),
+        state_digest(s),
+        "the steps moved something"
+    );
+
+    let o = common::cli(&["inspect", &fixture3()]);
+    let out = common::stdout(&o);
+    assert!(o.status.success(), "{}", common::stderr(&o));
+    assert!(
+        out.contains("format       3 (read by the legacy reader; kinds derived)"),
+        "{out}"
+    );
+    assert!(
+        out.contains("kinds        sediment (sediment; kn "),
+        "{out}"
+    );
+    let fresh = dir
+        .path()
+        .join(format!("checkpoints/{}.ckpt", r.last().unwrap().id));
+    let o = common::cli(&["diff", &fixture3(), fresh.to_str().unwrap()]);
+    let out = common::stdout(&o);
+    assert_eq!(o.status.code(), Some(1), "{out}");
+    assert!(
+        out.contains("format_version: 3 -> 4; format 3 lacks kinds"),
+        "{out}"
+    );
+    assert!(!out.contains("kinds: ["), "{out}");
+    assert!(!out.contains("interactions: ["), "{out}");
+    assert!(!out.contains("displacement"), "{out}");
 }
