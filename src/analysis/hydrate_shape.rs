@@ -93,9 +93,9 @@ pub fn grain_motion(
         .collect();
     let b = &before.particles;
     let (mut sum, mut out, mut rsum, mut n) = (0.0, 0.0, 0.0, 0usize);
-    for i in 0..b.len() {
+    for (i, &hydrate) in in_b.iter().enumerate() {
         let arm = b.pos[i] - centre;
-        if in_b[i] || arm.norm() > within {
+        if hydrate || arm.norm() > within {
             continue;
         }
         if let Some(q) = now.get(&b.id[i]) {

@@ -93,6 +93,10 @@ impl Law for LinearContact {
     fn reach(&self) -> Reach {
         Reach::Sigma(1.0)
     }
+    #[inline]
+    fn contact_forces(&self, overlap: f64, vt: f64, dt: f64, fs_old: f64) -> (f64, f64) {
+        self.forces(overlap, vt, dt, fs_old)
+    }
     fn describe(&self) -> String {
         format!(
             "linear contact (kn {:.4e} N/m, ks {:.4e} N/m, μ {})",

@@ -149,12 +149,12 @@ impl PairKinematics {
 /// forward; the output is in candidate order for any thread count.
 fn pair_contacts(scene: &Scene, ws: &mut Workspace, dt: f64) {
     let p = &scene.particles;
-    // The linear contact of each pair of kinds, from the table, rebuilt
-    // only when the table changes (a stage adding the hydrate kind).
+    // The contact law of each pair of kinds, from the table, rebuilt only
+    // when the table changes (a stage adding the hydrate kind).
     let nk = scene.kinds.len();
-    if ws.linear_of.0 != scene.interactions || ws.linear_of.1 != nk {
-        ws.linear = scene.interactions.linear_matrix(nk);
-        ws.linear_of = (scene.interactions.clone(), nk);
+    if ws.contact_of.0 != scene.interactions || ws.contact_of.1 != nk {
+        ws.contact = scene.interactions.contact_matrix(nk);
+        ws.contact_of = (scene.interactions.clone(), nk);
     }
     let cands = &ws.neighbours.pairs;
     let chunks = cands.len().div_ceil(PAIR_CHUNK);
@@ -162,7 +162,7 @@ fn pair_contacts(scene: &Scene, ws: &mut Workspace, dt: f64) {
         ws.pair_out.resize_with(chunks, Vec::new);
         ws.pair_span.resize(chunks, Span::EMPTY);
     }
-    let (old, bonds, linear) = (&scene.contacts.pairs, &scene.bonds, &ws.linear);
+    let (old, bonds, contact) = (&scene.contacts.pairs, &scene.bonds, &ws.contact);
     let has_clumps = !scene.clumps.is_empty();
     let key_of = |(i, j): (u32, u32)| ((i as u64) << 32) | j as u64;
     cands
@@ -194,16 +194,16 @@ fn pair_contacts(scene: &Scene, ws: &mut Workspace, dt: f64) {
                         continue;
                     }
                 }
-                // Pairs whose law is not the linear contact (Mie 7-6,
-                // none) are not this pass's.
-                let Some(law) = linear[p.kind[iu].index() * nk + p.kind[ju].index()] else {
+                // Pairs whose law is another pass's (Mie 7-6) or none
+                // are not this pass's.
+                let Some(law) = &contact[p.kind[iu].index() * nk + p.kind[ju].index()] else {
                     continue;
                 };
                 let fs_old = carried_shear(old, &mut k_old, key, |c| (c.key(), c.fs));
                 let PairKinematics {
                     n, t, overlap, vt, ..
                 } = PairKinematics::of(p, iu, ju);
-                let (fn_, fsh) = law.forces(overlap, vt, dt, fs_old);
+                let (fn_, fsh) = law.contact_forces(overlap, vt, dt, fs_old);
                 *span = span.with(i).with(j);
                 out.push(PairOut {
                     contact: PairContact { i, j, fs: fsh, fn_ },

@@ -5,7 +5,10 @@
 //! themselves are each law's own file (`contact_linear`, `mie_7_6`).
 //!
 //! Adding a law: its parameter struct and `impl Law` in one engine file,
-//! and one line in the `laws!` list of `model::interactions`.
+//! and one line in the `laws!` list of `model::interactions` (which
+//! generates the dispatch: a new contact law is called by the contact pass
+//! through `contact_forces` without an edit there). A law that needs a
+//! pass of its own (as the Mie 7-6 law has) brings that pass too.
 
 use crate::model::{Kind, Material};
 use anyhow::Result;
@@ -45,6 +48,13 @@ pub trait Law {
     fn timestep_stiffness(&self, own: &Material, r: f64, r_partner: f64) -> f64;
     /// How far the law reaches, for the neighbour lists.
     fn reach(&self) -> Reach;
+    /// (normal, shear) force of a touching pair, for the laws of the
+    /// contact pass: overlap `overlap` > 0, relative tangential velocity
+    /// `vt`, previous shear force `fs_old`. Other passes' laws: none.
+    #[inline]
+    fn contact_forces(&self, _overlap: f64, _vt: f64, _dt: f64, _fs_old: f64) -> (f64, f64) {
+        (0.0, 0.0)
+    }
     /// The parameters, one line.
     fn describe(&self) -> String;
 }

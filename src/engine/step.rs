@@ -27,7 +27,6 @@
 //! overlap beyond the bound, a particle moving more than half its radius in
 //! one step) is refused with an `Instability` naming step and particle.
 
-use super::contact_linear::LinearContact;
 use super::contact_pass::{bond_forces_pass, detect, gather, PairOut, Span};
 use super::fixes;
 use super::mie_pass::{self, MieWorkspace};
@@ -47,11 +46,11 @@ pub struct Workspace {
     pub(super) pair_out: Vec<Vec<PairOut>>,
     /// Particle indices each `pair_out` chunk touches (for the gather).
     pub(super) pair_span: Vec<Span>,
-    /// The linear contact of each pair of kinds (row-major, `None` where
-    /// the pair's law is another), rebuilt only when the table changes.
-    pub(super) linear: Vec<Option<LinearContact>>,
-    /// The table and kind count `linear` was built from.
-    pub(super) linear_of: (crate::model::InteractionTable, usize),
+    /// The contact-pass law of each pair of kinds (row-major, `None` where
+    /// the pair's law is another pass's), rebuilt when the table changes.
+    pub(super) contact: Vec<Option<crate::model::PairLaw>>,
+    /// The table and kind count `contact` was built from.
+    pub(super) contact_of: (crate::model::InteractionTable, usize),
     /// The fixes' own damping per kind (`fixes::own_damping`).
     pub(super) own_damping: Vec<Option<f64>>,
     pub(super) pairs: Vec<PairContact>,

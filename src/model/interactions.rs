@@ -14,7 +14,7 @@
 
 use super::{Kind, KindId, SurfaceTension};
 use crate::engine::contact_linear::LinearContact;
-use crate::engine::laws::{Law, PassThrough};
+use crate::engine::laws::{Law, Pass, PassThrough};
 use crate::engine::mie_7_6::MieLaw;
 use anyhow::{bail, Result};
 use serde::{Deserialize, Serialize};
@@ -32,6 +32,15 @@ macro_rules! laws {
             pub fn law(&self) -> &dyn Law {
                 match self {
                     $(PairLaw::$variant(l) => l),*
+                }
+            }
+
+            /// `Law::contact_forces`, dispatched without a virtual call
+            /// (the contact pass calls it per touching pair).
+            #[inline(always)]
+            pub fn contact_forces(&self, overlap: f64, vt: f64, dt: f64, fs_old: f64) -> (f64, f64) {
+                match self {
+                    $(PairLaw::$variant(l) => l.contact_forces(overlap, vt, dt, fs_old)),*
                 }
             }
         }
@@ -178,16 +187,16 @@ impl InteractionTable {
             .collect()
     }
 
-    /// `linear[a · n + b]` for `n` kinds: the linear contact of kinds a, b,
-    /// if that is their law (the contact pass owns those pairs).
-    pub fn linear_matrix(&self, n: usize) -> Vec<Option<LinearContact>> {
+    /// `contact[a · n + b]` for `n` kinds: the law of kinds a, b if the
+    /// contact pass computes it (`Law::pass`), else `None`.
+    pub fn contact_matrix(&self, n: usize) -> Vec<Option<PairLaw>> {
         let mut m = vec![None; n * n];
         for e in &self.entries {
-            if let PairLaw::LinearContact(l) = e.law {
+            if e.law.law().pass() == Pass::Contact {
                 let (a, b) = (e.a.index(), e.b.index());
                 if a < n && b < n {
-                    m[a * n + b] = Some(l);
-                    m[b * n + a] = Some(l);
+                    m[a * n + b] = Some(e.law.clone());
+                    m[b * n + a] = Some(e.law.clone());
                 }
             }
         }
@@ -196,13 +205,18 @@ impl InteractionTable {
 }
 
 impl SurfaceTension {
-    /// The table entry of this surface tension.
-    pub fn law(&self) -> PairLaw {
-        PairLaw::Mie76(MieLaw {
+    /// The law's parameters.
+    pub fn mie(&self) -> MieLaw {
+        MieLaw {
             gamma: self.gamma,
             correction: self.correction,
             cutoff: self.cutoff,
-        })
+        }
+    }
+
+    /// The table entry of this surface tension.
+    pub fn law(&self) -> PairLaw {
+        PairLaw::Mie76(self.mie())
     }
 }
 
@@ -248,7 +262,7 @@ mod tests {
             other => panic!("{other:?}"),
         }
         assert_eq!(t.surface_tensions().len(), 1);
-        let lin = t.linear_matrix(3);
+        let lin = t.contact_matrix(3);
         assert!(lin[1].is_some() && lin[3].is_some() && lin[4].is_none());
         // Editing the table validates the entry against its kinds.
         let e = t.set(&k, hyd, met, mie).unwrap_err().to_string();

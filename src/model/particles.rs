@@ -41,6 +41,7 @@ impl Particles {
         self.pos.is_empty()
     }
 
+    #[allow(clippy::too_many_arguments)]
     pub fn push(
         &mut self,
         id: u32,

@@ -29,6 +29,7 @@
 //!
 //! [`inv_sqrt`]: super::mie_7_6::inv_sqrt
 
+use super::laws::{Law, Reach};
 use super::mie_7_6::{
     inv_sqrt, mie_force_over_r, mie_potential_from_inv_r, pair_force, pair_potential,
 };
@@ -152,24 +153,26 @@ impl MieWorkspace {
         // (6σ: 9.3e5 against 7.1e5 particle-steps/s, one run).
         self.skin = r_min;
         // Members in cell order, so that partners are near in index.
-        let order: Vec<u32> = match st.cutoff {
-            Some(c) => {
+        // The list reaches as far as the law does (`Law::reach`).
+        let reach = st.mie().reach();
+        let order: Vec<u32> = match reach {
+            Reach::Sigma(c) => {
                 self.grid.build(&pos, 2.0 * c * r_max + self.skin);
                 self.grid.cell_order().to_vec()
             }
-            None => (0..members.len() as u32).collect(),
+            Reach::Unbounded => (0..members.len() as u32).collect(),
         };
         let spos: Vec<Vector2<f64>> = order.iter().map(|&k| pos[k as usize]).collect();
         let srad: Vec<f64> = order.iter().map(|&k| rad[k as usize]).collect();
         let sfixed: Vec<Option<[u64; 3]>> = order.iter().map(|&k| fixed[k as usize]).collect();
         let mut local = Vec::new();
-        match st.cutoff {
-            Some(c) => {
+        match reach {
+            Reach::Sigma(c) => {
                 self.grid.renumber_in_cell_order();
                 self.grid
                     .pairs_within(&spos, &srad, c, self.skin, &mut local);
             }
-            None => {
+            Reach::Unbounded => {
                 for a in 0..members.len() as u32 {
                     for b in a + 1..members.len() as u32 {
                         local.push((a, b));
