@@ -16,7 +16,11 @@
 //! pair sum to 1e-12 of the largest, `tests/mie_half_list.rs`); every other
 //! line is the one stored before the refactor. `pore_growth` was added
 //! after the grow stage landed; `fabric` and `oedometer_hydrate` before
-//! the physics moved into the checkpoint (issue 17).
+//! the physics moved into the checkpoint (issue 17). Growth per disk
+//! (issue 18: each disk's own growth-rate factor, `rate_dispersion` = 0.5
+//! by default) changed every grow stage and the stages after them, on
+//! purpose; with `rate_dispersion` = 0 every stored line was unchanged, so
+//! nothing else moved.
 
 mod common;
 

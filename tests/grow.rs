@@ -100,6 +100,8 @@ fn growth_adds_at_most_fract_of_the_separation_energy_per_step() {
         area_rate: 1.0,
         fract: 0.2,
         gamma_eff: g,
+        rate_dispersion: 0.5,
+        seed: 1,
     };
     let c = growth::grow(&mut grown, &law, dt);
     assert_eq!(c.by_rate, 0);
@@ -232,4 +234,54 @@ fn bad_grow_input_is_refused_with_the_key_named() {
     t.insert("grwoth".into(), f(1.0));
     let e = format!("{:#}", StageParams::parse("grow", t).unwrap_err());
     assert!(e.contains("grwoth"), "{e}");
+}
+
+/// Coefficient of variation of the hydrate radii.
+fn radius_cv(s: &Scene) -> f64 {
+    let h = s.has_role(Role::Hydrate);
+    let r: Vec<f64> = (0..h.len())
+        .filter(|&i| h[i])
+        .map(|i| s.particles.radius[i])
+        .collect();
+    let mean = r.iter().sum::<f64>() / r.len() as f64;
+    let var = r.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / r.len() as f64;
+    var.sqrt() / mean
+}
+
+#[test]
+fn a_free_cluster_grows_polydisperse_with_its_splits_spread_over_time() {
+    // Without rate dispersion (w = 0, earlier releases) every disk of a
+    // cluster grown from one nucleus keeps one radius and a generation
+    // splits in one step; with it, radii spread and splits spread.
+    let (r_max, side) = (1e-6, 40e-6);
+    let mut report = Vec::new();
+    for w in [0.0, 0.5] {
+        let mut p = free_growth(r_max, side, 8.0, true);
+        p.rate_dispersion = w;
+        p.validate().unwrap();
+        let mut tel = TelemetryWriter::new("grow").unwrap();
+        let s = StageParams::Grow(p.clone())
+            .run(Some(&empty_box(side)), &mut tel)
+            .unwrap();
+        let events = clathrate::telemetry::read_events(&tel.finish().unwrap()).unwrap();
+        let mut split_steps: Vec<u64> = events
+            .iter()
+            .filter(|e| e["event"] == "split")
+            .map(|e| e["step"].as_u64().unwrap())
+            .collect();
+        let splits = split_steps.len();
+        split_steps.dedup();
+        let disks = s.has_role(Role::Hydrate).iter().filter(|h| **h).count();
+        report.push((w, disks, radius_cv(&s), splits, split_steps.len()));
+    }
+    eprintln!("(w, disks, radius CV, splits, steps with a split): {report:?}");
+    let (lock, spread) = (report[0], report[1]);
+    assert!(lock.2 < 1e-9, "lock-step: one radius, {lock:?}");
+    assert!(lock.4 * 4 < lock.3, "lock-step: splits in bursts, {lock:?}");
+    assert!(spread.1 > 80, "{spread:?}");
+    assert!(spread.2 >= 0.1, "radius CV {spread:?}");
+    assert!(
+        spread.4 * 10 >= spread.3 * 9,
+        "splits spread over steps, {spread:?}"
+    );
 }

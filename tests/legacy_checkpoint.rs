@@ -77,23 +77,17 @@ fn inspect_and_diff_work_across_formats() {
     assert!(!out.contains("displacement"), "{out}");
 }
 
+/// Golden digests of the stages the fixtures hold, stored before growth
+/// per disk (issue 18): today's code makes them with `rate_dispersion` = 0.
+const PORE_GROWTH_GROW_LOCKSTEP: &str =
+    "3a3fa03a0c44889a9e0ed528ee652c57d40ec20162e0248ff24509b2f7dab1a5";
+const FABRIC_GROW_1_LOCKSTEP: &str =
+    "d33b1f98a258c32b952c09f33baa194e14705a884cd9d23cc80786b7d057bb4e";
+
 const ID2: &str = "859c5d22451450ee81bce70497f16486e1623906ea94e756c11be8d12efc66e6";
 
 fn fixture2() -> String {
     format!("tests/fixtures/format2/{ID2}.ckpt")
-}
-
-fn golden(line: &str) -> String {
-    let golden =
-        std::fs::read_to_string(common::root().join("tests/golden/state_digests.txt")).unwrap();
-    golden
-        .lines()
-        .find(|l| l.starts_with(line))
-        .unwrap()
-        .rsplit(' ')
-        .next()
-        .unwrap()
-        .to_string()
 }
 
 #[test]
@@ -105,7 +99,9 @@ fn a_format_2_checkpoint_reads_to_the_same_state_with_its_fixes_and_continues_al
     assert_eq!(c.format_version, 2);
     assert_eq!(c.derived_fields(), &["fixes", "kinds"]);
     let s = &c.scene;
-    assert_eq!(state_digest(s), golden("pore_growth grow "));
+    // The golden digest of that stage when the fixture was written (growth
+    // in lock-step then: `rate_dispersion` = 0 now).
+    assert_eq!(state_digest(s), PORE_GROWTH_GROW_LOCKSTEP);
     // Agitation first, then the servos in wall order.
     let tags: Vec<&str> = s.fixes.iter().map(Fix::tag).collect();
     assert_eq!(tags, ["agitation", "servo", "servo"]);
@@ -117,12 +113,12 @@ fn a_format_2_checkpoint_reads_to_the_same_state_with_its_fixes_and_continues_al
     assert!(s.servo_of(walls::RIGHT).is_some() && s.servo_of(walls::TOP).is_some());
     assert!(s.servo_of(walls::LEFT).is_none());
 
-    // Today's code makes the same state (as a format-4 checkpoint), with
-    // the same kinds and laws; both
-    // continue bit-identically.
+    // Today's code with lock-step growth makes the same state (as a
+    // format-4 checkpoint), with the same kinds and laws; both continue
+    // bit-identically.
     let dir = tempfile::tempdir().unwrap();
     let path = common::root().join("pipeline/pore_growth.toml");
-    let r = common::run(&path, dir.path(), None, &[], None);
+    let r = common::run(&path, dir.path(), None, &["grow.rate_dispersion=0"], None);
     let now = common::load(dir.path(), &r[2].id);
     assert_eq!(now.format_version, 4);
     assert_eq!(state_digest(&now.scene), state_digest(s));
@@ -209,7 +205,7 @@ fn a_format_3_checkpoint_reads_to_the_same_state_kinds_and_laws_and_continues_al
     assert_eq!(c.format_version, 3);
     assert_eq!(c.derived_fields(), &["kinds"]);
     let s = &c.scene;
-    assert_eq!(state_digest(s), golden("fabric grow_1 "));
+    assert_eq!(state_digest(s), FABRIC_GROW_1_LOCKSTEP);
     let names: Vec<&str> = s.kinds.iter().map(|k| k.name.as_str()).collect();
     assert_eq!(names, ["sediment", "hydrate"]);
     assert!(!s.clumps.is_empty() && !s.bonds.is_empty());
@@ -217,7 +213,13 @@ fn a_format_3_checkpoint_reads_to_the_same_state_kinds_and_laws_and_continues_al
 
     let dir = tempfile::tempdir().unwrap();
     let path = common::root().join("pipeline/fabric.toml");
-    let r = common::run(&path, dir.path(), None, &[], Some("grow_1"));
+    let r = common::run(
+        &path,
+        dir.path(),
+        None,
+        &["grow_1.rate_dispersion=0"],
+        Some("grow_1"),
+    );
     let now = common::load(dir.path(), &r.last().unwrap().id);
     assert_eq!(now.format_version, 4);
     assert_eq!(state_digest(&now.scene), state_digest(s));

@@ -25,8 +25,9 @@ pub struct WallServo {
 }
 
 /// Growth of the disks of one kind (thesis p2 §2.5, `engine::growth`):
-/// before forces, every free disk of `kind` expands by the smallest of its
-/// share of the area rate, the energy limit Δr_E and the motion limit Δr_t.
+/// before forces, every free disk of `kind` expands by its own growth-rate
+/// factor times the smallest of the common interface speed, its energy
+/// limit Δr_E and its motion limit Δr_t.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct GrowthFix {
     pub kind: KindId,
@@ -37,6 +38,10 @@ pub struct GrowthFix {
     pub fract: f64,
     /// γ · correction of the kind's Mie law, J/m².
     pub gamma_eff: f64,
+    /// Relative spread w of the disks' growth-rate factors f ∈ [1 − w, 1].
+    pub rate_dispersion: f64,
+    /// Seed of the factors (a hash of seed and disk id).
+    pub seed: u64,
 }
 
 /// Splitting into three (thesis p2 §2.5, `engine::splitting`): at the end
@@ -134,7 +139,7 @@ macro_rules! fixes {
 fixes! {
     Agitation(Agitation) = "agitation", version 1;
     Servo(WallServo) = "servo", version 1;
-    Growth(GrowthFix) = "growth", version 1;
+    Growth(GrowthFix) = "growth", version 2;
     Split(SplitFix) = "split", version 1;
 }
 

@@ -51,7 +51,7 @@ use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
 pub const TOPIC: &str = "/clathrate/growth";
-const SCHEMA: &str = r#"{"$schema":"https://json-schema.org/draft/2020-12/schema","title":"clathrate.Growth","type":"object","properties":{"step":{"type":"integer"},"time":{"type":"number","description":"s"},"dt":{"type":"number","description":"time step, s"},"hydrate_area":{"type":"number","description":"m^2 per m depth"},"hydrate_fraction":{"type":"number","description":"hydrate area / box area"},"hydrate_disks":{"type":"integer"},"splits":{"type":"integer","description":"since the last record"},"by_rate":{"type":"integer","description":"increments set by the area rate since the last record"},"by_energy":{"type":"integer","description":"increments cut to the energy limit"},"by_motion":{"type":"integer","description":"increments cut to the motion limit"},"stress_xx":{"type":"number","description":"right wall, Pa"},"stress_yy":{"type":"number","description":"top wall, Pa"},"porosity":{"type":"number"},"void_ratio":{"type":"number"}}}"#;
+const SCHEMA: &str = r#"{"$schema":"https://json-schema.org/draft/2020-12/schema","title":"clathrate.Growth","type":"object","properties":{"step":{"type":"integer"},"time":{"type":"number","description":"s"},"dt":{"type":"number","description":"time step, s"},"hydrate_area":{"type":"number","description":"m^2 per m depth"},"hydrate_fraction":{"type":"number","description":"hydrate area / box area"},"hydrate_disks":{"type":"integer"},"radius_mean":{"type":"number","description":"mean hydrate disk radius, m"},"radius_cv":{"type":"number","description":"coefficient of variation of the hydrate radii"},"splits":{"type":"integer","description":"since the last record"},"by_rate":{"type":"integer","description":"increments set by the area rate since the last record"},"by_energy":{"type":"integer","description":"increments cut to the energy limit"},"by_motion":{"type":"integer","description":"increments cut to the motion limit"},"stress_xx":{"type":"number","description":"right wall, Pa"},"stress_yy":{"type":"number","description":"top wall, Pa"},"porosity":{"type":"number"},"void_ratio":{"type":"number"}}}"#;
 
 /// What one step of growth did.
 pub struct GrowthStep {
@@ -132,6 +132,7 @@ impl Hooks for StageHooks<'_> {
     fn output(&mut self, scene: &Scene, stats: &StepStats, _k: u64, dt: f64) -> Result<()> {
         let sc = record(scene, scene.particles.solid_area(), stats);
         let area = self.area;
+        let (disks, radius_mean, radius_cv) = radius_spread(scene);
         self.tel.record(
             TOPIC,
             scene.step,
@@ -141,7 +142,9 @@ impl Hooks for StageHooks<'_> {
                 dt,
                 hydrate_area: area,
                 hydrate_fraction: area / scene.box_area(),
-                hydrate_disks: scene.has_role(Role::Hydrate).iter().filter(|h| **h).count() as u32,
+                hydrate_disks: disks,
+                radius_mean,
+                radius_cv,
                 splits: self.splits,
                 by_rate: self.counts.by_rate,
                 by_energy: self.counts.by_energy,
@@ -159,6 +162,25 @@ impl Hooks for StageHooks<'_> {
     }
 }
 
+/// Count, mean radius and coefficient of variation of the radii of the
+/// hydrate disks.
+pub fn radius_spread(scene: &Scene) -> (u32, f64, f64) {
+    let hydrate = scene.has_role(Role::Hydrate);
+    let r = &scene.particles.radius;
+    let (mut n, mut sum, mut sq) = (0u32, 0.0, 0.0);
+    for (i, _) in hydrate.iter().enumerate().filter(|(_, h)| **h) {
+        n += 1;
+        sum += r[i];
+        sq += r[i] * r[i];
+    }
+    if n == 0 {
+        return (0, 0.0, 0.0);
+    }
+    let mean = sum / n as f64;
+    let var = (sq / n as f64 - mean * mean).max(0.0);
+    (n, mean, var.sqrt() / mean)
+}
+
 /// One record of the growth channel.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct GrowthRecord {
@@ -168,6 +190,10 @@ pub struct GrowthRecord {
     pub hydrate_area: f64,
     pub hydrate_fraction: f64,
     pub hydrate_disks: u32,
+    /// Mean hydrate disk radius, m, and its coefficient of variation
+    /// (0 for disks growing in lock-step).
+    pub radius_mean: f64,
+    pub radius_cv: f64,
     pub splits: u64,
     pub by_rate: u64,
     pub by_energy: u64,
@@ -183,9 +209,14 @@ pub struct GrowthRecord {
 /// motion limit, Σ 2π r Δr_t / Δt = 2 A Δr_t(r̄) / (r̄ Δt), m²/s.
 fn sustainable_rate(area: f64, r_max: f64, p: &GrowParams, dt: f64) -> f64 {
     let r = 0.75 * r_max;
-    let dre = growth::energy_limit(r, p.fract);
+    let dre = growth::energy_limit(2.0 * r, p.fract);
     let m = p.density * PI * r * r;
-    let drt = growth::motion_limit(dre, growth::overlap_stiffness(r, p.gamma_eff()), m, dt);
+    let drt = growth::motion_limit(
+        dre,
+        growth::overlap_stiffness(2.0 * r, p.gamma_eff()),
+        m,
+        dt,
+    );
     2.0 * area * dre.min(drt) / (r * dt)
 }
 

@@ -65,6 +65,9 @@ fn d_fract() -> f64 {
 fn d_ratio() -> f64 {
     30.0
 }
+fn d_rate_dispersion() -> f64 {
+    0.5
+}
 fn d_density() -> f64 {
     920.0
 }
@@ -145,6 +148,11 @@ pub struct GrowParams {
     /// Energy fraction of eq. 15, (0, 1]. Default 0.2 (thesis).
     #[serde(default = "d_fract")]
     pub fract: f64,
+    /// Spread w of the disks' own growth-rate factors, uniform in
+    /// [1 − w, 1] per disk (`engine::growth`), [0, 1). Default 0.5; 0 is the
+    /// lock-step growth of earlier releases.
+    #[serde(default = "d_rate_dispersion")]
+    pub rate_dispersion: f64,
     /// Maximum hydrate radius = smallest surrounding grain radius / this.
     /// Default 30 (thesis).
     #[serde(default = "d_ratio")]
@@ -246,6 +254,12 @@ impl GrowParams {
         if !(self.fract > 0.0 && self.fract <= 1.0) {
             bail!("`fract` = {} is out of range (0, 1]", self.fract);
         }
+        if !(self.rate_dispersion >= 0.0 && self.rate_dispersion < 1.0) {
+            bail!(
+                "`rate_dispersion` = {} is out of range [0, 1)",
+                self.rate_dispersion
+            );
+        }
         check::finite("split_ratio", self.split_ratio)?;
         if self.split_ratio < 2.0 {
             bail!("`split_ratio` = {} must be ≥ 2", self.split_ratio);
@@ -303,6 +317,8 @@ impl GrowParams {
                 area_rate: self.area_rate,
                 fract: self.fract,
                 gamma_eff: self.gamma_eff(),
+                rate_dispersion: self.rate_dispersion,
+                seed: self.seed,
             }),
             Fix::Split(SplitFix {
                 kind,
