@@ -9,6 +9,7 @@
 
 use crate::budget::{Budgeted, Need};
 use crate::experiments::du_nouy::{self, DuNouyParams};
+use crate::experiments::melting::{self, MeltingParams};
 use crate::experiments::random_ensemble::{self, RandomEnsembleParams};
 use crate::experiments::shells::{self, ShellsParams};
 use crate::model::integration::{Integration, StageKnobs};
@@ -151,6 +152,7 @@ registry! {
     Shells(ShellsParams) = "shells", input: false, run: |p, _, _, t| shells::run(p, t);
     RandomEnsemble(RandomEnsembleParams) = "random_ensemble", input: false, run: |p, _, _, t| random_ensemble::run(p, t);
     DuNouy(DuNouyParams) = "du_nouy", input: false, run: |p, _, _, t| du_nouy::run(p, t);
+    Melting(MeltingParams) = "melting", input: false, run: |p, _, _, t| melting::run(p, t);
 }
 
 impl StageParams {

@@ -3,6 +3,8 @@
 
 pub mod du_nouy;
 pub mod lattice;
+pub mod melting;
+pub mod phase;
 pub mod probe_work;
 pub mod random_ensemble;
 pub mod shells;

@@ -9,6 +9,7 @@ mod compression;
 mod du_nouy;
 mod fabric;
 pub mod hydrate_growth;
+mod melting;
 mod mie_potential;
 mod oedometer_hydrate;
 mod perf;
@@ -281,6 +282,11 @@ pub const FIGURES: &[Figure] = &[
         id: "p1-seeds",
         caption: "The oedometer claims over packing and growth seeds 1..3: mean, sd, 95 % interval (make figures-sweep)",
         make: oedometer_hydrate::seeds,
+    },
+    Figure {
+        id: "x-hydrate-melting",
+        caption: "Grown hydrate disks against agitation: hexatic order, rms displacement, condensed fraction; the fluid window marked",
+        make: melting::melting,
     },
     Figure {
         id: "perf-mie-cutoff",
