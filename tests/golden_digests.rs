@@ -17,10 +17,11 @@
 //! line is the one stored before the refactor. `pore_growth` was added
 //! after the grow stage landed; `fabric` and `oedometer_hydrate` before
 //! the physics moved into the checkpoint (issue 17). Growth per disk
-//! (issue 18: each disk's own growth-rate factor, `rate_dispersion` = 0.5
-//! by default) changed every grow stage and the stages after them, on
-//! purpose; with `rate_dispersion` = 0 every stored line was unchanged, so
-//! nothing else moved.
+//! (issue 18) is the default now (`rate_dispersion` = 0.5); the three
+//! growth-study pipelines set `rate_dispersion = 0` — lock-step, as their
+//! committed figures were made — and every stored line is unchanged, so
+//! the refactor of the growth fix moved nothing else (with the default,
+//! every grow stage and the stages after it differ, on purpose).
 
 mod common;
 
