@@ -263,7 +263,11 @@ fn a_free_cluster_grows_polydisperse_with_its_splits_spread_over_time() {
         let s = StageParams::Grow(p.clone())
             .run(Some(&empty_box(side)), &mut tel)
             .unwrap();
-        let events = clathrate::telemetry::read_events(&tel.finish().unwrap()).unwrap();
+        let bytes = tel.finish().unwrap();
+        let events = clathrate::telemetry::read_events(&bytes).unwrap();
+        let records: Vec<clathrate::stages::grow::GrowthRecord> =
+            clathrate::telemetry::read_records(&bytes, clathrate::stages::grow::TOPIC).unwrap();
+        let last = records.last().unwrap();
         let mut split_steps: Vec<u64> = events
             .iter()
             .filter(|e| e["event"] == "split")
@@ -272,9 +276,18 @@ fn a_free_cluster_grows_polydisperse_with_its_splits_spread_over_time() {
         let splits = split_steps.len();
         split_steps.dedup();
         let disks = s.has_role(Role::Hydrate).iter().filter(|h| **h).count();
-        report.push((w, disks, radius_cv(&s), splits, split_steps.len()));
+        // The telemetry's CV is the one of the final state's disks.
+        assert!((last.radius_cv - radius_cv(&s)).abs() < 0.05, "{last:?}");
+        report.push((
+            w,
+            disks,
+            radius_cv(&s),
+            splits,
+            split_steps.len(),
+            last.psi6,
+        ));
     }
-    eprintln!("(w, disks, radius CV, splits, steps with a split): {report:?}");
+    eprintln!("(w, disks, radius CV, splits, steps with a split, psi6): {report:?}");
     let (lock, spread) = (report[0], report[1]);
     assert!(lock.2 < 1e-9, "lock-step: one radius, {lock:?}");
     assert!(lock.4 * 4 < lock.3, "lock-step: splits in bursts, {lock:?}");
@@ -284,4 +297,8 @@ fn a_free_cluster_grows_polydisperse_with_its_splits_spread_over_time() {
         spread.4 * 10 >= spread.3 * 9,
         "splits spread over steps, {spread:?}"
     );
+    // The lock-step cluster is a hexagonal crystal; the polydisperse one
+    // has the order of the melting runs' drops (⟨|ψ₆|⟩ ≈ 0.5), not 1.
+    assert!(lock.5 > 0.85, "lock-step order {lock:?}");
+    assert!(spread.5 < 0.7, "polydisperse order {spread:?}");
 }

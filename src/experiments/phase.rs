@@ -12,27 +12,33 @@
 //! - **mean-square displacement** of the body's disks about the body's own
 //!   drift, whose slope over time is 4D in 2D (a solid's MSD levels off).
 //!
-//! Neighbours by an all-pairs loop: O(n²), meant for ensembles of a few
-//! thousand disks measured every few thousand steps.
+//! Neighbours from a cell grid (`engine::neighbours::CellGrid`): O(n), so
+//! the grow stage records them with its telemetry.
 
+use crate::engine::neighbours::CellGrid;
 use crate::model::{KindId, Particles};
 use nalgebra::Vector2;
 
 /// Neighbour distance in σ.
 pub const BOND: f64 = 1.3;
 
-/// The bonds of the disks of `kind` (indices into `p`), each disk's list.
+/// The bonds of the disks `members` (indices into `p`): each member's
+/// list of members (by position in `members`), in increasing order.
 fn neighbours(p: &Particles, members: &[usize]) -> Vec<Vec<usize>> {
+    let pos: Vec<Vector2<f64>> = members.iter().map(|&i| p.pos[i]).collect();
+    let rad: Vec<f64> = members.iter().map(|&i| p.radius[i]).collect();
+    let r_max = rad.iter().cloned().fold(0.0_f64, f64::max);
+    let mut grid = CellGrid::default();
+    grid.build(&pos, 2.0 * BOND * r_max);
+    let mut pairs = Vec::new();
+    grid.pairs_within(&pos, &rad, BOND, 0.0, &mut pairs);
     let mut nb = vec![Vec::new(); members.len()];
-    for a in 0..members.len() {
-        for b in a + 1..members.len() {
-            let (i, j) = (members[a], members[b]);
-            let reach = BOND * (p.radius[i] + p.radius[j]);
-            if (p.pos[j] - p.pos[i]).norm_squared() < reach * reach {
-                nb[a].push(b);
-                nb[b].push(a);
-            }
-        }
+    for (a, b) in pairs {
+        nb[a as usize].push(b as usize);
+        nb[b as usize].push(a as usize);
+    }
+    for list in nb.iter_mut() {
+        list.sort_unstable();
     }
     nb
 }

@@ -51,7 +51,7 @@ use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
 pub const TOPIC: &str = "/clathrate/growth";
-const SCHEMA: &str = r#"{"$schema":"https://json-schema.org/draft/2020-12/schema","title":"clathrate.Growth","type":"object","properties":{"step":{"type":"integer"},"time":{"type":"number","description":"s"},"dt":{"type":"number","description":"time step, s"},"hydrate_area":{"type":"number","description":"m^2 per m depth"},"hydrate_fraction":{"type":"number","description":"hydrate area / box area"},"hydrate_disks":{"type":"integer"},"radius_mean":{"type":"number","description":"mean hydrate disk radius, m"},"radius_cv":{"type":"number","description":"coefficient of variation of the hydrate radii"},"splits":{"type":"integer","description":"since the last record"},"by_rate":{"type":"integer","description":"increments set by the area rate since the last record"},"by_energy":{"type":"integer","description":"increments cut to the energy limit"},"by_motion":{"type":"integer","description":"increments cut to the motion limit"},"stress_xx":{"type":"number","description":"right wall, Pa"},"stress_yy":{"type":"number","description":"top wall, Pa"},"porosity":{"type":"number"},"void_ratio":{"type":"number"}}}"#;
+const SCHEMA: &str = r#"{"$schema":"https://json-schema.org/draft/2020-12/schema","title":"clathrate.Growth","type":"object","properties":{"step":{"type":"integer"},"time":{"type":"number","description":"s"},"dt":{"type":"number","description":"time step, s"},"hydrate_area":{"type":"number","description":"m^2 per m depth"},"hydrate_fraction":{"type":"number","description":"hydrate area / box area"},"hydrate_disks":{"type":"integer"},"radius_mean":{"type":"number","description":"mean hydrate disk radius, m"},"radius_cv":{"type":"number","description":"coefficient of variation of the hydrate radii"},"condensed_fraction":{"type":"number","description":"share of the hydrate disks in the largest body"},"psi6":{"type":"number","description":"mean |psi6| of that body's interior"},"splits":{"type":"integer","description":"since the last record"},"by_rate":{"type":"integer","description":"increments set by the area rate since the last record"},"by_energy":{"type":"integer","description":"increments cut to the energy limit"},"by_motion":{"type":"integer","description":"increments cut to the motion limit"},"stress_xx":{"type":"number","description":"right wall, Pa"},"stress_yy":{"type":"number","description":"top wall, Pa"},"porosity":{"type":"number"},"void_ratio":{"type":"number"}}}"#;
 
 /// What one step of growth did.
 pub struct GrowthStep {
@@ -133,6 +133,10 @@ impl Hooks for StageHooks<'_> {
         let sc = record(scene, scene.particles.solid_area(), stats);
         let area = self.area;
         let (disks, radius_mean, radius_cv) = radius_spread(scene);
+        let phase =
+            hydrate_kind(scene).map(|k| crate::experiments::phase::sample(&scene.particles, k));
+        let (condensed_fraction, psi6) =
+            phase.map_or((0.0, 0.0), |s| (s.condensed_fraction, s.psi6));
         self.tel.record(
             TOPIC,
             scene.step,
@@ -145,6 +149,8 @@ impl Hooks for StageHooks<'_> {
                 hydrate_disks: disks,
                 radius_mean,
                 radius_cv,
+                condensed_fraction,
+                psi6,
                 splits: self.splits,
                 by_rate: self.counts.by_rate,
                 by_energy: self.counts.by_energy,
@@ -194,6 +200,10 @@ pub struct GrowthRecord {
     /// (0 for disks growing in lock-step).
     pub radius_mean: f64,
     pub radius_cv: f64,
+    /// Share of the hydrate disks in the largest body, and ⟨|ψ₆|⟩ of its
+    /// interior (`experiments::phase`; 1 on a hexagonal lattice).
+    pub condensed_fraction: f64,
+    pub psi6: f64,
     pub splits: u64,
     pub by_rate: u64,
     pub by_energy: u64,
