@@ -90,6 +90,33 @@ fn fixture2() -> String {
     format!("tests/fixtures/format2/{ID2}.ckpt")
 }
 
+/// An upgraded old state `old` and the same state written today `now`:
+/// equal simulated state, kinds, laws and fixes, and 50 steps of each
+/// give the same state (which differs from the start).
+fn same_and_continues_alike(old: &clathrate::model::Scene, now: &Checkpoint) {
+    assert_eq!(now.format_version, 4);
+    assert_eq!(state_digest(&now.scene), state_digest(old));
+    assert_eq!(now.scene.kinds, old.kinds);
+    assert_eq!(now.scene.interactions, old.interactions);
+    assert_eq!(now.scene.fixes, old.fixes);
+    let (mut a, mut b) = (old.clone(), now.scene.clone());
+    let (mut wa, mut wb) = (
+        clathrate::engine::Workspace::default(),
+        clathrate::engine::Workspace::default(),
+    );
+    let dt = clathrate::engine::time_step(&a).unwrap();
+    for _ in 0..50 {
+        clathrate::engine::step(&mut a, &mut wa, dt).unwrap();
+        clathrate::engine::step(&mut b, &mut wb, dt).unwrap();
+    }
+    assert_eq!(state_digest(&a), state_digest(&b));
+    assert_ne!(
+        state_digest(&a),
+        state_digest(old),
+        "the steps moved something"
+    );
+}
+
 #[test]
 fn a_format_2_checkpoint_reads_to_the_same_state_with_its_fixes_and_continues_alike() {
     use clathrate::model::{walls, Fix};
@@ -120,27 +147,7 @@ fn a_format_2_checkpoint_reads_to_the_same_state_with_its_fixes_and_continues_al
     let path = common::root().join("pipeline/pore_growth.toml");
     let r = common::run(&path, dir.path(), None, &["grow.rate_dispersion=0"], None);
     let now = common::load(dir.path(), &r[2].id);
-    assert_eq!(now.format_version, 4);
-    assert_eq!(state_digest(&now.scene), state_digest(s));
-    assert_eq!(now.scene.kinds, s.kinds);
-    assert_eq!(now.scene.interactions, s.interactions);
-    assert_eq!(now.scene.fixes, s.fixes);
-    let (mut a, mut b) = (s.clone(), now.scene.clone());
-    let (mut wa, mut wb) = (
-        clathrate::engine::Workspace::default(),
-        clathrate::engine::Workspace::default(),
-    );
-    let dt = clathrate::engine::time_step(&a).unwrap();
-    for _ in 0..50 {
-        clathrate::engine::step(&mut a, &mut wa, dt).unwrap();
-        clathrate::engine::step(&mut b, &mut wb, dt).unwrap();
-    }
-    assert_eq!(state_digest(&a), state_digest(&b));
-    assert_ne!(
-        state_digest(&a),
-        state_digest(s),
-        "the steps moved something"
-    );
+    same_and_continues_alike(s, &now);
 
     let o = common::cli(&["inspect", &fixture2()]);
     let out = common::stdout(&o);
@@ -221,27 +228,7 @@ fn a_format_3_checkpoint_reads_to_the_same_state_kinds_and_laws_and_continues_al
         Some("grow_1"),
     );
     let now = common::load(dir.path(), &r.last().unwrap().id);
-    assert_eq!(now.format_version, 4);
-    assert_eq!(state_digest(&now.scene), state_digest(s));
-    assert_eq!(now.scene.kinds, s.kinds);
-    assert_eq!(now.scene.interactions, s.interactions);
-    assert_eq!(now.scene.fixes, s.fixes);
-    let (mut a, mut b) = (s.clone(), now.scene.clone());
-    let (mut wa, mut wb) = (
-        clathrate::engine::Workspace::default(),
-        clathrate::engine::Workspace::default(),
-    );
-    let dt = clathrate::engine::time_step(&a).unwrap();
-    for _ in 0..50 {
-        clathrate::engine::step(&mut a, &mut wa, dt).unwrap();
-        clathrate::engine::step(&mut b, &mut wb, dt).unwrap();
-    }
-    assert_eq!(state_digest(&a), state_digest(&b));
-    assert_ne!(
-        state_digest(&a),
-        state_digest(s),
-        "the steps moved something"
-    );
+    same_and_continues_alike(s, &now);
 
     let o = common::cli(&["inspect", &fixture3()]);
     let out = common::stdout(&o);
