@@ -26,6 +26,10 @@ use crate::model::{
     Agitation, Kind, KindId, Material, Particles, RngState, Role, Scene, Settings, SurfaceTension,
     WallSet,
 };
+// The grow stage's defaults: this is its hydrate.
+use crate::stages::grow::params::{
+    d_ag_damping as d_damping, d_correction, d_cutoff, d_density, d_gamma, d_kick,
+};
 use crate::stages::grow::MEAN_RADIUS_RATIO;
 use crate::telemetry::TelemetryWriter;
 use anyhow::{bail, Context, Result};
@@ -36,15 +40,6 @@ use serde::{Deserialize, Serialize};
 pub const TOPIC: &str = "/clathrate/melting";
 const SCHEMA: &str = r#"{"$schema":"https://json-schema.org/draft/2020-12/schema","title":"clathrate.MeltingResult","type":"object","properties":{"agitation":{"type":"number","description":"mean kinetic energy per disk, well depths"},"seed":{"type":"integer"},"disks":{"type":"integer"},"condensed_fraction":{"type":"number"},"psi6":{"type":"number","description":"mean |psi6| of the body's interior"},"diffusion":{"type":"number","description":"MSD slope / 4, m^2/s"},"rms_displacement":{"type":"number","description":"over the hold, mean diameters"},"fluid":{"type":"boolean"},"time":{"type":"number","description":"hold, s"}}}"#;
 
-fn d_gamma() -> f64 {
-    0.078
-}
-fn d_correction() -> f64 {
-    0.6308
-}
-fn d_cutoff() -> Option<f64> {
-    Some(3.0)
-}
 fn d_r_max() -> f64 {
     1e-6
 }
@@ -65,15 +60,6 @@ fn d_hold() -> u64 {
 }
 fn d_samples() -> u32 {
     10
-}
-fn d_kick() -> f64 {
-    0.02
-}
-fn d_damping() -> f64 {
-    0.02
-}
-fn d_density() -> f64 {
-    920.0
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -31,7 +31,7 @@
 
 mod hydrate;
 mod nucleation;
-mod params;
+pub(crate) mod params;
 
 pub use hydrate::{empty_box, hydrate_area, MEAN_RADIUS_RATIO};
 pub use params::{GrowParams, TargetOf, WallControl};

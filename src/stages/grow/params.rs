@@ -50,13 +50,13 @@ fn d_near() -> [f64; 2] {
 fn d_seed_radius() -> f64 {
     0.5
 }
-fn d_gamma() -> f64 {
+pub(crate) fn d_gamma() -> f64 {
     0.078
 }
-fn d_correction() -> f64 {
+pub(crate) fn d_correction() -> f64 {
     0.6308
 }
-fn d_cutoff() -> Option<f64> {
+pub(crate) fn d_cutoff() -> Option<f64> {
     Some(3.0)
 }
 fn d_fract() -> f64 {
@@ -68,16 +68,16 @@ fn d_ratio() -> f64 {
 fn d_rate_dispersion() -> f64 {
     0.5
 }
-fn d_density() -> f64 {
+pub(crate) fn d_density() -> f64 {
     920.0
 }
 fn d_energy() -> f64 {
     0.2
 }
-fn d_kick() -> f64 {
+pub(crate) fn d_kick() -> f64 {
     0.02
 }
-fn d_ag_damping() -> f64 {
+pub(crate) fn d_ag_damping() -> f64 {
     0.02
 }
 fn d_walls() -> WallControl {
