@@ -178,7 +178,8 @@ pub fn block(p: &MeltingParams, a: f64, seed: u64) -> Result<Scene> {
     }
     let g = p.gamma_eff();
     let r_mean = MEAN_RADIUS_RATIO * p.r_max;
-    let k = 4.0 * 42.0 * g / (2.0 * r_mean);
+    // Walls and disks meet with the Mie overlap spring of two mean disks.
+    let k = crate::engine::growth::overlap_stiffness(2.0 * r_mean, g);
     let spring = Material {
         kn: k,
         ks: k,
