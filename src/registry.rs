@@ -12,6 +12,7 @@ use crate::experiments::du_nouy::{self, DuNouyParams};
 use crate::experiments::melting::{self, MeltingParams};
 use crate::experiments::random_ensemble::{self, RandomEnsembleParams};
 use crate::experiments::shells::{self, ShellsParams};
+use crate::experiments::tension::{self, TensionParams};
 use crate::model::integration::{Integration, StageKnobs};
 use crate::model::Scene;
 use crate::stages::{bond, compress, cycle, grow, plates, prepare, shear};
@@ -153,6 +154,7 @@ registry! {
     RandomEnsemble(RandomEnsembleParams) = "random_ensemble", input: false, run: |p, _, _, t| random_ensemble::run(p, t);
     DuNouy(DuNouyParams) = "du_nouy", input: false, run: |p, _, _, t| du_nouy::run(p, t);
     Melting(MeltingParams) = "melting", input: false, run: |p, _, _, t| melting::run(p, t);
+    Tension(TensionParams) = "tension", input: false, run: |p, _, _, t| tension::run(p, t);
 }
 
 impl StageParams {

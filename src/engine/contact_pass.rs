@@ -71,16 +71,17 @@ pub(super) const PAIR_CHUNK: usize = 8192;
 /// with their forces (pairs) and the disk–wall contacts (forces in gather).
 pub(super) fn detect(scene: &Scene, ws: &mut Workspace, dt: f64) {
     let p = &scene.particles;
+    // With a periodic boundary along x the left and right walls are not
+    // there: placed at infinity, no disk comes near them.
+    let periodic = scene.periodic_x().is_some();
     let walls: Vec<(usize, f64, f64)> = scene
         .walls
         .walls
         .iter()
-        .map(|w| {
-            (
-                if w.axis == Axis::X { 0 } else { 1 },
-                w.position,
-                w.inward(),
-            )
+        .map(|w| match w.axis {
+            Axis::X if periodic => (0, -w.inward() * f64::INFINITY, w.inward()),
+            Axis::X => (0, w.position, w.inward()),
+            Axis::Y => (1, w.position, w.inward()),
         })
         .collect();
     ws.neighbours.update(&p.pos, &p.radius, &walls);

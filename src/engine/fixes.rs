@@ -17,7 +17,7 @@
 //! What the fixes did in a step (growth counts, splits) is left in a
 //! [`FixReport`] for the stage's telemetry. Each fix's slots live in the
 //! engine file of its kernel (`agitation.rs`, `servo.rs`, `growth.rs`,
-//! `splitting.rs`); adding a fix is its payload (`model::fixes`), its slots
+//! `splitting.rs`, `periodic.rs`); adding a fix is its payload (`model::fixes`), its slots
 //! in one file, and one line in [`slots_of`].
 
 use super::growth::GrowthCounts;
@@ -81,6 +81,7 @@ fn slots_of(f: &Fix) -> &dyn FixSlots {
         Fix::Servo(s) => s,
         Fix::Growth(g) => g,
         Fix::Split(s) => s,
+        Fix::Periodic(p) => p,
     }
 }
 

@@ -14,6 +14,7 @@ pub mod mie_7_6;
 pub mod mie_pass;
 mod motion;
 pub mod neighbours;
+mod periodic;
 pub mod pores;
 pub mod servo;
 pub mod splitting;

@@ -183,11 +183,33 @@ impl NeighbourList {
     }
 }
 
+/// Up to three column indices (no allocation in the pair loop).
+#[derive(Default, Clone, Copy)]
+struct Columns {
+    x: [usize; 3],
+    len: usize,
+}
+
+impl Columns {
+    fn push(&mut self, x: usize) {
+        self.x[self.len] = x;
+        self.len += 1;
+    }
+    fn as_slice(&self) -> &[usize] {
+        &self.x[..self.len]
+    }
+}
+
 /// Cell-list buckets.
 #[derive(Default, Debug, Clone)]
 pub struct CellGrid {
     origin: Vector2<f64>,
     inv_cell: f64,
+    /// Cells per metre along x: `inv_cell`, or for a periodic strip the
+    /// whole number of cells that fill the period.
+    inv_cell_x: f64,
+    /// The periodic strip along x the grid wraps around, if any.
+    periodic: Option<crate::model::PeriodicX>,
     nx: usize,
     ny: usize,
     cell_start: Vec<u32>,
@@ -218,7 +240,7 @@ impl CellGrid {
     }
 
     fn cell_coords(&self, p: &Vector2<f64>) -> (usize, usize) {
-        let cx = ((p.x - self.origin.x) * self.inv_cell).floor();
+        let cx = ((p.x - self.origin.x) * self.inv_cell_x).floor();
         let cy = ((p.y - self.origin.y) * self.inv_cell).floor();
         (
             (cx.max(0.0) as usize).min(self.nx - 1),
@@ -229,6 +251,30 @@ impl CellGrid {
     /// Bucket all particles in square cells of side `cell` (at least the
     /// largest distance a pair may interact over).
     pub fn build(&mut self, pos: &[Vector2<f64>], cell: f64) {
+        self.build_in(pos, cell, None);
+    }
+
+    /// [`CellGrid::build`] for points wrapped into a periodic strip along
+    /// x: the strip is cut into a whole number of columns (each at least
+    /// `cell` wide), and [`CellGrid::pairs_within`] looks across the
+    /// boundary and measures the nearest image. The period must hold at
+    /// least three columns (`Scene::check_interactions` sees to it) so
+    /// that no pair is met twice.
+    pub fn build_periodic(
+        &mut self,
+        pos: &[Vector2<f64>],
+        cell: f64,
+        periodic: &crate::model::PeriodicX,
+    ) {
+        self.build_in(pos, cell, Some(periodic.clone()));
+    }
+
+    fn build_in(
+        &mut self,
+        pos: &[Vector2<f64>],
+        cell: f64,
+        periodic: Option<crate::model::PeriodicX>,
+    ) {
         let n = pos.len();
         let cell = cell.max(1e-300);
         let (mut lo, mut hi) = (Vector2::repeat(f64::MAX), Vector2::repeat(f64::MIN));
@@ -251,6 +297,13 @@ impl CellGrid {
             nx = ((hi.x - lo.x) * self.inv_cell).floor() + 1.0;
             ny = ((hi.y - lo.y) * self.inv_cell).floor() + 1.0;
         }
+        self.inv_cell_x = self.inv_cell;
+        if let Some(per) = &periodic {
+            self.origin.x = per.lo;
+            nx = (per.length * self.inv_cell).floor().max(1.0);
+            self.inv_cell_x = nx / per.length;
+        }
+        self.periodic = periodic;
         self.nx = nx.max(1.0) as usize;
         self.ny = ny.max(1.0) as usize;
         let ncell = self.nx * self.ny;
@@ -295,6 +348,29 @@ impl CellGrid {
         }
     }
 
+    /// The columns next to column `cx` and itself, in increasing order
+    /// (across the boundary of a periodic strip, each once).
+    fn columns_near(&self, cx: usize) -> Columns {
+        let mut c = Columns::default();
+        if self.periodic.is_some() && self.nx >= 3 {
+            let (l, r) = ((cx + self.nx - 1) % self.nx, (cx + 1) % self.nx);
+            let mut three = [l, cx, r];
+            three.sort_unstable();
+            for x in three {
+                c.push(x);
+            }
+        } else if self.periodic.is_some() {
+            for x in 0..self.nx {
+                c.push(x);
+            }
+        } else {
+            for x in cx.saturating_sub(1)..=(cx + 1).min(self.nx - 1) {
+                c.push(x);
+            }
+        }
+        c
+    }
+
     /// All pairs (i, j), i < j, with distance < factor (r_i + r_j) + skin,
     /// sorted. The cell side must cover that distance for every pair.
     pub fn pairs_within(
@@ -316,8 +392,9 @@ impl CellGrid {
                     let (pi, ri) = (pos[i], radius[i]);
                     let ci = self.cell_of[i] as usize;
                     let (cx, cy) = (ci % self.nx, ci / self.nx);
+                    let columns = self.columns_near(cx);
                     for yy in cy.saturating_sub(1)..=(cy + 1).min(self.ny - 1) {
-                        for xx in cx.saturating_sub(1)..=(cx + 1).min(self.nx - 1) {
+                        for &xx in columns.as_slice() {
                             let cc = yy * self.nx + xx;
                             let (s, e) = (
                                 self.cell_start[cc] as usize,
@@ -332,7 +409,10 @@ impl CellGrid {
                                 if (j as usize) <= i {
                                     continue;
                                 }
-                                let d = pos[j as usize] - pi;
+                                let mut d = pos[j as usize] - pi;
+                                if let Some(per) = &self.periodic {
+                                    d.x = per.nearest(d.x);
+                                }
                                 let rs = factor * (ri + radius[j as usize]) + skin;
                                 if d.norm_squared() < rs * rs {
                                     row.push(j);

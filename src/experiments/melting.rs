@@ -18,14 +18,12 @@
 //! rattle) and stay condensed (condensed fraction ≥ 0.9): the window the
 //! figure `x-hydrate-melting` marks.
 
+use super::hydrate_box::HydrateLaw;
 use super::phase::{msd, sample, slope};
 use crate::budget::{Budgeted, Need};
 use crate::check;
 use crate::engine::{step, time_step, Workspace};
-use crate::model::{
-    Agitation, Kind, KindId, Material, Particles, RngState, Role, Scene, Settings, SurfaceTension,
-    WallSet,
-};
+use crate::model::{KindId, Particles, RngState, Scene};
 // The grow stage's defaults: this is its hydrate.
 use crate::stages::grow::params::{
     d_ag_damping as d_damping, d_correction, d_cutoff, d_density, d_gamma, d_kick,
@@ -153,8 +151,17 @@ impl MeltingParams {
         check::positive("density", self.density)
     }
 
-    fn gamma_eff(&self) -> f64 {
-        self.gamma * self.correction
+    /// The hydrate these parameters describe.
+    pub fn law(&self) -> HydrateLaw {
+        HydrateLaw {
+            gamma: self.gamma,
+            correction: self.correction,
+            cutoff: self.cutoff,
+            r_max: self.r_max,
+            kick_probability: self.kick_probability,
+            damping: self.damping,
+            density: self.density,
+        }
     }
 }
 
@@ -176,42 +183,7 @@ pub fn block(p: &MeltingParams, a: f64, seed: u64) -> Result<Scene> {
         let q = origin + Vector2::new(x, y);
         parts.push(k as u32, q, Vector2::zeros(), 0.0, r, p.density, KindId(0));
     }
-    let g = p.gamma_eff();
-    let r_mean = MEAN_RADIUS_RATIO * p.r_max;
-    // Walls and disks meet with the Mie overlap spring of two mean disks.
-    let k = crate::engine::growth::overlap_stiffness(2.0 * r_mean, g);
-    let spring = Material {
-        kn: k,
-        ks: k,
-        friction: 0.0,
-        density: p.density,
-    };
-    let settings = Settings {
-        damping: p.damping,
-        max_overlap_ratio: 1.0,
-        ..Settings::default()
-    };
-    let mut s = Scene::new(
-        parts,
-        vec![Kind::of_role(Role::Hydrate, spring)],
-        WallSet::rectangle(side, side, k, 0.0, 0.0),
-        settings,
-        seed,
-    );
-    s.set_surface_tension(SurfaceTension {
-        kind: KindId(0),
-        gamma: p.gamma,
-        correction: p.correction,
-        cutoff: p.cutoff,
-    })?;
-    s.set_agitation(Agitation {
-        kind: KindId(0),
-        target_energy: a * g * 2.0 * r_mean,
-        kick_probability: p.kick_probability,
-        damping: p.damping,
-        seed,
-    });
-    Ok(s)
+    p.law().scene(parts, side, side, a, seed)
 }
 
 /// Hold the block at agitation `a` and measure it; returns the result and

@@ -2,9 +2,11 @@
 //! stage (no input checkpoint) with its own pipeline file.
 
 pub mod du_nouy;
+pub mod hydrate_box;
 pub mod lattice;
 pub mod melting;
 pub mod phase;
 pub mod probe_work;
 pub mod random_ensemble;
 pub mod shells;
+pub mod tension;

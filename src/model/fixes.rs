@@ -57,6 +57,45 @@ pub struct SplitFix {
     pub seed: u64,
 }
 
+/// Periodic boundary along x (LAMMPS `boundary p f`): the strip
+/// [lo, lo + length) repeats itself, so a disk leaving one side enters the
+/// other and disks near the two sides interact through the boundary (the
+/// nearest image). The box's left and right walls are not walls while it
+/// holds. Supported for scenes of one surface-tensed kind (the Mie pass
+/// sees the images; the granular contact pass does not), checked at every
+/// stage boundary (`Scene::check_interactions`). It is a fix because it
+/// acts every step (after motion it maps positions back into the strip).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PeriodicX {
+    /// Left end of the strip, m.
+    pub lo: f64,
+    /// Period, m.
+    pub length: f64,
+}
+
+impl PeriodicX {
+    /// `x` mapped into [lo, lo + length).
+    #[inline]
+    pub fn wrap(&self, x: f64) -> f64 {
+        let w = self.lo + (x - self.lo).rem_euclid(self.length);
+        // rem_euclid may round up to exactly `length`.
+        if w >= self.lo + self.length {
+            self.lo
+        } else {
+            w
+        }
+    }
+
+    /// The nearest-image form of a separation `dx` of two wrapped points
+    /// (|dx| < length): dx − length · round(dx / length), ties to even —
+    /// the same operations the Mie kernels perform, so every path agrees
+    /// bit for bit.
+    #[inline]
+    pub fn nearest(&self, dx: f64) -> f64 {
+        dx - self.length * (dx * (1.0 / self.length)).round_ties_even()
+    }
+}
+
 /// A fix as it is stored: tag, payload version, payload bytes.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct FixEntry {
@@ -141,6 +180,7 @@ fixes! {
     Servo(WallServo) = "servo", version 1;
     Growth(GrowthFix) = "growth", version 2;
     Split(SplitFix) = "split", version 1;
+    Periodic(PeriodicX) = "periodic_x", version 1;
 }
 
 impl Fix {
@@ -151,6 +191,7 @@ impl Fix {
             Fix::Servo(_) => None,
             Fix::Growth(g) => Some(&mut g.kind),
             Fix::Split(s) => Some(&mut s.kind),
+            Fix::Periodic(_) => None,
         }
     }
 
@@ -188,6 +229,11 @@ impl Fix {
                     .map_or(format!("smallest grain / {}", s.split_ratio), |r| {
                         format!("{r:.3e} m")
                     })
+            ),
+            Fix::Periodic(p) => format!(
+                "periodic along x over [{:.4e}, {:.4e}) m",
+                p.lo,
+                p.lo + p.length
             ),
         }
     }
@@ -231,7 +277,7 @@ mod tests {
         };
         let e = Fix::try_from(future.clone()).unwrap_err();
         assert!(
-            e.contains("`buoyancy`") && e.contains("agitation, servo, growth, split"),
+            e.contains("`buoyancy`") && e.contains("agitation, servo, growth, split, periodic_x"),
             "{e}"
         );
         // Through the decoder, as a checkpoint would meet it.

@@ -21,7 +21,7 @@ pub mod walls;
 pub use bonds::{Bond, BondFailure};
 pub use clumps::Clump;
 pub use contacts::{ContactStore, PairContact, WallContact};
-pub use fixes::{Fix, GrowthFix, SplitFix, WallServo};
+pub use fixes::{Fix, GrowthFix, PeriodicX, SplitFix, WallServo};
 pub use interactions::{InteractionTable, PairLaw};
 pub use kinds::{Kind, KindId, Role};
 pub use particles::Particles;
@@ -192,7 +192,94 @@ impl Scene {
                 self.kinds.len()
             );
         }
-        self.interactions.check(&self.kinds, &self.kinds_present())
+        let present = self.kinds_present();
+        self.interactions.check(&self.kinds, &present)?;
+        self.check_periodic(&present)
+    }
+
+    /// The periodic boundary along x, if the scene has one (a fix).
+    pub fn periodic_x(&self) -> Option<&PeriodicX> {
+        self.fixes.iter().find_map(|f| match f {
+            Fix::Periodic(p) => Some(p),
+            _ => None,
+        })
+    }
+
+    /// A periodic scene holds one surface-tensed kind only (the granular
+    /// contact pass has no images), and its period holds at least three
+    /// of the Mie list's cells, so no pair meets two images of a disk.
+    fn check_periodic(&self, present: &[KindId]) -> anyhow::Result<()> {
+        let Some(per) = self.periodic_x() else {
+            return Ok(());
+        };
+        if !(per.length.is_finite() && per.length > 0.0 && per.lo.is_finite()) {
+            anyhow::bail!(
+                "periodic_x: the strip [{}, {} + {}) is not a finite, positive interval",
+                per.lo,
+                per.lo,
+                per.length
+            );
+        }
+        if self
+            .fixes
+            .iter()
+            .filter(|f| matches!(f, Fix::Periodic(_)))
+            .count()
+            > 1
+        {
+            anyhow::bail!("periodic_x: the scene has more than one periodic boundary fix");
+        }
+        let tensions = self.interactions.surface_tensions();
+        for &k in present {
+            let Some(st) = tensions.iter().find(|t| t.kind == k) else {
+                anyhow::bail!(
+                    "periodic_x: the scene holds {} disks, which have no Mie 7-6 law with themselves; periodic boundaries are supported for one surface-tensed kind only",
+                    self.kinds[k.index()].name
+                );
+            };
+            if present.len() > 1 {
+                anyhow::bail!(
+                    "periodic_x: the scene holds {} kinds of disk ({}); periodic boundaries are supported for one surface-tensed kind only",
+                    present.len(),
+                    present
+                        .iter()
+                        .map(|k| self.kinds[k.index()].name.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                );
+            }
+            let r_max = (0..self.particles.len())
+                .filter(|&i| self.particles.kind[i] == k)
+                .map(|i| self.particles.radius[i])
+                .fold(0.0_f64, f64::max);
+            let r_min = (0..self.particles.len())
+                .filter(|&i| self.particles.kind[i] == k)
+                .map(|i| self.particles.radius[i])
+                .fold(f64::INFINITY, f64::min);
+            // The Mie list's cell: 2·cutoff·r_max plus a skin of r_min.
+            let cell = 2.0 * st.cutoff.unwrap_or(f64::INFINITY) * r_max + r_min;
+            if per.length < 3.0 * cell {
+                anyhow::bail!(
+                    "periodic_x: the period {:.4e} m is shorter than three interaction ranges of the {} disks (3 × {:.4e} m): widen the strip or shorten the cutoff",
+                    per.length,
+                    self.kinds[k.index()].name,
+                    cell
+                );
+            }
+        }
+        if let Some(i) = (0..self.particles.len()).find(|&i| {
+            let x = self.particles.pos[i].x;
+            !(x >= per.lo && x < per.lo + per.length)
+        }) {
+            anyhow::bail!(
+                "periodic_x: particle {} lies at x = {:.6e} m, outside the strip [{:.6e}, {:.6e})",
+                self.particles.id[i],
+                self.particles.pos[i].x,
+                per.lo,
+                per.lo + per.length
+            );
+        }
+        Ok(())
     }
 
     /// The kind of particle `i`.

@@ -1,6 +1,7 @@
 //! The row kernel of the Mie pass in AVX2 intrinsics, four pairs per block.
 //!
-//! It is [`super::row_sums`] operation for operation (same IEEE
+//! It is [`super::row_sums`] operation for operation (with `PERIODIC`,
+//! the nearest image along x too) (same IEEE
 //! operations, same order, same lane sums), so both give the same bits;
 //! `tests/thread_count_determinism.rs` and `tests/mie_half_list.rs` check it.
 
@@ -19,7 +20,7 @@ const _: () = assert!(LANES == 4, "the AVX2 kernel holds four f64 lanes");
 /// The CPU must have AVX2; the length of `row` is a multiple of
 /// [`LANES`] and its entries are members above the task's base.
 #[target_feature(enable = "avx2")]
-pub(super) unsafe fn row_sums<const RECORD: bool>(
+pub(super) unsafe fn row_sums<const RECORD: bool, const PERIODIC: bool>(
     c: Columns,
     m: usize,
     row: &[u32],
@@ -33,6 +34,7 @@ pub(super) unsafe fn row_sums<const RECORD: bool>(
         _mm256_set1_pd(c.y[m]),
         _mm256_set1_pd(c.r[m]),
     );
+    let (period, inv_period) = (_mm256_set1_pd(c.period), _mm256_set1_pd(c.inv_period));
     let gamma42 = _mm256_set1_pd(42.0 * gamma);
     let cutoff = _mm256_set1_pd(cutoff);
     let (half, one, three_halves) = (
@@ -65,7 +67,14 @@ pub(super) unsafe fn row_sums<const RECORD: bool>(
                 _mm256_i32gather_pd::<8>(c.r.as_ptr(), idx),
             )
         };
-        let dx = _mm256_sub_pd(xj, xi);
+        let mut dx = _mm256_sub_pd(xj, xi);
+        if PERIODIC {
+            // The nearest image: dx − L · round(dx / L), ties to even.
+            let k = _mm256_round_pd::<{ _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC }>(
+                _mm256_mul_pd(dx, inv_period),
+            );
+            dx = _mm256_sub_pd(dx, _mm256_mul_pd(period, k));
+        }
         let dy = _mm256_sub_pd(yj, yi);
         let sigma = _mm256_add_pd(ri, rj);
         let r2 = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));

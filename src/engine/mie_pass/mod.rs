@@ -157,7 +157,11 @@ impl MieWorkspace {
         let reach = st.mie().reach();
         let order: Vec<u32> = match reach {
             Reach::Sigma(c) => {
-                self.grid.build(&pos, 2.0 * c * r_max + self.skin);
+                let cell = 2.0 * c * r_max + self.skin;
+                match scene.periodic_x() {
+                    Some(per) => self.grid.build_periodic(&pos, cell, per),
+                    None => self.grid.build(&pos, cell),
+                }
                 self.grid.cell_order().to_vec()
             }
             Reach::Unbounded => (0..members.len() as u32).collect(),
@@ -257,6 +261,10 @@ struct Columns<'a> {
     x: &'a [f64],
     y: &'a [f64],
     r: &'a [f64],
+    /// Period along x and its reciprocal (kernels with `PERIODIC` take
+    /// the nearest image of each pair, as `PeriodicX::nearest`).
+    period: f64,
+    inv_period: f64,
 }
 
 /// Where the padding disk sits (1 m away): its lanes are masked to an exact
@@ -288,7 +296,7 @@ impl Acc<'_> {
 /// plain gathers).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn row_sums(
+fn row_sums<const PERIODIC: bool>(
     c: Columns,
     m: usize,
     row: &[u32],
@@ -312,6 +320,9 @@ fn row_sums(
             let j = (block[l] as usize).min(last);
             live[l] = j != last;
             dx[l] = c.x[j] - xi;
+            if PERIODIC {
+                dx[l] -= c.period * (dx[l] * c.inv_period).round_ties_even();
+            }
             dy[l] = c.y[j] - yi;
             sigma[l] = ri + c.r[j];
             r2[l] = dx[l] * dx[l] + dy[l] * dy[l];
@@ -390,23 +401,32 @@ type RowKernel = fn(Columns, usize, &[u32], &mut Acc, f64, f64, bool) -> RowSums
 /// differs (`tests/thread_count_determinism.rs` compares them through
 /// [`MieWorkspace::portable_kernel`]). Recording runs use the portable
 /// kernel compiled for AVX2.
-fn row_kernel(portable: bool, record: bool) -> RowKernel {
+fn row_kernel(portable: bool, record: bool, periodic: bool) -> RowKernel {
     #[cfg(target_arch = "x86_64")]
     {
         if !portable && std::is_x86_feature_detected!("avx2") {
-            if record {
-                return |c, m, row, acc, g, cut, _| {
-                    // SAFETY: the CPU was just checked to have AVX2.
-                    unsafe { avx2::row_sums::<true>(c, m, row, acc, g, cut) }
-                };
-            }
-            return |c, m, row, acc, g, cut, _| {
-                // SAFETY: the CPU was just checked to have AVX2.
-                unsafe { avx2::row_sums::<false>(c, m, row, acc, g, cut) }
+            // SAFETY (each arm): the CPU was just checked to have AVX2.
+            return match (record, periodic) {
+                (true, false) => |c, m, row, acc, g, cut, _| unsafe {
+                    avx2::row_sums::<true, false>(c, m, row, acc, g, cut)
+                },
+                (false, false) => |c, m, row, acc, g, cut, _| unsafe {
+                    avx2::row_sums::<false, false>(c, m, row, acc, g, cut)
+                },
+                (true, true) => |c, m, row, acc, g, cut, _| unsafe {
+                    avx2::row_sums::<true, true>(c, m, row, acc, g, cut)
+                },
+                (false, true) => |c, m, row, acc, g, cut, _| unsafe {
+                    avx2::row_sums::<false, true>(c, m, row, acc, g, cut)
+                },
             };
         }
     }
-    row_sums
+    if periodic {
+        row_sums::<true>
+    } else {
+        row_sums::<false>
+    }
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -447,13 +467,16 @@ pub fn accumulate(
     fill(&mut ws.xs, &|i| p.pos[i].x, FAR);
     fill(&mut ws.ys, &|i| p.pos[i].y, FAR);
     fill(&mut ws.rs, &|i| p.radius[i], 0.0);
+    let period = scene.periodic_x().map_or(0.0, |p| p.length);
     let cols = Columns {
         x: &ws.xs,
         y: &ws.ys,
         r: &ws.rs,
+        period,
+        inv_period: if period > 0.0 { 1.0 / period } else { 0.0 },
     };
     let (starts, nbrs) = (&ws.row_start, &ws.neighbours);
-    let kernel = row_kernel(ws.portable_kernel, record);
+    let kernel = row_kernel(ws.portable_kernel, record, period > 0.0);
     // Each task its rows and its own reaction buffers.
     let bounds = &ws.acc_start;
     let mut force_bufs = split_at_bounds(&mut ws.acc, bounds);

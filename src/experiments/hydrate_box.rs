@@ -1,0 +1,83 @@
+//! A box of free hydrate disks as the grow stage makes them — its Mie 7-6
+//! law, agitation, kick probability and damping — for the experiments that
+//! measure that material's state (`melting`, `tension`).
+
+use crate::model::{
+    Agitation, Kind, KindId, Material, Particles, Role, Scene, Settings, SurfaceTension, WallSet,
+};
+use crate::stages::grow::MEAN_RADIUS_RATIO;
+use anyhow::Result;
+
+/// The hydrate's law and agitation.
+#[derive(Clone, Debug)]
+pub struct HydrateLaw {
+    pub gamma: f64,
+    pub correction: f64,
+    pub cutoff: Option<f64>,
+    /// Largest disk radius, m (the mean is `MEAN_RADIUS_RATIO` of it).
+    pub r_max: f64,
+    pub kick_probability: f64,
+    pub damping: f64,
+    pub density: f64,
+}
+
+impl HydrateLaw {
+    /// γ · correction, J/m².
+    pub fn gamma_eff(&self) -> f64 {
+        self.gamma * self.correction
+    }
+
+    /// One well depth ε = γ_eff · 2 r̄ (r̄ the mean disk), J/m: the unit
+    /// of the agitation.
+    pub fn well_depth(&self) -> f64 {
+        self.gamma_eff() * 2.0 * MEAN_RADIUS_RATIO * self.r_max
+    }
+
+    /// `parts` (kind 0) in a `width` × `height` box whose walls meet the
+    /// disks with the Mie overlap spring of two mean disks, no gravity,
+    /// agitated at `a` well depths.
+    pub fn scene(
+        &self,
+        parts: Particles,
+        width: f64,
+        height: f64,
+        a: f64,
+        seed: u64,
+    ) -> Result<Scene> {
+        let g = self.gamma_eff();
+        let r_mean = MEAN_RADIUS_RATIO * self.r_max;
+        let k = crate::engine::growth::overlap_stiffness(2.0 * r_mean, g);
+        let spring = Material {
+            kn: k,
+            ks: k,
+            friction: 0.0,
+            density: self.density,
+        };
+        let settings = Settings {
+            damping: self.damping,
+            max_overlap_ratio: 1.0,
+            ..Settings::default()
+        };
+        let mut s = Scene::new(
+            parts,
+            vec![Kind::of_role(Role::Hydrate, spring)],
+            WallSet::rectangle(width, height, k, 0.0, 0.0),
+            settings,
+            seed,
+        );
+        s.set_surface_tension(SurfaceTension {
+            kind: KindId(0),
+            gamma: self.gamma,
+            correction: self.correction,
+            cutoff: self.cutoff,
+        })?;
+        s.set_agitation(Agitation {
+            kind: KindId(0),
+            target_energy: a * self.well_depth(),
+            kick_probability: self.kick_probability,
+            damping: self.damping,
+            seed,
+        });
+        Ok(s)
+    }
+}
