@@ -4,7 +4,6 @@ pub mod fabric;
 pub mod hydrate_shape;
 pub mod hydrate_stability;
 pub mod mohr_coulomb;
-pub mod pressure_tensor;
 pub mod state_digest;
 pub mod statistics;
 pub mod stress;

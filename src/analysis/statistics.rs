@@ -78,6 +78,10 @@ pub struct LineFit {
     /// Half-width of the 95 % confidence interval of the slope (Student t,
     /// n − 2 degrees of freedom).
     pub slope_ci95: f64,
+    /// Standard error of the intercept and the half-width of its 95 %
+    /// confidence interval.
+    pub intercept_se: f64,
+    pub intercept_ci95: f64,
     pub n: usize,
     pub r2: f64,
     /// Two-sided p-value of slope = 0.
@@ -109,6 +113,7 @@ pub fn line_fit(pts: &[(f64, f64)]) -> Option<LineFit> {
         .sum();
     let dof = nf - 2.0;
     let slope_se = (rss / dof / sxx).sqrt();
+    let intercept_se = (rss / dof * (1.0 / nf + mx * mx / sxx)).sqrt();
     let t = StudentsT::new(0.0, 1.0, dof).expect("dof > 0");
     let p_value = if slope_se > 0.0 {
         2.0 * (1.0 - t.cdf((slope / slope_se).abs()))
@@ -120,6 +125,8 @@ pub fn line_fit(pts: &[(f64, f64)]) -> Option<LineFit> {
         intercept,
         slope_se,
         slope_ci95: t.inverse_cdf(0.975) * slope_se,
+        intercept_se,
+        intercept_ci95: t.inverse_cdf(0.975) * intercept_se,
         n,
         r2: if syy > 0.0 { 1.0 - rss / syy } else { 1.0 },
         p_value,

@@ -6,6 +6,7 @@ pub mod hydrate_box;
 pub mod lattice;
 pub mod melting;
 pub mod phase;
+pub mod pressure_tensor;
 pub mod probe_work;
 pub mod random_ensemble;
 pub mod shells;

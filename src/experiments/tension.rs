@@ -1,7 +1,7 @@
 //! Stage `tension`: the mechanical surface tension of the grown hydrate's
 //! fluid at the state growth uses (issue 18, item 4) — the Kirkwood–Buff
 //! route on a flat interface and the Laplace route on free drops, from
-//! the pressure tensor of `analysis::pressure_tensor`.
+//! the pressure tensor of `experiments::pressure_tensor`.
 //!
 //! The material is the grow stage's (`HydrateLaw`: its γ, correction, 3σ
 //! cutoff, kick probability, damping), radii uniform in [0.4641, 1] r_max
@@ -21,14 +21,14 @@
 //!   system P_N must be the same at every height, and the bulk pressure
 //!   equal the vapour's: the check on the estimator the drops use.
 //! - **Drops** (Laplace): circular bodies of radius `radii` r_max in a free
-//!   box, P_in over the disk of radius R/2 about the body's centre, P_out
+//!   box, P_in over the body's bulk (the disk of radius max(R/2, R − 8
+//!   r_max) about its centre, R from its radius of gyration), P_out
 //!   over a ring in the vapour, R the equimolar radius √(N / π ρ_in);
 //!   ΔP = γ / R, so the slope of ΔP against 1/R over the radii is γ.
 
 use super::hydrate_box::HydrateLaw;
 use super::phase::sample;
-use crate::analysis::pressure_tensor::{in_ring, mean_velocity, mie_pairs, pressure, profile_y};
-use crate::analysis::statistics::mean_sd;
+use super::pressure_tensor::{in_ring, mean_velocity, mie_pairs, pressure, profile_y};
 use crate::budget::{Budgeted, Need};
 use crate::check;
 use crate::engine::{step, time_step, Workspace};
@@ -74,10 +74,10 @@ fn d_equilibrate() -> u64 {
     20_000
 }
 fn d_hold() -> u64 {
-    40_000
+    100_000
 }
 fn d_every() -> u64 {
-    50
+    20
 }
 fn d_blocks() -> u32 {
     10
@@ -218,6 +218,12 @@ pub struct SlabResult {
     /// minus the bulk's: zero in mechanical equilibrium.
     pub p_normal_interface_minus_bulk: f64,
     pub p_normal_interface_minus_bulk_se: f64,
+    /// P_N − P_T in the band's middle half: zero in a liquid (a solid
+    /// band may hold a stress the strip imposes).
+    pub bulk_anisotropy: f64,
+    pub bulk_anisotropy_se: f64,
+    /// The block means of γ_KB in hold order (a drift shows here).
+    pub gamma_kb_blocks: Vec<f64>,
     /// Number densities of the liquid (middle half) and vapour, 1/m².
     pub rho_liquid: f64,
     pub rho_vapour: f64,
@@ -251,18 +257,20 @@ pub struct DropResult {
     pub rho_in: f64,
 }
 
-/// Block means' mean and standard error of a sampled series.
+/// Block means' mean and standard error of a sampled series (the spread
+/// of the means of `blocks` consecutive blocks; NaN with fewer samples).
 pub fn block_mean_se(v: &[f64], blocks: usize) -> (f64, f64) {
     let per = v.len() / blocks.max(1);
-    if per == 0 {
-        let (m, _) = mean_sd(v);
-        return (m, f64::NAN);
+    if per == 0 || blocks < 2 {
+        return (v.iter().sum::<f64>() / v.len() as f64, f64::NAN);
     }
     let means: Vec<f64> = (0..blocks)
         .map(|b| v[b * per..(b + 1) * per].iter().sum::<f64>() / per as f64)
         .collect();
-    let (m, sd) = mean_sd(&means);
-    (m, sd / (blocks as f64).sqrt())
+    let b = blocks as f64;
+    let m = means.iter().sum::<f64>() / b;
+    let var = means.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (b - 1.0);
+    (m, (var / b).sqrt())
 }
 
 /// Radii uniform in [R_MIN_RATIO, 1] r_max.
@@ -362,6 +370,7 @@ pub fn measure_slab(p: &TensionParams, seed: u64) -> Result<(SlabResult, Scene)>
     let half = 0.5 * bins as f64 * h;
     let t_set = p.slab_thickness * p.r_max;
     let (mut gamma, mut bulk, mut vapour, mut interface) = (vec![], vec![], vec![], vec![]);
+    let mut anisotropy = vec![];
     let (mut rho_l, mut rho_v) = (vec![], vec![]);
     let mut mean_profile = vec![[0.0; 4]; bins];
     let all: Vec<usize> = (0..s.particles.len()).collect();
@@ -391,6 +400,7 @@ pub fn measure_slab(p: &TensionParams, seed: u64) -> Result<(SlabResult, Scene)>
         let in_vapour = |y: f64| y > 0.5 * t_set + 8.0 * p.r_max;
         let in_interface = |y: f64| y >= 0.25 * t_set && y < 0.5 * t_set + 4.0 * p.r_max;
         bulk.push(mean_over(&in_bulk, &|t, _| pressure(t)));
+        anisotropy.push(mean_over(&in_bulk, &|t, _| t[(1, 1)] - t[(0, 0)]));
         vapour.push(mean_over(&in_vapour, &|t, _| pressure(t)));
         interface.push(
             mean_over(&in_interface, &|t, _| t[(1, 1)]) - mean_over(&in_bulk, &|t, _| t[(1, 1)]),
@@ -416,6 +426,11 @@ pub fn measure_slab(p: &TensionParams, seed: u64) -> Result<(SlabResult, Scene)>
     let (p_bulk, p_bulk_se) = block_mean_se(&bulk, b);
     let (p_vapour, p_vapour_se) = block_mean_se(&vapour, b);
     let (pn, pn_se) = block_mean_se(&interface, b);
+    let (bulk_anisotropy, bulk_anisotropy_se) = block_mean_se(&anisotropy, b);
+    let per = gamma.len() / b;
+    let gamma_kb_blocks = (0..b)
+        .map(|k| gamma[k * per..(k + 1) * per].iter().sum::<f64>() / per as f64)
+        .collect();
     let (rho_liquid, _) = block_mean_se(&rho_l, b);
     let (rho_vapour, _) = block_mean_se(&rho_v, b);
     let n = s.particles.len() as f64;
@@ -432,6 +447,9 @@ pub fn measure_slab(p: &TensionParams, seed: u64) -> Result<(SlabResult, Scene)>
         p_vapour_se,
         p_normal_interface_minus_bulk: pn,
         p_normal_interface_minus_bulk_se: pn_se,
+        bulk_anisotropy,
+        bulk_anisotropy_se,
+        gamma_kb_blocks,
         rho_liquid,
         rho_vapour,
         thickness: (n - rho_vapour * width * height) / ((rho_liquid - rho_vapour) * width),
@@ -464,10 +482,13 @@ pub fn measure_drop(p: &TensionParams, radius_set: f64, seed: u64) -> Result<(Dr
         aspect = (eig.max() / eig.min()).sqrt();
         let u = mean_velocity(s, of);
         let pairs = mie_pairs(s, KindId(0)).context("the drop's Mie law")?;
-        let (t_in, n_in) = in_ring(s, &pairs, u, c, 0.0, 0.5 * r_est);
+        // The bulk: the body's middle half, or all but an outer 8 r_max
+        // (two interface widths beyond the 3σ reach) where that is more.
+        let bulk = (0.5 * r_est).max(r_est - 8.0 * p.r_max);
+        let (t_in, n_in) = in_ring(s, &pairs, u, c, 0.0, bulk);
         let ring = (r_est + 10.0 * p.r_max, 0.5 * side - 4.0 * p.r_max);
         let (t_out, _) = in_ring(s, &pairs, Vector2::zeros(), c, ring.0, ring.1);
-        let rho_in = n_in as f64 / (std::f64::consts::PI * (0.5 * r_est).powi(2));
+        let rho_in = n_in as f64 / (std::f64::consts::PI * bulk * bulk);
         p_in.push(pressure(&t_in));
         p_out.push(pressure(&t_out));
         dp.push(pressure(&t_in) - pressure(&t_out));

@@ -18,6 +18,7 @@ pub mod plot;
 mod random_ensemble;
 pub mod scene_plot;
 mod shells;
+mod tension;
 
 use crate::pipeline::{run_pipeline, Cache, RunOptions, Scale, StageResult};
 use anyhow::{bail, Context, Result};
@@ -287,6 +288,11 @@ pub const FIGURES: &[Figure] = &[
         id: "x-hydrate-melting",
         caption: "Grown hydrate disks against agitation: hexatic order, rms displacement, condensed fraction; the fluid window marked",
         make: melting::melting,
+    },
+    Figure {
+        id: "x-hydrate-gamma",
+        caption: "Hydrate fluid's surface tension at the growth state: Kirkwood-Buff, Laplace (P against 1/R with the fit), du Noüy; the correction against agitation and cutoff",
+        make: tension::gamma,
     },
     Figure {
         id: "perf-mie-cutoff",

@@ -53,8 +53,15 @@ fn d_seed_radius() -> f64 {
 pub(crate) fn d_gamma() -> f64 {
     0.078
 }
+/// The correction that makes the Kirkwood–Buff tension of the grown
+/// hydrate's fluid (0.4 well depths, 3σ, radii 0.4641 … 1 r_max) the input
+/// γ: 0.6308 · γ / γ_KB with γ_KB = 0.02766 ± 0.00124 J/m² (mean ± se,
+/// seeds 1–8 of `pipeline/tension_calibration.toml` at 0.6308), checked on
+/// seeds 11–16 by `pipeline/tension.toml` (README, "Hydrate surface
+/// tension"). The du Noüy calibration's 0.6308 (0.7 well depths, 6σ) made
+/// the ring's reading the input, not the fluid's mechanical tension.
 pub(crate) fn d_correction() -> f64 {
-    0.6308
+    1.779
 }
 pub(crate) fn d_cutoff() -> Option<f64> {
     Some(3.0)
@@ -72,7 +79,7 @@ pub(crate) fn d_density() -> f64 {
     920.0
 }
 fn d_energy() -> f64 {
-    0.2
+    0.4
 }
 pub(crate) fn d_kick() -> f64 {
     0.02
@@ -184,10 +191,12 @@ pub struct GrowParams {
     pub friction: f64,
     /// Agitation: target mean kinetic energy in well depths γ_eff · 2 r̄,
     /// r̄ = 0.732 r_max the mean disk radius between split and regrowth.
-    /// Default 0.2. The du Noüy fluid's 0.7 evaporates a free growing
-    /// cluster of these polydisperse disks (compactness 0.01–0.06 at three
-    /// radii, `examples/free_cluster`, against 0.72–0.82 at 0.2; du Noüy's
-    /// equal disks were held in a box), so the hydrate runs cooler.
+    /// Default 0.4: inside the fluid window of these polydisperse disks
+    /// (0.2 … 0.5, figure `x-hydrate-melting`: the drop's disks move on
+    /// and it stays condensed), where a slab's vapour holds 0.2 % of the
+    /// liquid's density (`tension`); the du Noüy fluid's 0.7 evaporates a
+    /// free growing cluster (compactness 0.01–0.06 at three radii,
+    /// `examples/free_cluster`).
     #[serde(default = "d_energy")]
     pub kinetic_energy: f64,
     /// Agitation kick probability per step and disk. Default 0.02.

@@ -1,0 +1,432 @@
+//! x-hydrate-gamma: the surface tension of the grown hydrate's fluid by
+//! three measures at the growth state — Kirkwood–Buff (periodic slab),
+//! Laplace (slope of P_in − P_out against 1/R over free drops) and the du
+//! Noüy ring — and the correction that makes the mechanical tension the
+//! input γ against agitation and cutoff (issue 18, items 3 and 4;
+//! pipelines `tension.toml`, `du_nouy_growth_state.toml`,
+//! `tension_calibration.toml`).
+
+use super::plot::{line_figure, write_table, Panel, Series};
+use super::FigureContext;
+use crate::analysis::statistics::{line_fit, mean_sd, t_quantile, LineFit};
+use crate::experiments::du_nouy::{ProbeLayers, TOPIC as DU_NOUY_TOPIC};
+use crate::experiments::tension::{DropResult, SlabResult, DROP_TOPIC, SLAB_TOPIC};
+use crate::pipeline::StageResult;
+use crate::telemetry::read_records;
+use anyhow::{bail, Context, Result};
+use plotters::style::RGBColor;
+
+const TENSION: &str = "tension.toml";
+const DU_NOUY: &str = "du_nouy_growth_state.toml";
+const CALIBRATION: &str = "tension_calibration.toml";
+
+const BLUE: RGBColor = RGBColor(40, 70, 150);
+const RED: RGBColor = RGBColor(200, 40, 40);
+const GREEN: RGBColor = RGBColor(30, 140, 60);
+const GREY: RGBColor = RGBColor(110, 110, 110);
+const ORANGE: RGBColor = RGBColor(220, 120, 20);
+
+/// Mean, and the half-width of its 95 % interval (Student t over the
+/// values' spread).
+pub fn mean_ci95(v: &[f64]) -> (f64, f64) {
+    let (m, sd) = mean_sd(v);
+    if v.len() < 2 {
+        return (m, f64::NAN);
+    }
+    let n = v.len() as f64;
+    (m, t_quantile(0.95, n - 1.0) * sd / n.sqrt())
+}
+
+/// A stage's parameter from its provenance (`Tension` params).
+fn param(ctx: &FigureContext, id: &str, kind: &str, key: &str) -> Result<f64> {
+    let c = ctx.cache().load(id)?;
+    let v: serde_json::Value = serde_json::from_str(&c.provenance.params_json)?;
+    v[kind][key]
+        .as_f64()
+        .with_context(|| format!("stage {id}: no `{key}` in its {kind} params"))
+}
+
+/// The three measures and the drops' fit at the growth state.
+pub struct Measures {
+    pub gamma_input: f64,
+    pub correction: f64,
+    pub agitation: f64,
+    pub slabs: Vec<SlabResult>,
+    pub drops: Vec<DropResult>,
+    pub du_nouy: Vec<f64>,
+    pub fit: LineFit,
+}
+
+fn du_nouy_seeds(ctx: &FigureContext, stages: &[StageResult]) -> Result<Vec<f64>> {
+    let mut out = Vec::new();
+    for s in stages {
+        let recs: Vec<ProbeLayers> = read_records(&ctx.cache().telemetry(&s.id)?, DU_NOUY_TOPIC)?;
+        let bottom = param(ctx, &s.id, "DuNouy", "bottom_layers").unwrap_or(0.0) as usize;
+        let g: Vec<f64> = recs
+            .iter()
+            .filter(|r| r.phase == "hold")
+            .map(|r| r.surface_energy(bottom).0)
+            .collect();
+        if g.is_empty() {
+            bail!("du Noüy stage {}: no hold phase recorded", s.label);
+        }
+        out.push(mean_sd(&g).0);
+    }
+    Ok(out)
+}
+
+pub fn measures(ctx: &FigureContext) -> Result<Measures> {
+    let id = FigureContext::stage_id(&ctx.pipeline(TENSION)?, "tension")?;
+    let tel = ctx.cache().telemetry(&id)?;
+    let slabs: Vec<SlabResult> = read_records(&tel, SLAB_TOPIC)?;
+    let drops: Vec<DropResult> = read_records(&tel, DROP_TOPIC)?;
+    if slabs.is_empty() || drops.is_empty() {
+        bail!("the tension stage recorded no slab or no drop");
+    }
+    let pts: Vec<(f64, f64)> = drops.iter().map(|d| (1.0 / d.radius, d.dp)).collect();
+    let fit = line_fit(&pts).context("Laplace fit: fewer than three drops")?;
+    let du_nouy = du_nouy_seeds(ctx, &ctx.pipeline(DU_NOUY)?)?;
+    Ok(Measures {
+        gamma_input: slabs[0].gamma_input,
+        correction: param(ctx, &id, "Tension", "correction")?,
+        agitation: param(ctx, &id, "Tension", "agitation")?,
+        slabs,
+        drops,
+        du_nouy,
+        fit,
+    })
+}
+
+/// (agitation, cutoff, correction used, γ_KB values) per calibration stage.
+fn calibration(ctx: &FigureContext) -> Result<Vec<(f64, f64, f64, Vec<f64>)>> {
+    let mut out = Vec::new();
+    for s in ctx.pipeline(CALIBRATION)? {
+        let slabs: Vec<SlabResult> = read_records(&ctx.cache().telemetry(&s.id)?, SLAB_TOPIC)?;
+        out.push((
+            param(ctx, &s.id, "Tension", "agitation")?,
+            param(ctx, &s.id, "Tension", "cutoff")?,
+            param(ctx, &s.id, "Tension", "correction")?,
+            slabs.iter().map(|r| r.gamma_kb).collect(),
+        ));
+    }
+    Ok(out)
+}
+
+/// A vertical error bar (unnamed: no legend entry).
+fn bar(x: f64, y: f64, half: f64, color: RGBColor) -> Series {
+    Series::line("", vec![(x, y - half), (x, y + half)], color)
+}
+
+pub fn gamma(ctx: &FigureContext, id: &str) -> Result<()> {
+    let m = measures(ctx)?;
+    let g = m.gamma_input;
+    let kb: Vec<f64> = m.slabs.iter().map(|s| s.gamma_kb).collect();
+    let (kb_m, kb_ci) = mean_ci95(&kb);
+    let (dn_m, dn_ci) = mean_ci95(&m.du_nouy);
+    let fit = &m.fit;
+    // (a) Laplace: ΔP against 1/R, x in 1/µm.
+    let inv_um = |r: f64| 1e-6 / r;
+    let x_max = m
+        .drops
+        .iter()
+        .map(|d| inv_um(d.radius))
+        .fold(0.0_f64, f64::max)
+        * 1.15;
+    let mut a_series = vec![Series::markers(
+        "one drop (seed, radius): P_in - P_out, bar = 2 se",
+        m.drops.iter().map(|d| (inv_um(d.radius), d.dp)).collect(),
+        BLUE,
+    )];
+    for d in &m.drops {
+        a_series.push(bar(inv_um(d.radius), d.dp, 2.0 * d.dp_se, BLUE));
+    }
+    let line = |k: f64, c: f64| vec![(0.0, c), (x_max, c + k * x_max * 1e6)];
+    a_series.push(Series::line(
+        format!(
+            "fit: slope {:.4} +- {:.4} N/m, intercept {:.0} +- {:.0} Pa (95 %)",
+            fit.slope, fit.slope_ci95, fit.intercept, fit.intercept_ci95
+        ),
+        line(fit.slope, fit.intercept),
+        RED,
+    ));
+    a_series.push(Series::line(
+        format!("Kirkwood-Buff gamma / R ({kb_m:.4} N/m)"),
+        line(kb_m, 0.0),
+        GREEN,
+    ));
+    a_series.push(Series::line(
+        format!("input gamma / R ({g} N/m)"),
+        line(g, 0.0),
+        GREY,
+    ));
+    let mut a = Panel {
+        title: format!(
+            "(a) Laplace: free drops at {} well depths, correction {:.4}",
+            m.agitation, m.correction
+        ),
+        x_label: "1 / R, equimolar radius (1/um)".into(),
+        y_label: "P_in - P_out (Pa)".into(),
+        x_range: (0.0, x_max),
+        series: a_series,
+        ..Default::default()
+    };
+    a.fit_y(0.1);
+    // (b) The three measures side by side, with 95 % intervals.
+    let b_points = [
+        (1.0, kb_m, kb_ci, "Kirkwood-Buff slab"),
+        (2.0, fit.slope, fit.slope_ci95, "Laplace slope"),
+        (3.0, dn_m, dn_ci, "du Nouy ring"),
+    ];
+    let mut b_series = vec![Series::markers(
+        "mean, bar = 95 % interval (seeds; the fit's for Laplace)",
+        b_points.iter().map(|p| (p.0, p.1)).collect(),
+        BLUE,
+    )];
+    for p in &b_points {
+        b_series.push(bar(p.0, p.1, p.2, BLUE));
+    }
+    b_series.push(Series::markers(
+        "one seed",
+        kb.iter()
+            .map(|&v| (1.15, v))
+            .chain(m.du_nouy.iter().map(|&v| (3.15, v)))
+            .collect(),
+        ORANGE,
+    ));
+    b_series.push(Series::line(
+        format!("input gamma {g} N/m"),
+        vec![(0.5, g), (3.5, g)],
+        GREY,
+    ));
+    let mut b = Panel {
+        title: "(b) gamma by three measures at the growth state".into(),
+        x_label: "measure (1 Kirkwood-Buff, 2 Laplace, 3 du Nouy)".into(),
+        y_label: "surface tension gamma (N/m)".into(),
+        x_range: (0.5, 3.5),
+        series: b_series,
+        ..Default::default()
+    };
+    b.fit_y(0.15);
+    for p in &b_points {
+        b.notes.push((
+            p.0 - 0.3,
+            b.y_range.0 + 0.06 * (b.y_range.1 - b.y_range.0),
+            p.3.into(),
+        ));
+    }
+    // (c) The correction that makes γ_KB the input, against agitation.
+    let cal = calibration(ctx)?;
+    let corr_of = |c: f64, v: &[f64]| -> Vec<f64> { v.iter().map(|&k| c * g / k).collect() };
+    let mut c_series = Vec::new();
+    for (cutoff, color) in [(3.0, BLUE), (6.0, GREEN)] {
+        let pts: Vec<(f64, f64, f64)> = cal
+            .iter()
+            .filter(|r| r.1 == cutoff)
+            .map(|r| {
+                let (mean, ci) = mean_ci95(&corr_of(r.2, &r.3));
+                (r.0, mean, ci)
+            })
+            .collect();
+        if pts.is_empty() {
+            continue;
+        }
+        c_series.push(Series::markers(
+            format!("cutoff {cutoff} sigma, bar = 95 % interval over seeds"),
+            pts.iter().map(|p| (p.0, p.1)).collect(),
+            color,
+        ));
+        for p in &pts {
+            c_series.push(bar(p.0, p.1, p.2, color));
+        }
+    }
+    let (a_lo, a_hi) = cal
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(l, h), r| (l.min(r.0), h.max(r.0)));
+    c_series.push(Series::line(
+        format!("used by growth: {:.4}", m.correction),
+        vec![(a_lo - 0.1, m.correction), (a_hi + 0.1, m.correction)],
+        RED,
+    ));
+    c_series.push(Series::line(
+        "du Nouy calibration (0.7 well depths, 6 sigma): 0.6308",
+        vec![(a_lo - 0.1, 0.6308), (a_hi + 0.1, 0.6308)],
+        GREY,
+    ));
+    let mut c = Panel {
+        title: "(c) correction making the Kirkwood-Buff tension the input gamma".into(),
+        x_label: "agitation (mean kinetic energy per disk, well depths)".into(),
+        y_label: "correction (1)".into(),
+        x_range: (a_lo - 0.1, a_hi + 0.1),
+        series: c_series,
+        ..Default::default()
+    };
+    c.fit_y(0.15);
+    c.y_range.0 = 0.0;
+    // (d) The slab's pressure profile (mean over seeds).
+    let bins = m.slabs[0].profile.len();
+    let mean_col = |k: usize, col: usize| {
+        m.slabs.iter().map(|s| s.profile[k][col]).sum::<f64>() / m.slabs.len() as f64
+    };
+    let prof: Vec<[f64; 3]> = (0..bins)
+        .map(|k| {
+            [
+                m.slabs[0].profile[k][0] * 1e6,
+                mean_col(k, 1),
+                mean_col(k, 2),
+            ]
+        })
+        .collect();
+    let mut d = Panel {
+        title: "(d) pressure across the slab (mean of seeds): normal flat, tangential dips at the interfaces"
+            .into(),
+        x_label: "height from the band's centre y (um)".into(),
+        y_label: "pressure (Pa)".into(),
+        x_range: (prof[0][0], prof[bins - 1][0]),
+        series: vec![
+            Series::line("P_N = P_yy", prof.iter().map(|p| (p[0], p[1])).collect(), BLUE),
+            Series::line("P_T = P_xx", prof.iter().map(|p| (p[0], p[2])).collect(), RED),
+        ],
+        ..Default::default()
+    };
+    d.fit_y(0.1);
+    line_figure(&ctx.out, id, &[a, b, c, d])?;
+    // CSV: one row per measured value.
+    let f = |v: f64| {
+        if v.is_finite() {
+            format!("{v}")
+        } else {
+            String::new()
+        }
+    };
+    let row =
+        |what: &str, seed: Option<u64>, a: f64, cut: f64, corr: f64, r: f64, v: f64, e: f64| {
+            vec![
+                what.to_string(),
+                seed.map_or(String::new(), |s| s.to_string()),
+                f(a),
+                f(cut),
+                f(corr),
+                f(r),
+                f(v),
+                f(e),
+            ]
+        };
+    let (ag, cr) = (m.agitation, m.correction);
+    let mut rows = Vec::new();
+    for s in &m.slabs {
+        rows.push(row(
+            "kirkwood_buff_gamma_N_per_m",
+            Some(s.seed),
+            ag,
+            3.0,
+            cr,
+            f64::NAN,
+            s.gamma_kb,
+            s.gamma_kb_se,
+        ));
+    }
+    for dr in &m.drops {
+        rows.push(row(
+            "laplace_dp_Pa",
+            Some(dr.seed),
+            ag,
+            3.0,
+            cr,
+            dr.radius,
+            dr.dp,
+            dr.dp_se,
+        ));
+    }
+    for (k, v) in m.du_nouy.iter().enumerate() {
+        rows.push(row(
+            "du_nouy_gamma_N_per_m",
+            Some(k as u64 + 1),
+            ag,
+            3.0,
+            cr,
+            f64::NAN,
+            *v,
+            f64::NAN,
+        ));
+    }
+    rows.push(row(
+        "kirkwood_buff_mean_and_95pct",
+        None,
+        ag,
+        3.0,
+        cr,
+        f64::NAN,
+        kb_m,
+        kb_ci,
+    ));
+    rows.push(row(
+        "laplace_slope_and_95pct",
+        None,
+        ag,
+        3.0,
+        cr,
+        f64::NAN,
+        fit.slope,
+        fit.slope_ci95,
+    ));
+    rows.push(row(
+        "laplace_intercept_Pa_and_95pct",
+        None,
+        ag,
+        3.0,
+        cr,
+        f64::NAN,
+        fit.intercept,
+        fit.intercept_ci95,
+    ));
+    rows.push(row(
+        "du_nouy_mean_and_95pct",
+        None,
+        ag,
+        3.0,
+        cr,
+        f64::NAN,
+        dn_m,
+        dn_ci,
+    ));
+    for r in &cal {
+        for (k, v) in r.3.iter().enumerate() {
+            rows.push(row(
+                "calibration_kirkwood_buff_gamma_N_per_m",
+                Some(k as u64 + 1),
+                r.0,
+                r.1,
+                r.2,
+                f64::NAN,
+                *v,
+                f64::NAN,
+            ));
+        }
+        let (mean, ci) = mean_ci95(&corr_of(r.2, &r.3));
+        rows.push(row(
+            "calibration_correction_for_input_gamma_and_95pct",
+            None,
+            r.0,
+            r.1,
+            r.2,
+            f64::NAN,
+            mean,
+            ci,
+        ));
+    }
+    write_table(
+        &ctx.out,
+        id,
+        &[
+            "measure",
+            "seed",
+            "agitation_well_depths",
+            "cutoff_sigma",
+            "correction",
+            "radius_m",
+            "value",
+            "error_se_or_95pct",
+        ],
+        &rows,
+    )
+}

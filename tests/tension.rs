@@ -1,0 +1,94 @@
+//! Stage `tension` (issue 18, item 4): the Kirkwood–Buff slab and the
+//! Laplace drops of the hydrate fluid.
+//!
+//! Smoke scale (seconds): the measures are finite, a drop stays one round
+//! body, the flat slab is in mechanical balance (P_N in the interface
+//! zones equals the bulk's within three standard errors), and a rerun and
+//! a two-thread run give the same records bit for bit.
+//!
+//! Full scale (`cargo test --release --test tension -- --ignored`, about
+//! 30 minutes on two cores): the pipeline's state and seeds
+//! (`pipeline/tension.toml`), the Kirkwood–Buff γ within 10 % of the
+//! input γ after calibration, and the Laplace slope within 10 % of the
+//! Kirkwood–Buff γ.
+
+use clathrate::analysis::statistics::line_fit;
+use clathrate::experiments::tension::{measure_drop, measure_slab, TensionParams};
+use clathrate::pipeline::{PipelineSpec, Scale};
+use clathrate::registry::StageParams;
+
+fn smoke() -> TensionParams {
+    let mut p: TensionParams = serde_json::from_str("{}").unwrap();
+    p.slab_width = 24.0;
+    p.slab_thickness = 12.0;
+    p.equilibrate = 4000;
+    p.hold = 4000;
+    p.every = 20;
+    p.blocks = 4;
+    p
+}
+
+fn with_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(f)
+}
+
+#[test]
+fn the_smoke_slab_is_balanced_and_reruns_bit_for_bit() {
+    let p = smoke();
+    let (slab, _) = measure_slab(&p, 1).unwrap();
+    assert!(slab.gamma_kb.is_finite() && slab.gamma_kb_se > 0.0, "{slab:?}");
+    assert!(
+        slab.p_normal_interface_minus_bulk.abs() < 3.0 * slab.p_normal_interface_minus_bulk_se,
+        "P_N not flat: {} ± {} Pa",
+        slab.p_normal_interface_minus_bulk,
+        slab.p_normal_interface_minus_bulk_se
+    );
+    assert!(slab.rho_liquid > 10.0 * slab.rho_vapour, "{slab:?}");
+    let again = with_threads(2, || measure_slab(&p, 1).unwrap().0);
+    assert!(again == slab, "rerun on two threads differs");
+}
+
+#[test]
+fn a_smoke_drop_stays_one_round_body() {
+    let p = smoke();
+    let (d, _) = measure_drop(&p, 8.0, 1).unwrap();
+    assert!(d.body > 0.95 * d.disks as f64, "{d:?}");
+    assert!(d.aspect_ratio < 1.3, "{d:?}");
+    assert!(d.dp.is_finite() && d.dp_se > 0.0, "{d:?}");
+    // The equimolar radius is near the radius asked for (the lattice's
+    // spacing is close to the liquid's).
+    let r_set = 8.0 * p.r_max;
+    assert!((d.radius / r_set - 1.0).abs() < 0.15, "{d:?}");
+}
+
+#[test]
+#[ignore = "full scale, about 30 minutes: cargo test --release --test tension -- --ignored"]
+fn mechanical_tensions_agree_with_each_other_and_the_input_after_calibration() {
+    let spec = PipelineSpec::load(std::path::Path::new("pipeline/tension.toml"), Scale::Full, &[])
+        .unwrap();
+    let StageParams::Tension(p) = &spec.stages[0].params else {
+        panic!("tension.toml's first stage is not a tension stage");
+    };
+    let mut kb = Vec::new();
+    let mut pts = Vec::new();
+    for &seed in &p.seeds {
+        kb.push(measure_slab(p, seed).unwrap().0.gamma_kb);
+        for &r in &p.radii {
+            let d = measure_drop(p, r, seed).unwrap().0;
+            pts.push((1.0 / d.radius, d.dp));
+        }
+    }
+    let n = kb.len() as f64;
+    let kb_mean = kb.iter().sum::<f64>() / n;
+    let fit = line_fit(&pts).unwrap();
+    eprintln!(
+        "Kirkwood–Buff {kb_mean:.5}, Laplace slope {:.5} ± {:.5}, input {}",
+        fit.slope, fit.slope_ci95, p.gamma
+    );
+    assert!((kb_mean / p.gamma - 1.0).abs() < 0.10, "KB {kb_mean} vs input {}", p.gamma);
+    assert!((fit.slope / kb_mean - 1.0).abs() < 0.10, "Laplace {} vs KB {kb_mean}", fit.slope);
+}
