@@ -128,6 +128,28 @@ fn growth_adds_at_most_fract_of_the_separation_energy_per_step() {
     assert!(c.by_motion > c.by_energy);
 }
 
+/// The largest connected body of hydrate disks: its share of the disks
+/// and its aspect ratio √(λ_max / λ_min) of the second moments (the
+/// vapour a fluid drop holds around it is left out).
+fn body_shape(s: &Scene) -> (f64, f64) {
+    let kind = s.kind_with_role(Role::Hydrate).unwrap();
+    let phase = clathrate::experiments::phase::sample(&s.particles, kind);
+    let of = &phase.body;
+    let n = of.len() as f64;
+    let c = of
+        .iter()
+        .map(|&i| s.particles.pos[i])
+        .sum::<nalgebra::Vector2<f64>>()
+        / n;
+    let mut m2 = nalgebra::Matrix2::zeros();
+    for &i in of {
+        let e = s.particles.pos[i] - c;
+        m2 += e * e.transpose();
+    }
+    let eig = (m2 / n).symmetric_eigenvalues();
+    (phase.condensed_fraction, (eig.max() / eig.min()).sqrt())
+}
+
 #[test]
 fn a_free_cluster_grows_round_at_three_radii() {
     let (r_max, side) = (1e-6, 120e-6);
@@ -154,23 +176,29 @@ fn a_free_cluster_grows_round_at_three_radii() {
             .surface_tension(s.kind_with_role(Role::Hydrate).unwrap())
             .unwrap()
             .effective_gamma();
+        let (condensed, aspect) = body_shape(&s);
         report.push((
             radius,
             sh.disks,
-            sh.aspect_ratio,
-            sh.compactness,
+            condensed,
+            aspect,
             p_sum / n as f64 * r / g,
         ));
     }
-    eprintln!("R/r_max, disks, aspect ratio, compactness, P_in R / γ_eff: {report:?}");
-    for &(radius, _, aspect, compact, _) in &report {
-        // Bounds around the measured aspect ratios 1.31–1.43 and
-        // compactness 0.80 (seed 1): round and condensed, not a gas (0.7
-        // well depths of agitation gives compactness 0.01–0.06). The
-        // interior virial pressure P_in R / γ_eff printed above is not the
-        // Laplace value 1 (measured −0.2 … −0.34): see README, limitations.
-        assert!(aspect < 1.9, "R = {radius}: aspect ratio {aspect}");
-        assert!(compact > 0.6, "R = {radius}: compactness {compact}");
+    eprintln!(
+        "R/r_max, disks, share in the largest body, its aspect ratio, P_in R / γ_eff (old midpoint estimator): {report:?}"
+    );
+    for &(radius, _, condensed, aspect, _) in &report {
+        // At the grow stage's fluid state (0.4 well depths) a drop grown
+        // from one nucleus holds most of its disks and a vapour around it
+        // (measured: 0.75, 0.87, 0.89 of 69, 133, 293 disks in the body,
+        // aspect ratios 1.23, 1.24, 1.15); bounds around those. The
+        // Laplace pressure is measured by stage `tension` (README).
+        assert!(
+            condensed > 0.65,
+            "R = {radius}: share in the body {condensed}"
+        );
+        assert!(aspect < 1.5, "R = {radius}: aspect ratio {aspect}");
     }
 }
 
@@ -297,8 +325,9 @@ fn a_free_cluster_grows_polydisperse_with_its_splits_spread_over_time() {
         spread.4 * 10 >= spread.3 * 9,
         "splits spread over steps, {spread:?}"
     );
-    // The lock-step cluster is a hexagonal crystal; the polydisperse one
-    // has the order of the melting runs' drops (⟨|ψ₆|⟩ ≈ 0.5), not 1.
-    assert!(lock.5 > 0.85, "lock-step order {lock:?}");
-    assert!(spread.5 < 0.7, "polydisperse order {spread:?}");
+    // At the grow stage's 0.4 well depths the lock-step cluster of equal
+    // disks keeps hexatic order (measured ⟨|ψ₆|⟩ 0.79); the polydisperse
+    // one has the order of the melting runs' drops (0.58 here; ≈ 0.5).
+    assert!(lock.5 > 0.7, "lock-step order {lock:?}");
+    assert!(spread.5 < 0.65, "polydisperse order {spread:?}");
 }

@@ -86,7 +86,13 @@ fn region_averages_give_the_lattice_pressure_wherever_the_region_is_cut() {
     // 0.039, 0.015, 0.018, 0.003, 0.007 at most), and the sum of the
     // worst errors below the midpoint count's (measured 0.077 against
     // 0.19 compressed, 0.037 against 0.098 stretched).
-    let tolerance = [(2.0, 0.05), (3.0, 0.025), (4.5, 0.025), (6.0, 0.01), (8.0, 0.01)];
+    let tolerance = [
+        (2.0, 0.05),
+        (3.0, 0.025),
+        (4.5, 0.025),
+        (6.0, 0.01),
+        (8.0, 0.01),
+    ];
     for strain in [0.98, 1.02] {
         let s = strain * 2.0 * R;
         let (scene, c) = lattice(s, 40);
@@ -132,6 +138,9 @@ fn the_slab_profile_integrates_to_the_global_virial() {
     let total: nalgebra::Matrix2<f64> = t.iter().sum::<nalgebra::Matrix2<f64>>() * (width * h);
     let direct: nalgebra::Matrix2<f64> = pairs.iter().map(|p| p.virial()).sum();
     let scale = direct.norm();
-    assert!((total - direct).norm() < 1e-9 * scale, "{total} vs {direct}");
+    assert!(
+        (total - direct).norm() < 1e-9 * scale,
+        "{total} vs {direct}"
+    );
     let _ = c;
 }

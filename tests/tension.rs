@@ -40,7 +40,10 @@ fn with_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
 fn the_smoke_slab_is_balanced_and_reruns_bit_for_bit() {
     let p = smoke();
     let (slab, _) = measure_slab(&p, 1).unwrap();
-    assert!(slab.gamma_kb.is_finite() && slab.gamma_kb_se > 0.0, "{slab:?}");
+    assert!(
+        slab.gamma_kb.is_finite() && slab.gamma_kb_se > 0.0,
+        "{slab:?}"
+    );
     assert!(
         slab.p_normal_interface_minus_bulk.abs() < 3.0 * slab.p_normal_interface_minus_bulk_se,
         "P_N not flat: {} ± {} Pa",
@@ -68,8 +71,12 @@ fn a_smoke_drop_stays_one_round_body() {
 #[test]
 #[ignore = "full scale, about 30 minutes: cargo test --release --test tension -- --ignored"]
 fn mechanical_tensions_agree_with_each_other_and_the_input_after_calibration() {
-    let spec = PipelineSpec::load(std::path::Path::new("pipeline/tension.toml"), Scale::Full, &[])
-        .unwrap();
+    let spec = PipelineSpec::load(
+        std::path::Path::new("pipeline/tension.toml"),
+        Scale::Full,
+        &[],
+    )
+    .unwrap();
     let StageParams::Tension(p) = &spec.stages[0].params else {
         panic!("tension.toml's first stage is not a tension stage");
     };
@@ -89,6 +96,14 @@ fn mechanical_tensions_agree_with_each_other_and_the_input_after_calibration() {
         "Kirkwood–Buff {kb_mean:.5}, Laplace slope {:.5} ± {:.5}, input {}",
         fit.slope, fit.slope_ci95, p.gamma
     );
-    assert!((kb_mean / p.gamma - 1.0).abs() < 0.10, "KB {kb_mean} vs input {}", p.gamma);
-    assert!((fit.slope / kb_mean - 1.0).abs() < 0.10, "Laplace {} vs KB {kb_mean}", fit.slope);
+    assert!(
+        (kb_mean / p.gamma - 1.0).abs() < 0.10,
+        "KB {kb_mean} vs input {}",
+        p.gamma
+    );
+    assert!(
+        (fit.slope / kb_mean - 1.0).abs() < 0.10,
+        "Laplace {} vs KB {kb_mean}",
+        fit.slope
+    );
 }

@@ -277,7 +277,7 @@ pub fn gamma(ctx: &FigureContext, id: &str) -> Result<()> {
         })
         .collect();
     let mut d = Panel {
-        title: "(d) pressure across the slab (mean of seeds): normal flat, tangential dips at the interfaces"
+        title: "(d) pressure across the slab (mean of seeds): balance needs P_N flat; P_N - P_T in the interfaces is gamma"
             .into(),
         x_label: "height from the band's centre y (um)".into(),
         y_label: "pressure (Pa)".into(),
