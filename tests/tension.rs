@@ -7,10 +7,10 @@
 //! a two-thread run give the same records bit for bit.
 //!
 //! Full scale (`cargo test --release --test tension -- --ignored`, about
-//! 30 minutes on two cores): the pipeline's state and seeds
-//! (`pipeline/tension.toml`), the Kirkwood–Buff γ within 10 % of the
-//! input γ after calibration, and the Laplace slope within 10 % of the
-//! Kirkwood–Buff γ.
+//! 12 minutes): the pipeline's state and seeds (`pipeline/tension.toml`),
+//! the Kirkwood–Buff γ within 10 % of the input γ after calibration (it
+//! is: 1.04), and the Laplace slope within 10 % of the Kirkwood–Buff γ —
+//! which fails today (1.8 ×; the README says what was ruled out).
 
 use clathrate::analysis::statistics::line_fit;
 use clathrate::experiments::tension::{measure_drop, measure_slab, TensionParams};
@@ -69,7 +69,7 @@ fn a_smoke_drop_stays_one_round_body() {
 }
 
 #[test]
-#[ignore = "full scale, about 30 minutes: cargo test --release --test tension -- --ignored"]
+#[ignore = "full scale, about 12 minutes; fails today: the Laplace slope is 1.8 × the Kirkwood–Buff γ (README, Hydrate surface tension)"]
 fn mechanical_tensions_agree_with_each_other_and_the_input_after_calibration() {
     let spec = PipelineSpec::load(
         std::path::Path::new("pipeline/tension.toml"),

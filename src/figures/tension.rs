@@ -53,24 +53,31 @@ pub struct Measures {
     pub agitation: f64,
     pub slabs: Vec<SlabResult>,
     pub drops: Vec<DropResult>,
-    pub du_nouy: Vec<f64>,
+    pub du_nouy: Vec<(f64, f64)>,
     pub fit: LineFit,
 }
 
-fn du_nouy_seeds(ctx: &FigureContext, stages: &[StageResult]) -> Result<Vec<f64>> {
+/// Per seed: the ring's γ from the attractive force (the thesis' and the
+/// du Noüy calibration's measure) and from the total force (with the
+/// overlap springs), hold-phase means.
+fn du_nouy_seeds(ctx: &FigureContext, stages: &[StageResult]) -> Result<Vec<(f64, f64)>> {
     let mut out = Vec::new();
     for s in stages {
         let recs: Vec<ProbeLayers> = read_records(&ctx.cache().telemetry(&s.id)?, DU_NOUY_TOPIC)?;
         let bottom = param(ctx, &s.id, "DuNouy", "bottom_layers").unwrap_or(0.0) as usize;
-        let g: Vec<f64> = recs
+        let hold: Vec<(f64, f64)> = recs
             .iter()
             .filter(|r| r.phase == "hold")
-            .map(|r| r.surface_energy(bottom).0)
+            .map(|r| r.surface_energy(bottom))
             .collect();
-        if g.is_empty() {
+        if hold.is_empty() {
             bail!("du Noüy stage {}: no hold phase recorded", s.label);
         }
-        out.push(mean_sd(&g).0);
+        let n = hold.len() as f64;
+        out.push((
+            hold.iter().map(|h| h.0).sum::<f64>() / n,
+            hold.iter().map(|h| h.1).sum::<f64>() / n,
+        ));
     }
     Ok(out)
 }
@@ -97,8 +104,11 @@ pub fn measures(ctx: &FigureContext) -> Result<Measures> {
     })
 }
 
-/// (agitation, cutoff, correction used, γ_KB values) per calibration stage.
-fn calibration(ctx: &FigureContext) -> Result<Vec<(f64, f64, f64, Vec<f64>)>> {
+/// One calibration stage: (agitation, cutoff, correction used, γ_KB per seed).
+type CalibrationStage = (f64, f64, f64, Vec<f64>);
+
+/// Every stage of the calibration pipeline.
+fn calibration(ctx: &FigureContext) -> Result<Vec<CalibrationStage>> {
     let mut out = Vec::new();
     for s in ctx.pipeline(CALIBRATION)? {
         let slabs: Vec<SlabResult> = read_records(&ctx.cache().telemetry(&s.id)?, SLAB_TOPIC)?;
@@ -122,7 +132,10 @@ pub fn gamma(ctx: &FigureContext, id: &str) -> Result<()> {
     let g = m.gamma_input;
     let kb: Vec<f64> = m.slabs.iter().map(|s| s.gamma_kb).collect();
     let (kb_m, kb_ci) = mean_ci95(&kb);
-    let (dn_m, dn_ci) = mean_ci95(&m.du_nouy);
+    let dn_attr: Vec<f64> = m.du_nouy.iter().map(|d| d.0).collect();
+    let dn_total: Vec<f64> = m.du_nouy.iter().map(|d| d.1).collect();
+    let (dn_m, dn_ci) = mean_ci95(&dn_attr);
+    let (dt_m, dt_ci) = mean_ci95(&dn_total);
     let fit = &m.fit;
     // (a) Laplace: ΔP against 1/R, x in 1/µm.
     let inv_um = |r: f64| 1e-6 / r;
@@ -175,7 +188,8 @@ pub fn gamma(ctx: &FigureContext, id: &str) -> Result<()> {
     let b_points = [
         (1.0, kb_m, kb_ci, "Kirkwood-Buff slab"),
         (2.0, fit.slope, fit.slope_ci95, "Laplace slope"),
-        (3.0, dn_m, dn_ci, "du Nouy ring"),
+        (3.0, dn_m, dn_ci, "du Nouy, attractive"),
+        (4.0, dt_m, dt_ci, "du Nouy, total"),
     ];
     let mut b_series = vec![Series::markers(
         "mean, bar = 95 % interval (seeds; the fit's for Laplace)",
@@ -189,20 +203,21 @@ pub fn gamma(ctx: &FigureContext, id: &str) -> Result<()> {
         "one seed",
         kb.iter()
             .map(|&v| (1.15, v))
-            .chain(m.du_nouy.iter().map(|&v| (3.15, v)))
+            .chain(dn_attr.iter().map(|&v| (3.15, v)))
+            .chain(dn_total.iter().map(|&v| (4.15, v)))
             .collect(),
         ORANGE,
     ));
     b_series.push(Series::line(
         format!("input gamma {g} N/m"),
-        vec![(0.5, g), (3.5, g)],
+        vec![(0.5, g), (4.5, g)],
         GREY,
     ));
     let mut b = Panel {
         title: "(b) gamma by three measures at the growth state".into(),
-        x_label: "measure (1 Kirkwood-Buff, 2 Laplace, 3 du Nouy)".into(),
+        x_label: "measure (1 Kirkwood-Buff, 2 Laplace, 3 du Nouy attractive force, 4 du Nouy total force)".into(),
         y_label: "surface tension gamma (N/m)".into(),
-        x_range: (0.5, 3.5),
+        x_range: (0.5, 4.5),
         series: b_series,
         ..Default::default()
     };
@@ -338,16 +353,13 @@ pub fn gamma(ctx: &FigureContext, id: &str) -> Result<()> {
         ));
     }
     for (k, v) in m.du_nouy.iter().enumerate() {
-        rows.push(row(
-            "du_nouy_gamma_N_per_m",
-            Some(k as u64 + 1),
-            ag,
-            3.0,
-            cr,
-            f64::NAN,
-            *v,
-            f64::NAN,
-        ));
+        for (what, value) in [
+            ("du_nouy_attractive_gamma_N_per_m", v.0),
+            ("du_nouy_total_gamma_N_per_m", v.1),
+        ] {
+            let seed = Some(k as u64 + 1);
+            rows.push(row(what, seed, ag, 3.0, cr, f64::NAN, value, f64::NAN));
+        }
     }
     rows.push(row(
         "kirkwood_buff_mean_and_95pct",
@@ -380,7 +392,7 @@ pub fn gamma(ctx: &FigureContext, id: &str) -> Result<()> {
         fit.intercept_ci95,
     ));
     rows.push(row(
-        "du_nouy_mean_and_95pct",
+        "du_nouy_attractive_mean_and_95pct",
         None,
         ag,
         3.0,
@@ -388,6 +400,16 @@ pub fn gamma(ctx: &FigureContext, id: &str) -> Result<()> {
         f64::NAN,
         dn_m,
         dn_ci,
+    ));
+    rows.push(row(
+        "du_nouy_total_mean_and_95pct",
+        None,
+        ag,
+        3.0,
+        cr,
+        f64::NAN,
+        dt_m,
+        dt_ci,
     ));
     for r in &cal {
         for (k, v) in r.3.iter().enumerate() {
