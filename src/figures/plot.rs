@@ -227,10 +227,15 @@ where
 }
 
 /// A tick label without trailing zeros ("0.5", "2", "1.5e7"): four
-/// significant digits at most, scientific beyond 10⁵ or below 10⁻³.
+/// significant digits at most, scientific beyond 10⁵ or below 10⁻³. A
+/// value below 1e-15 in size is the rounding residue of a zero tick
+/// (no axis here has units that small) and reads "0".
 pub fn tidy(v: f64) -> String {
-    if v == 0.0 || !v.is_finite() {
-        return if v == 0.0 { "0".into() } else { format!("{v}") };
+    if v.abs() < 1e-15 {
+        return "0".into();
+    }
+    if !v.is_finite() {
+        return format!("{v}");
     }
     let trim = |s: String| -> String {
         if s.contains('.') {
@@ -389,6 +394,7 @@ mod tests {
     #[test]
     fn tick_labels_have_no_trailing_zeros() {
         assert_eq!(tidy(2.0), "2");
+        assert_eq!(tidy(-1.388e-17), "0");
         assert_eq!(tidy(0.5), "0.5");
         assert_eq!(tidy(100000.0), "1e5");
         assert_eq!(tidy(1e7), "1e7");

@@ -186,10 +186,10 @@ pub fn gamma(ctx: &FigureContext, id: &str) -> Result<()> {
     a.fit_y(0.1);
     // (b) The three measures side by side, with 95 % intervals.
     let b_points = [
-        (1.0, kb_m, kb_ci, "Kirkwood-Buff slab"),
-        (2.0, fit.slope, fit.slope_ci95, "Laplace slope"),
-        (3.0, dn_m, dn_ci, "du Nouy, attractive"),
-        (4.0, dt_m, dt_ci, "du Nouy, total"),
+        (1.0, kb_m, kb_ci),
+        (2.0, fit.slope, fit.slope_ci95),
+        (3.0, dn_m, dn_ci),
+        (4.0, dt_m, dt_ci),
     ];
     let mut b_series = vec![Series::markers(
         "mean, bar = 95 % interval (seeds; the fit's for Laplace)",
@@ -222,23 +222,20 @@ pub fn gamma(ctx: &FigureContext, id: &str) -> Result<()> {
         ..Default::default()
     };
     b.fit_y(0.15);
-    for p in &b_points {
-        b.notes.push((
-            p.0 - 0.3,
-            b.y_range.0 + 0.06 * (b.y_range.1 - b.y_range.0),
-            p.3.into(),
-        ));
-    }
     // (c) The correction that makes γ_KB the input, against agitation.
     let cal = calibration(ctx)?;
-    let corr_of = |c: f64, v: &[f64]| -> Vec<f64> { v.iter().map(|&k| c * g / k).collect() };
+    // The correction c · γ / ⟨γ_KB⟩, its 95 % interval from the mean's.
+    let corr_of = |c: f64, v: &[f64]| -> (f64, f64) {
+        let (m, ci) = mean_ci95(v);
+        (c * g / m, c * g / m * ci / m)
+    };
     let mut c_series = Vec::new();
     for (cutoff, color) in [(3.0, BLUE), (6.0, GREEN)] {
         let pts: Vec<(f64, f64, f64)> = cal
             .iter()
             .filter(|r| r.1 == cutoff)
             .map(|r| {
-                let (mean, ci) = mean_ci95(&corr_of(r.2, &r.3));
+                let (mean, ci) = corr_of(r.2, &r.3);
                 (r.0, mean, ci)
             })
             .collect();
@@ -292,14 +289,21 @@ pub fn gamma(ctx: &FigureContext, id: &str) -> Result<()> {
         })
         .collect();
     let mut d = Panel {
-        title: "(d) pressure across the slab (mean of seeds): balance needs P_N flat; P_N - P_T in the interfaces is gamma"
-            .into(),
+        title: "(d) pressure across the slab, mean of seeds (balance: P_N flat)".into(),
         x_label: "height from the band's centre y (um)".into(),
         y_label: "pressure (Pa)".into(),
         x_range: (prof[0][0], prof[bins - 1][0]),
         series: vec![
-            Series::line("P_N = P_yy", prof.iter().map(|p| (p[0], p[1])).collect(), BLUE),
-            Series::line("P_T = P_xx", prof.iter().map(|p| (p[0], p[2])).collect(), RED),
+            Series::line(
+                "P_N = P_yy",
+                prof.iter().map(|p| (p[0], p[1])).collect(),
+                BLUE,
+            ),
+            Series::line(
+                "P_T = P_xx",
+                prof.iter().map(|p| (p[0], p[2])).collect(),
+                RED,
+            ),
         ],
         ..Default::default()
     };
@@ -424,7 +428,7 @@ pub fn gamma(ctx: &FigureContext, id: &str) -> Result<()> {
                 f64::NAN,
             ));
         }
-        let (mean, ci) = mean_ci95(&corr_of(r.2, &r.3));
+        let (mean, ci) = corr_of(r.2, &r.3);
         rows.push(row(
             "calibration_correction_for_input_gamma_and_95pct",
             None,
