@@ -7,7 +7,6 @@ use clathrate::experiments::phase::sample;
 use clathrate::experiments::pressure_tensor::{in_ring, mean_velocity, mie_pairs, pressure};
 use clathrate::experiments::tension::{drop, TensionParams};
 use clathrate::model::KindId;
-use nalgebra::Vector2;
 
 fn main() -> anyhow::Result<()> {
     let a: Vec<String> = std::env::args().collect();
@@ -26,12 +25,9 @@ fn main() -> anyhow::Result<()> {
     for k in 0..(20_000 + hold) {
         step(&mut s, &mut ws, dt)?;
         if k >= 20_000 && k % 20 == 0 {
-            let body = sample(&s.particles, KindId(0)).body;
-            let c = body
-                .iter()
-                .map(|&i| s.particles.pos[i])
-                .sum::<Vector2<f64>>()
-                / body.len() as f64;
+            let phase = sample(&s.particles, KindId(0));
+            let c = phase.moments(&s.particles).0;
+            let body = phase.body;
             let u = mean_velocity(&s, &body);
             let pairs = mie_pairs(&s, KindId(0)).unwrap();
             for (j, &e) in edges.iter().enumerate().skip(1) {

@@ -81,12 +81,9 @@ fn main() -> anyhow::Result<()> {
         for k in 0..40_000 {
             step(&mut s, &mut ws, dt)?;
             if k >= 20_000 && k % 100 == 0 {
-                let body = sample(&s.particles, KindId(0)).body;
-                let c = body
-                    .iter()
-                    .map(|&i| s.particles.pos[i])
-                    .sum::<Vector2<f64>>()
-                    / body.len() as f64;
+                let phase = sample(&s.particles, KindId(0));
+                let c = phase.moments(&s.particles).0;
+                let body = phase.body;
                 let u = mean_velocity(&s, &body);
                 let r = r_set * p.r_max;
                 let pos = s.particles.pos.clone();

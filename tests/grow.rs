@@ -134,19 +134,7 @@ fn growth_adds_at_most_fract_of_the_separation_energy_per_step() {
 fn body_shape(s: &Scene) -> (f64, f64) {
     let kind = s.kind_with_role(Role::Hydrate).unwrap();
     let phase = clathrate::experiments::phase::sample(&s.particles, kind);
-    let of = &phase.body;
-    let n = of.len() as f64;
-    let c = of
-        .iter()
-        .map(|&i| s.particles.pos[i])
-        .sum::<nalgebra::Vector2<f64>>()
-        / n;
-    let mut m2 = nalgebra::Matrix2::zeros();
-    for &i in of {
-        let e = s.particles.pos[i] - c;
-        m2 += e * e.transpose();
-    }
-    let eig = (m2 / n).symmetric_eigenvalues();
+    let eig = phase.moments(&s.particles).1.symmetric_eigenvalues();
     (phase.condensed_fraction, (eig.max() / eig.min()).sqrt())
 }
 

@@ -81,3 +81,25 @@ impl HydrateLaw {
         Ok(s)
     }
 }
+
+/// `law()` for a parameter struct with the hydrate's seven fields (the
+/// experiments' params keep them flat, as the grow stage's do).
+macro_rules! hydrate_law_of {
+    ($params:ty) => {
+        impl $params {
+            /// The hydrate these parameters describe.
+            pub fn law(&self) -> $crate::experiments::hydrate_box::HydrateLaw {
+                $crate::experiments::hydrate_box::HydrateLaw {
+                    gamma: self.gamma,
+                    correction: self.correction,
+                    cutoff: self.cutoff,
+                    r_max: self.r_max,
+                    kick_probability: self.kick_probability,
+                    damping: self.damping,
+                    density: self.density,
+                }
+            }
+        }
+    };
+}
+pub(crate) use hydrate_law_of;

@@ -18,7 +18,7 @@
 //! rattle) and stay condensed (condensed fraction ≥ 0.9): the window the
 //! figure `x-hydrate-melting` marks.
 
-use super::hydrate_box::HydrateLaw;
+use super::hydrate_box::hydrate_law_of;
 use super::phase::{msd, sample, slope};
 use crate::budget::{Budgeted, Need};
 use crate::check;
@@ -150,19 +150,6 @@ impl MeltingParams {
         }
         check::positive("density", self.density)
     }
-
-    /// The hydrate these parameters describe.
-    pub fn law(&self) -> HydrateLaw {
-        HydrateLaw {
-            gamma: self.gamma,
-            correction: self.correction,
-            cutoff: self.cutoff,
-            r_max: self.r_max,
-            kick_probability: self.kick_probability,
-            damping: self.damping,
-            density: self.density,
-        }
-    }
 }
 
 /// The block of disks at agitation `a` for `seed`, at rest.
@@ -256,5 +243,7 @@ impl Budgeted for MeltingParams {
         )
     }
 }
+
+hydrate_law_of!(MeltingParams);
 
 impl crate::model::integration::StageKnobs for MeltingParams {}

@@ -80,6 +80,21 @@ pub struct PhaseSample {
     pub interior: usize,
 }
 
+impl PhaseSample {
+    /// The body's centre (mean position of its disks) and the mean second
+    /// moment of its disks about it, m² (for its size and roundness).
+    pub fn moments(&self, p: &Particles) -> (Vector2<f64>, nalgebra::Matrix2<f64>) {
+        let n = self.body.len() as f64;
+        let c = self.body.iter().map(|&i| p.pos[i]).sum::<Vector2<f64>>() / n;
+        let mut m2 = nalgebra::Matrix2::zeros();
+        for &i in &self.body {
+            let e = p.pos[i] - c;
+            m2 += e * e.transpose();
+        }
+        (c, m2 / n)
+    }
+}
+
 pub fn sample(p: &Particles, kind: KindId) -> PhaseSample {
     let members: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] == kind).collect();
     if members.is_empty() {

@@ -26,7 +26,7 @@
 //!   over a ring in the vapour, R the equimolar radius √(N / π ρ_in);
 //!   ΔP = γ / R, so the slope of ΔP against 1/R over the radii is γ.
 
-use super::hydrate_box::HydrateLaw;
+use super::hydrate_box::hydrate_law_of;
 use super::phase::sample;
 use super::pressure_tensor::{in_ring, mean_velocity, mie_pairs, pressure, profile_y};
 use crate::budget::{Budgeted, Need};
@@ -181,19 +181,6 @@ impl TensionParams {
             );
         }
         check::in_range("bin", self.bin, 0.05, 10.0)
-    }
-
-    /// The hydrate these parameters describe.
-    pub fn law(&self) -> HydrateLaw {
-        HydrateLaw {
-            gamma: self.gamma,
-            correction: self.correction,
-            cutoff: self.cutoff,
-            r_max: self.r_max,
-            kick_probability: self.kick_probability,
-            damping: self.damping,
-            density: self.density,
-        }
     }
 }
 
@@ -469,13 +456,7 @@ pub fn measure_drop(p: &TensionParams, radius_set: f64, seed: u64) -> Result<(Dr
         let phase = sample(&s.particles, KindId(0));
         let of = &phase.body;
         let nb = of.len() as f64;
-        let c = of.iter().map(|&i| s.particles.pos[i]).sum::<Vector2<f64>>() / nb;
-        let mut m2 = Matrix2::zeros();
-        for &i in of {
-            let e = s.particles.pos[i] - c;
-            m2 += e * e.transpose();
-        }
-        m2 /= nb;
+        let (c, m2) = phase.moments(&s.particles);
         // A uniform disk of radius R has a radius of gyration R / √2.
         let r_est = (2.0 * m2.trace()).sqrt();
         let eig = m2.symmetric_eigenvalues();
@@ -562,5 +543,7 @@ impl Budgeted for TensionParams {
         )
     }
 }
+
+hydrate_law_of!(TensionParams);
 
 impl crate::model::integration::StageKnobs for TensionParams {}
