@@ -71,6 +71,7 @@ fn main() -> anyhow::Result<()> {
             disks,
             dashed: vec![],
             segments: vec![],
+            key: vec![],
         };
         scene_figure(std::path::Path::new(out), &a[2][..12], 700, &plot)?;
     }

@@ -15,9 +15,10 @@ use crate::experiments::shells::{self, ShellsParams};
 use crate::experiments::tension::{self, TensionParams};
 use crate::model::integration::{Integration, StageKnobs};
 use crate::model::Scene;
-use crate::stages::{bond, compress, cycle, grow, plates, prepare, shear};
+use crate::stages::{bond, compress, cycle, grow, plates, prepare, scale, shear};
 use crate::stages::{
-    BondParams, CompressParams, CycleParams, GrowParams, PlatesParams, PrepareParams, ShearParams,
+    BondParams, CompressParams, CycleParams, GrowParams, PlatesParams, PrepareParams, ScaleParams,
+    ShearParams,
 };
 use crate::telemetry::TelemetryWriter;
 use anyhow::{bail, Result};
@@ -146,6 +147,7 @@ registry! {
     Prepare(PrepareParams) = "prepare", input: false, run: |p, _, _, t| prepare::run(p, t);
     Plates(PlatesParams) = "plates", input: true, run: |p, s, _, t| plates::run(input(s, "plates")?, p, t);
     Compress(CompressParams) = "compress", input: true, run: |p, s, base, t| compress::run(input(s, "compress")?, input(base, "compress")?, p, t);
+    Scale(ScaleParams) = "scale", input: true, run: |p, s, _, t| scale::run(input(s, "scale")?, p, t);
     Bond(BondParams) = "bond", input: true, run: |p, s, _, t| bond::run(input(s, "bond")?, p, t);
     Grow(GrowParams) = "grow", input: true, run: |p, s, _, t| grow::run(input(s, "grow")?, p, t);
     Cycle(CycleParams) = "cycle", input: true, run: |p, s, _, t| cycle::run(input(s, "cycle")?, p, t);

@@ -21,7 +21,11 @@
 //! growth-study pipelines set `rate_dispersion = 0` — lock-step, as their
 //! committed figures were made — and every stored line is unchanged, so
 //! the refactor of the growth fix moved nothing else (with the default,
-//! every grow stage and the stages after it differ, on purpose).
+//! every grow stage and the stages after it differ, on purpose). Then
+//! `pore_growth` itself moved to the fluid hydrate and the thesis' grain
+//! stiffness (issue 18 item 5: 3.8e10 N/m, a `scale` stage, the grow
+//! defaults), so its lines were blessed anew; its `scale` line (factor 1)
+//! equals its `compress` line, and every other pipeline's is unchanged.
 
 mod common;
 

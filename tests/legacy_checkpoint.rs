@@ -4,7 +4,9 @@
 //! code, and the smoke `pore_growth` grow stage (agitated hydrate, two
 //! servo walls) written by the format-2 code — decode through the legacy
 //! reader to exactly the simulated state the golden digests of those
-//! stages record, and `inspect` and `diff` work across the formats; so
+//! stages recorded (the `pore_growth` pipeline has since moved to the fluid
+//! hydrate: its state then is remade from the pipeline as it was,
+//! `tests/fixtures/pore_growth_lockstep.toml`), and `inspect` and `diff` work across the formats; so
 //! does a format-3 checkpoint (before kinds were data).
 
 mod common;
@@ -144,8 +146,8 @@ fn a_format_2_checkpoint_reads_to_the_same_state_with_its_fixes_and_continues_al
     // format-4 checkpoint), with the same kinds and laws; both continue
     // bit-identically.
     let dir = tempfile::tempdir().unwrap();
-    let path = common::root().join("pipeline/pore_growth.toml");
-    let r = common::run(&path, dir.path(), None, &["grow.rate_dispersion=0"], None);
+    let path = common::root().join("tests/fixtures/pore_growth_lockstep.toml");
+    let r = common::run(&path, dir.path(), None, &[], None);
     let now = common::load(dir.path(), &r[2].id);
     same_and_continues_alike(s, &now);
 

@@ -292,6 +292,7 @@ pub fn close_packed_separation(ctx: &FigureContext, id: &str) -> Result<()> {
         disks,
         dashed: vec![],
         segments,
+        key: Vec::new(),
     };
     scene_figure(&ctx.out, id, 900, &plot)?;
     write_csv(&ctx.out, id, &["x_m", "y_m", "r_m"], &rows)
@@ -324,6 +325,7 @@ pub fn splitting(ctx: &FigureContext, id: &str) -> Result<()> {
         disks,
         dashed: vec![],
         segments: vec![],
+        key: Vec::new(),
     };
     scene_figure(&ctx.out, &format!("{id}a"), 600, &plot)?;
     // (b) area-fill ratio (1 − n ρ²) and radius ratio vs number of children.

@@ -148,6 +148,7 @@ pub fn shear_calibration(ctx: &FigureContext, id: &str) -> Result<()> {
         disks: disks_of(p, |i| body_colour(p.clump[i], 0.5)),
         dashed: vec![],
         segments,
+        key: Vec::new(),
     };
     scene_figure(&ctx.out, &format!("{id}a"), 900, &plot)?;
 

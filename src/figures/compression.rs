@@ -107,6 +107,7 @@ pub fn sample(ctx: &FigureContext, id: &str) -> Result<()> {
                 }
             })
             .collect(),
+        key: Vec::new(),
     };
     scene_figure(&ctx.out, id, if p.len() > 2000 { 1400 } else { 800 }, &plot)?;
     let rows: Vec<Vec<f64>> = (0..p.len())

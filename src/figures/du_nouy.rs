@@ -70,6 +70,7 @@ pub fn setup(ctx: &FigureContext, id: &str) -> Result<()> {
         disks,
         dashed: vec![],
         segments: vec![],
+        key: Vec::new(),
     };
     scene_figure(&ctx.out, id, 900, &plot)?;
     let rows: Vec<Vec<f64>> = (0..p.len())

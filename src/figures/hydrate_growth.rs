@@ -3,31 +3,47 @@
 //! whole samples at one scale bar and pore details) and p1-f4 / p1-f5
 //! (coarse and 5× finer, force directions in the hydrate disks).
 //!
-//! The finer samples are the same pipeline with every length of `prepare`
-//! scaled (same seed: the same relative geometry) and the area rate scaled
-//! inversely (the time step shrinks with the size, so the same number of
-//! steps grows the same relative hydrate area). The measures, per sample,
-//! in the CSV: the hydrate cluster's compactness C = A / (2π R_g²) (1 for a
+//! The finer samples are the same compressed packing scaled (stage
+//! `scale`: the very pores, not a packing redrawn at another size) and
+//! the area rate scaled by factor^-1.5 (the hydrate's time step goes with
+//! σ^1.5, so every size takes the same number of steps to grow the same
+//! relative hydrate area). Every figure runs [`SEEDS`] (packing and growth
+//! draws): the panels show the first, the CSV has every sample and the
+//! paired differences finer − coarser with their 95 % intervals. The
+//! measures: the hydrate body's compactness C = A / (2π R_g²) (1 for a
 //! round body, lower when it reaches into pore corners), its aspect ratio,
-//! and the mean displacement of the grains within two mean grain diameters
-//! of the nucleus during growth, in grain radii.
+//! and the mean (outward) displacement of the grains within two mean grain
+//! diameters of the nucleus during growth, in grain radii.
 
 use super::compression::SEDIMENT;
-use super::plot::write_csv;
+use super::plot::write_table;
 use super::scene_plot::{disks_of, scene_figure, ScenePlot, Segment};
 use super::shells::HYDRATE;
 use super::FigureContext;
 use crate::analysis::hydrate_shape::{cluster_shape, grain_motion, ClusterShape, GrainMotion};
+use crate::analysis::statistics::{mean_sd, t_quantile};
 use crate::engine::{step, time_step, Workspace};
+use crate::experiments::pressure_tensor::mie_pairs;
 use crate::model::walls::{BOTTOM, LEFT, RIGHT, TOP};
 use crate::model::{Role, Scene};
-use crate::pipeline::PipelineSpec;
+use crate::pipeline::{PipelineSpec, Scale};
 use crate::registry::StageParams;
 use anyhow::{bail, Context, Result};
 use nalgebra::Vector2;
 use plotters::style::{RGBColor, BLACK};
 
 const PIPELINE: &str = "pore_growth.toml";
+
+/// Packing and growth seeds of every pore-growth figure; the panels show
+/// the first. Smoke scale runs the first two (a paired interval still).
+pub const SEEDS: [u64; 5] = [1, 2, 3, 4, 5];
+
+fn seeds(ctx: &FigureContext) -> &'static [u64] {
+    match ctx.scale {
+        Scale::Full => &SEEDS,
+        Scale::Smoke => &SEEDS[..2],
+    }
+}
 
 /// A grown sample: the grown state and its measures.
 pub struct Grown {
@@ -39,10 +55,6 @@ pub struct Grown {
     pub motion: GrainMotion,
     /// Mean grain radius, m.
     pub r_mean: f64,
-}
-
-fn grown(ctx: &FigureContext, factor: f64) -> Result<Grown> {
-    grown_with(ctx, factor, None)
 }
 
 /// Run (or reuse) the pipeline with every length scaled by `factor`, and
@@ -57,28 +69,32 @@ pub fn grown_with(ctx: &FigureContext, factor: f64, seed: Option<u64>) -> Result
             }
         }
     }
-    for s in &spec.stages {
-        match &s.params {
-            StageParams::Prepare(p) if factor != 1.0 => {
-                for (k, v) in [
-                    ("width", p.width),
-                    ("height", p.height),
-                    ("r_min", p.r_min),
-                    ("r_max", p.r_max),
-                ] {
-                    sets.push(format!("{}.{k}={:e}", s.label, v * factor));
-                }
+    if !spec
+        .stages
+        .iter()
+        .any(|s| matches!(s.params, StageParams::Scale(_)))
+    {
+        bail!("{PIPELINE} has no `scale` stage: the finer samples are its packing scaled");
+    }
+    if factor != 1.0 {
+        for s in &spec.stages {
+            match &s.params {
+                StageParams::Scale(_) => sets.push(format!("{}.factor={factor:e}", s.label)),
+                StageParams::Grow(g) => sets.push(format!(
+                    "{}.area_rate={:e}",
+                    s.label,
+                    g.area_rate * factor.powf(-1.5)
+                )),
+                _ => {}
             }
-            StageParams::Grow(g) if factor != 1.0 => {
-                sets.push(format!("{}.area_rate={:e}", s.label, g.area_rate / factor));
-            }
-            _ => {}
         }
     }
     let results = ctx.pipeline_with(PIPELINE, &sets)?;
     let cache = ctx.cache();
+    // The grains' reference positions: the packing as growth found it
+    // (after `scale`, at this sample's size).
     let before = cache
-        .load(&FigureContext::stage_id(&results, "compress")?)?
+        .load(&FigureContext::stage_id(&results, "scale")?)?
         .scene;
     let gid = FigureContext::stage_id(&results, "grow")?;
     let after = cache.load(&gid)?.scene;
@@ -111,25 +127,184 @@ pub fn grown_with(ctx: &FigureContext, factor: f64, seed: Option<u64>) -> Result
     })
 }
 
-/// Net force on every particle of the grown state (contacts, Mie), from one
-/// force evaluation of a copy — the forces the checkpoint's state exerts.
-fn forces(s: &Scene) -> Result<Vec<Vector2<f64>>> {
+/// The hydrate's own ("applied", thesis p1 f4) force on each hydrate disk:
+/// the sum of its Mie 7-6 pair forces (attraction and the overlap spring)
+/// in the grown state. Zero for a disk of another kind.
+fn hydrate_forces(s: &Scene) -> Result<Vec<Vector2<f64>>> {
+    let p = &s.particles;
+    let kind = (0..p.len())
+        .find(|&i| s.role_of(i) == Role::Hydrate)
+        .map(|i| p.kind[i])
+        .context("no hydrate disk")?;
+    let pairs = mie_pairs(s, kind).context("the hydrate kind has no Mie law with a cutoff")?;
+    let mut f = vec![Vector2::zeros(); p.len()];
+    for t in pairs {
+        // f > 0 repulsive: a is pushed away from b.
+        let u = t.d / t.d.norm() * t.f;
+        f[t.a] -= u;
+        f[t.b] += u;
+    }
+    Ok(f)
+}
+
+/// A colour key: swatch and label per entry.
+type Key = Vec<(RGBColor, String)>;
+
+/// Steps the force field is averaged over.
+const FORCE_STEPS: usize = 5000;
+
+/// Arrow colours by the cell force's magnitude, weakest first.
+const ARROW: [RGBColor; 3] = [
+    RGBColor(255, 236, 110),
+    RGBColor(255, 150, 30),
+    RGBColor(215, 20, 20),
+];
+
+/// The hydrate's own force summed over the disks in each cell of a
+/// `cells` × `cells` grid over `bounds` (time mean), as arrows of one
+/// length (direction) and a colour by magnitude (three bins up to the
+/// largest cell), with the key. In a fluid at rest a cell's mean is the
+/// push of the rest of the body on it: zero in the bulk, outward where
+/// the body presses on what holds it (grains), inward where it pulls.
+fn force_arrows(
+    s: &Scene,
+    bounds: (f64, f64, f64, f64),
+    cells: usize,
+) -> Result<(Vec<Segment>, Key)> {
+    let (x0, y0) = (bounds.0, bounds.2);
+    let h = (bounds.1 - bounds.0) / cells as f64;
+    let mut sum = vec![Vector2::zeros(); cells * cells];
+    let mut any = vec![false; cells * cells];
+    // The mean over the next FORCE_STEPS steps of a copy (the agitated
+    // disks' forces fluctuate from step to step): Eulerian cell sums.
     let mut copy = s.clone();
     let dt = time_step(&copy).context("no free particle")?;
     let mut ws = Workspace::default();
-    step(&mut copy, &mut ws, dt)?;
-    Ok((0..s.particles.len()).map(|i| ws.force(i)).collect())
+    // And the hydrate's push on each grain: its normal contact forces
+    // (the hydrate–grain contact has no friction).
+    let mut push = vec![Vector2::zeros(); s.particles.len()];
+    for _ in 0..FORCE_STEPS {
+        let f = hydrate_forces(&copy)?;
+        let p = &copy.particles;
+        for c in &copy.contacts.pairs {
+            let (i, j) = (c.i as usize, c.j as usize);
+            let (hi, hj) = (
+                copy.role_of(i) == Role::Hydrate,
+                copy.role_of(j) == Role::Hydrate,
+            );
+            if hi == hj {
+                continue;
+            }
+            let n = (p.pos[j] - p.pos[i]).normalize() * (c.fn_ / FORCE_STEPS as f64);
+            if hi {
+                push[j] += n;
+            } else {
+                push[i] -= n;
+            }
+        }
+        for (i, fi) in f.iter().enumerate() {
+            if copy.role_of(i) != Role::Hydrate {
+                continue;
+            }
+            let (cx, cy) = ((p.pos[i].x - x0) / h, (p.pos[i].y - y0) / h);
+            if cx < 0.0 || cy < 0.0 || cx >= cells as f64 || cy >= cells as f64 {
+                continue;
+            }
+            let c = cy as usize * cells + cx as usize;
+            sum[c] += fi / FORCE_STEPS as f64;
+            any[c] = true;
+        }
+        step(&mut copy, &mut ws, dt)?;
+    }
+    let top = sum.iter().map(|v| v.norm()).fold(0.0, f64::max);
+    if top == 0.0 {
+        bail!("no hydrate force inside the frame");
+    }
+    // Bins: (0, top/9], (top/9, top/3], (top/3, top].
+    let edges = [top / 9.0, top / 3.0, top];
+    let mut segments = Vec::new();
+    for (c, v) in sum.iter().enumerate() {
+        let m = v.norm();
+        if !any[c] || m == 0.0 {
+            continue;
+        }
+        let bin = edges.iter().position(|&e| m <= e).unwrap_or(2);
+        let d = v / m * (0.42 * h);
+        let centre = Vector2::new(
+            x0 + ((c % cells) as f64 + 0.5) * h,
+            y0 + ((c / cells) as f64 + 0.5) * h,
+        );
+        let (a, b) = (centre - d, centre + d);
+        let color = ARROW[bin];
+        let seg = |from: Vector2<f64>, to: Vector2<f64>| Segment {
+            a: (from.x, from.y),
+            b: (to.x, to.y),
+            color,
+            width: 0.8,
+        };
+        // Shaft and a head of two strokes at ±150° from the direction.
+        let head = |angle: f64| {
+            let (sn, cs) = angle.sin_cos();
+            let r = Vector2::new(d.x * cs - d.y * sn, d.x * sn + d.y * cs) * 0.45;
+            seg(b, b + r)
+        };
+        segments.push(seg(a, b));
+        segments.push(head(2.618));
+        segments.push(head(-2.618));
+    }
+    // The pushes: black arrows from the grain centres, the largest 0.8 of
+    // its grain's radius long.
+    let p = &s.particles;
+    let strongest = push.iter().map(|v| v.norm()).fold(0.0, f64::max);
+    for (i, v) in push.iter().enumerate() {
+        let q = p.pos[i];
+        let seen = q.x > bounds.0 && q.x < bounds.1 && q.y > bounds.2 && q.y < bounds.3;
+        if strongest == 0.0 || v.norm() < 0.02 * strongest || !seen {
+            continue;
+        }
+        let d = v / strongest * (0.8 * p.radius[i]);
+        let tip = q + d;
+        let head = |angle: f64| {
+            let (sn, cs) = angle.sin_cos();
+            let r = Vector2::new(d.x * cs - d.y * sn, d.x * sn + d.y * cs) * 0.25;
+            Segment {
+                a: (tip.x, tip.y),
+                b: (tip.x + r.x, tip.y + r.y),
+                color: BLACK,
+                width: 0.8,
+            }
+        };
+        segments.push(Segment {
+            a: (q.x, q.y),
+            b: (tip.x, tip.y),
+            color: BLACK,
+            width: 0.8,
+        });
+        segments.push(head(2.618));
+        segments.push(head(-2.618));
+    }
+    let n_m = |v: f64| format!("{v:.2}");
+    let key = vec![
+        (HYDRATE, "hydrate".to_string()),
+        (SEDIMENT, "grains".to_string()),
+        (ARROW[0], format!("cell force ≤ {}", n_m(edges[0]))),
+        (ARROW[1], format!("{}–{}", n_m(edges[0]), n_m(edges[1]))),
+        (ARROW[2], format!("{}–{} N/m", n_m(edges[1]), n_m(edges[2]))),
+        (BLACK, format!("grain push, max {} N/m", n_m(strongest))),
+    ];
+    Ok((segments, key))
 }
 
-/// Draw a grown sample inside `bounds`; force directions in the hydrate
-/// disks when `arrows`; a black scale bar of `bar` m in the bottom left.
+/// Draw a grown sample inside `bounds`; the hydrate force field in a
+/// `cells` grid when given; a black scale bar of `bar` m in the bottom left.
+#[allow(clippy::too_many_arguments)]
 fn draw(
     ctx: &FigureContext,
     id: &str,
     title: String,
     g: &Grown,
     bounds: (f64, f64, f64, f64),
-    arrows: bool,
+    cells: Option<usize>,
     bar: f64,
 ) -> Result<()> {
     let s = &g.after;
@@ -155,22 +330,16 @@ fn draw(
     .filter(|(i, _)| inside(*i))
     .map(|(_, d)| d)
     .collect();
-    let mut segments = Vec::new();
-    if arrows {
-        let f = forces(s)?;
-        for (i, fi) in f.iter().enumerate() {
-            if s.role_of(i) != Role::Hydrate || !inside(i) || fi.norm() == 0.0 {
-                continue;
-            }
-            let d = fi / fi.norm() * p.radius[i];
-            segments.push(Segment {
-                a: (p.pos[i].x, p.pos[i].y),
-                b: (p.pos[i].x + d.x, p.pos[i].y + d.y),
-                color: BLACK,
-                width: 0.0,
-            });
-        }
-    }
+    let (mut segments, key) = match cells {
+        Some(n) => force_arrows(s, bounds, n)?,
+        None => (
+            Vec::new(),
+            vec![
+                (HYDRATE, "hydrate".to_string()),
+                (SEDIMENT, "grains".to_string()),
+            ],
+        ),
+    };
     let (x0, y0) = (bounds.0, bounds.2);
     let (w, h) = (bounds.1 - bounds.0, bounds.3 - bounds.2);
     let y = y0 + 0.04 * h;
@@ -178,7 +347,7 @@ fn draw(
         a: (x0 + 0.04 * w, y),
         b: (x0 + 0.04 * w + bar, y),
         color: RGBColor(0, 0, 0),
-        width: 0.3,
+        width: 1.5,
     });
     let plot = ScenePlot {
         title,
@@ -186,6 +355,7 @@ fn draw(
         disks,
         dashed: vec![],
         segments,
+        key,
     };
     scene_figure(&ctx.out, id, 900, &plot)
 }
@@ -206,56 +376,145 @@ fn detail_of(g: &Grown, half: f64) -> (f64, f64, f64, f64) {
     (c.x - half, c.x + half, c.y - half, c.y + half)
 }
 
-fn measure_row(g: &Grown) -> Vec<f64> {
-    vec![
-        g.factor,
-        2.0 * g.r_mean,
-        g.shape.disks as f64,
-        g.shape.area / g.after.box_area(),
-        g.shape.compactness,
-        g.shape.aspect_ratio,
-        g.motion.displacement,
-        g.motion.radial,
-        g.motion.grains as f64,
+/// The per-sample measures: (CSV name, value).
+fn measures(g: &Grown) -> [(&'static str, f64); 8] {
+    [
+        ("mean_grain_diameter_m", 2.0 * g.r_mean),
+        ("hydrate_disks", g.shape.disks as f64),
+        ("hydrate_area_fraction", g.shape.area / g.after.box_area()),
+        ("compactness", g.shape.compactness),
+        ("aspect_ratio", g.shape.aspect_ratio),
+        ("grain_displacement_radii", g.motion.displacement),
+        ("grain_outward_radii", g.motion.radial),
+        ("grains_measured", g.motion.grains as f64),
     ]
 }
 
-const MEASURES: [&str; 9] = [
-    "length_factor",
-    "mean_grain_diameter_m",
-    "hydrate_disks",
-    "hydrate_area_fraction",
+/// The measures whose paired difference tests a thesis claim.
+const CONTRASTS: [&str; 4] = [
     "compactness",
     "aspect_ratio",
-    "grain_displacement_radii",
     "grain_outward_radii",
-    "grains_measured",
+    "grain_displacement_radii",
 ];
 
-fn summary(name: &str, g: &Grown) -> String {
+const HEADER: [&str; 6] = [
+    "measure",
+    "length_factor",
+    "seed",
+    "value",
+    "ci95_half_width",
+    "n",
+];
+
+/// Every seed's sample at `factor`.
+fn samples(ctx: &FigureContext, factor: f64) -> Result<Vec<Grown>> {
+    seeds(ctx)
+        .iter()
+        .map(|&s| grown_with(ctx, factor, Some(s)))
+        .collect()
+}
+
+fn value(g: &Grown, name: &str) -> f64 {
+    measures(g)
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(_, v)| *v)
+        .expect("a known measure")
+}
+
+/// Mean and 95 % half-width (Student t) of `v`.
+fn mean_ci(v: &[f64]) -> (f64, f64) {
+    let (m, sd) = mean_sd(v);
+    let n = v.len() as f64;
+    (m, t_quantile(0.95, n - 1.0) * sd / n.sqrt())
+}
+
+/// CSV rows: every sample's measures (seed column = its seed), the mean
+/// of each contrast measure per factor (seed = "mean"), and for a pair of
+/// factors the paired difference finer − coarser (factor column =
+/// "finer-coarser", seed = "paired").
+fn rows(sets: &[(f64, &[Grown])]) -> Vec<Vec<String>> {
+    let mut out = Vec::new();
+    for (factor, gs) in sets {
+        for (g, seed) in gs.iter().zip(SEEDS) {
+            for (name, v) in measures(g) {
+                out.push(vec![
+                    name.to_string(),
+                    format!("{factor}"),
+                    seed.to_string(),
+                    format!("{v}"),
+                    String::new(),
+                    "1".into(),
+                ]);
+            }
+        }
+        for name in CONTRASTS {
+            let v: Vec<f64> = gs.iter().map(|g| value(g, name)).collect();
+            let (m, h) = mean_ci(&v);
+            out.push(vec![
+                name.to_string(),
+                format!("{factor}"),
+                "mean".into(),
+                format!("{m}"),
+                format!("{h}"),
+                v.len().to_string(),
+            ]);
+        }
+    }
+    if let [(_, coarse), (_, fine)] = sets {
+        for name in CONTRASTS {
+            let d: Vec<f64> = coarse
+                .iter()
+                .zip(fine.iter())
+                .map(|(c, f)| value(f, name) - value(c, name))
+                .collect();
+            let (m, h) = mean_ci(&d);
+            out.push(vec![
+                name.to_string(),
+                "finer-coarser".into(),
+                "paired".into(),
+                format!("{m}"),
+                format!("{h}"),
+                d.len().to_string(),
+            ]);
+        }
+    }
+    out
+}
+
+/// Mean ± 95 % of a contrast measure over the samples, for titles.
+fn pm(gs: &[Grown], name: &str) -> String {
+    let v: Vec<f64> = gs.iter().map(|g| value(g, name)).collect();
+    let (m, h) = mean_ci(&v);
+    format!("{m:.2} ± {h:.2}")
+}
+
+fn summary(name: &str, gs: &[Grown]) -> String {
     format!(
-        "{name} {:.0} µm: C {:.2}, R {:.2}, grains out {:.3} radii",
-        2e6 * g.r_mean,
-        g.shape.compactness,
-        g.shape.aspect_ratio,
-        g.motion.radial
+        "{name} {:.0} µm, {} seeds (95 %): C {}, grains out {} radii",
+        2e6 * gs[0].r_mean,
+        gs.len(),
+        pm(gs, "compactness"),
+        pm(gs, "grain_outward_radii"),
     )
 }
 
 /// p2-f16: sand and silt after growth (a, b; one scale bar), pore details
-/// (c, d).
+/// (c, d) — seed 1 drawn, every seed measured.
 pub fn sand_and_silt(ctx: &FigureContext, id: &str) -> Result<()> {
-    let sand = grown(ctx, 1.0)?;
-    let silt = grown(ctx, 0.1)?;
+    let sands = samples(ctx, 1.0)?;
+    let silts = samples(ctx, 0.1)?;
+    let (sand, silt) = (&sands[0], &silts[0]);
     // One absolute scale bar: a tenth of the sand sample's width.
     let bar = 0.1 * (box_of(&sand.after).1 - box_of(&sand.after).0);
     draw(
         ctx,
         &format!("{id}a"),
-        format!("(a) {}; bar {:.0} µm", summary("sand", &sand), bar * 1e6),
-        &sand,
+        format!("(a) {}; bar {:.0} µm", summary("sand", &sands), bar * 1e6),
+        sand,
         box_of(&sand.after),
-        false,
+        None,
         bar,
     )?;
     // The silt sample drawn in a frame of the sand's size, so the bar and
@@ -269,62 +528,76 @@ pub fn sand_and_silt(ctx: &FigureContext, id: &str) -> Result<()> {
     draw(
         ctx,
         &format!("{id}b"),
-        format!("(b) {}; same bar", summary("silt", &silt)),
-        &silt,
+        format!("(b) {}; same bar", summary("silt", &silts)),
+        silt,
         (cx - hw, cx + hw, cy - hh, cy + hh),
-        false,
+        None,
         bar,
     )?;
     draw(
         ctx,
         &format!("{id}c"),
         format!(
-            "(c) sand pore detail; bar {:.1} µm",
-            4e6 * sand.r_mean / 4.0
+            "(c) sand pore, seed {}: C {:.2}; bar {:.0} µm",
+            SEEDS[0],
+            sand.shape.compactness,
+            1e6 * sand.r_mean
         ),
-        &sand,
-        detail_of(&sand, 2.5 * sand.r_mean),
-        false,
+        sand,
+        detail_of(sand, 2.5 * sand.r_mean),
+        None,
         sand.r_mean,
     )?;
     draw(
         ctx,
         &format!("{id}d"),
-        format!("(d) silt pore detail; bar {:.2} µm", 1e6 * silt.r_mean),
-        &silt,
-        detail_of(&silt, 2.5 * silt.r_mean),
-        false,
+        format!(
+            "(d) silt pore, seed {}: C {:.2}; bar {:.1} µm",
+            SEEDS[0],
+            silt.shape.compactness,
+            1e6 * silt.r_mean
+        ),
+        silt,
+        detail_of(silt, 2.5 * silt.r_mean),
+        None,
         silt.r_mean,
     )?;
-    write_csv(
+    write_table(
         &ctx.out,
         id,
-        &MEASURES,
-        &[measure_row(&sand), measure_row(&silt)],
+        &HEADER,
+        &rows(&[(1.0, &sands), (0.1, &silts)]),
     )
 }
 
-/// p1-f4 (coarse) and p1-f5 (5× finer): same relative geometry and hydrate
-/// area, force directions in the hydrate disks, bars of one absolute length.
+/// p1-f4 (coarse) and p1-f5 (5× finer): same packing scaled, same relative
+/// hydrate area, the hydrate's own force in cells, bars of one absolute
+/// length. p1-f5's CSV carries the paired contrast with p1-f4's samples.
 fn coarse_or_fine(ctx: &FigureContext, id: &str, factor: f64) -> Result<()> {
-    let g = grown(ctx, factor)?;
-    let coarse_r = if factor == 1.0 {
-        g.r_mean
+    let coarse = samples(ctx, 1.0)?;
+    let fine = if factor == 1.0 {
+        None
     } else {
-        g.r_mean / factor
+        Some(samples(ctx, factor)?)
     };
-    let bar = 0.5 * coarse_r;
+    let shown = fine.as_deref().unwrap_or(&coarse);
+    let g = &shown[0];
+    let bar = 0.5 * coarse[0].r_mean;
     let name = if factor == 1.0 { "coarse" } else { "5× finer" };
     draw(
         ctx,
         id,
-        format!("{}; bar {:.1} µm", summary(name, &g), bar * 1e6),
-        &g,
-        detail_of(&g, 3.0 * g.r_mean),
-        true,
+        format!("{}; bar {:.1} µm", summary(name, shown), bar * 1e6),
+        g,
+        detail_of(g, 3.0 * g.r_mean),
+        Some(24),
         bar,
     )?;
-    write_csv(&ctx.out, id, &MEASURES, &[measure_row(&g)])
+    let sets: Vec<(f64, &[Grown])> = match &fine {
+        None => vec![(1.0, &coarse)],
+        Some(f) => vec![(1.0, &coarse), (factor, f)],
+    };
+    write_table(&ctx.out, id, &HEADER, &rows(&sets))
 }
 
 pub fn coarse(ctx: &FigureContext, id: &str) -> Result<()> {

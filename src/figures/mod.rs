@@ -246,17 +246,17 @@ pub const FIGURES: &[Figure] = &[
     },
     Figure {
         id: "p1-f4",
-        caption: "Hydrate grown in coarse sediment: force directions in the hydrate disks (pipeline pore_growth)",
+        caption: "Fluid hydrate grown in coarse sediment (seed 1 of 5): the hydrate's own force per cell and its push on the grains, 5000-step means (pipeline pore_growth)",
         make: hydrate_growth::coarse,
     },
     Figure {
         id: "p1-f5",
-        caption: "Hydrate grown in 5x finer sediment, same relative geometry and hydrate area",
+        caption: "Fluid hydrate grown in the same packing scaled 5x finer, same relative hydrate area; CSV: paired differences over 5 seeds",
         make: hydrate_growth::fine,
     },
     Figure {
         id: "p2-f16",
-        caption: "Sand and silt after hydrate growth at one scale bar (a, b) and pore details (c, d), with roundness and grain-displacement measures",
+        caption: "Sand and the same packing scaled to silt after fluid hydrate growth, one scale bar (a, b), pore details (c, d); CSV: measures and paired differences over 5 seeds",
         make: hydrate_growth::sand_and_silt,
     },
     Figure {

@@ -441,6 +441,7 @@ pub fn sample(ctx: &FigureContext, id: &str) -> Result<()> {
         disks,
         dashed: vec![],
         segments: force_segments(s, 0.5),
+        key: Vec::new(),
     };
     scene_figure(&ctx.out, id, 900, &plot)?;
     write_csv(

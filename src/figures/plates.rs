@@ -21,6 +21,7 @@ fn draw(ctx: &FigureContext, id: &str, title: String, s: &Scene) -> Result<()> {
         disks,
         dashed: vec![],
         segments: vec![],
+        key: Vec::new(),
     };
     scene_figure(&ctx.out, id, 800, &plot)
 }

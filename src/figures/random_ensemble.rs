@@ -51,6 +51,7 @@ pub fn snapshot(ctx: &FigureContext, id: &str) -> Result<()> {
         disks,
         dashed: vec![(start, start, p.radius[probe])],
         segments: force_directions(s, &f),
+        key: Vec::new(),
     };
     scene_figure(&ctx.out, id, 900, &plot)?;
     write_force_csv(ctx, id, s, &f)

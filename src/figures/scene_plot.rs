@@ -114,6 +114,9 @@ pub struct ScenePlot {
     /// Dashed outlines (x, y, r).
     pub dashed: Vec<(f64, f64, f64)>,
     pub segments: Vec<Segment>,
+    /// A colour key under the frame: a swatch and a label per entry
+    /// (empty = none).
+    pub key: Vec<(RGBColor, String)>,
 }
 
 fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, s: &ScenePlot) -> Result<()>
@@ -122,6 +125,13 @@ where
 {
     let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("drawing: {e:?}");
     root.fill(&WHITE).map_err(err)?;
+    let (root, strip) = if s.key.is_empty() {
+        (root, None)
+    } else {
+        let h = root.dim_in_pixel().1;
+        let (frame, strip) = root.split_vertically(h - KEY_STRIP);
+        (frame, Some(strip))
+    };
     let (x0, x1, y0, y1) = s.bounds;
     let mut chart = ChartBuilder::on(&root)
         .caption(&s.title, (FAMILY, 18))
@@ -160,13 +170,43 @@ where
             PathElement::new(vec![g.a, g.b], g.color.stroke_width(w))
         }))
         .map_err(err)?;
+    if let Some(strip) = strip {
+        // Over whatever disks reach past the frame's bottom edge.
+        strip.fill(&WHITE).map_err(err)?;
+        draw_key(&strip, &s.key).map_err(err)?;
+    }
     root.present().map_err(err)?;
+    Ok(())
+}
+
+/// Height of the key strip under the frame, px.
+const KEY_STRIP: u32 = 34;
+
+/// The colour key in a strip under the frame (it hides no data): a swatch
+/// and a label per entry, left to right.
+fn draw_key<DB: DrawingBackend>(
+    strip: &DrawingArea<DB, Shift>,
+    key: &[(RGBColor, String)],
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let mut x = 12;
+    for (c, label) in key {
+        strip.draw(&Rectangle::new([(x, 9), (x + 18, 25)], c.filled()))?;
+        strip.draw(&Rectangle::new(
+            [(x, 9), (x + 18, 25)],
+            BLACK.stroke_width(1),
+        ))?;
+        let font = (FAMILY, 16).into_font().color(&BLACK);
+        strip.draw(&Text::new(label.clone(), (x + 24, 9), font))?;
+        // ≈ 7 px per character at 16 px.
+        x += 24 + (label.chars().count() as f64 * 7.2) as i32 + 20;
+    }
     Ok(())
 }
 
 /// Write `<id>.png` and `<id>.svg`; `width` in pixels, height from the bounds.
 pub fn scene_figure(out: &Path, id: &str, width: u32, s: &ScenePlot) -> Result<()> {
     let (x0, x1, y0, y1) = s.bounds;
-    let h = ((width as f64 * (y1 - y0) / (x1 - x0)) as u32 + 40).clamp(200, 2 * width);
+    let key = if s.key.is_empty() { 0 } else { KEY_STRIP };
+    let h = ((width as f64 * (y1 - y0) / (x1 - x0)) as u32 + 40).clamp(200, 2 * width) + key;
     render(out, id, (width, h), |r| draw(r, s), |r| draw(r, s))
 }

@@ -110,6 +110,7 @@ pub fn geometry(ctx: &FigureContext, id: &str) -> Result<()> {
         disks,
         dashed: vec![(0.0, 0.0, p.radius[0])],
         segments: force_directions(s, &f),
+        key: Vec::new(),
     };
     scene_figure(&ctx.out, id, 900, &plot)?;
     write_force_csv(ctx, id, s, &f)

@@ -8,6 +8,7 @@ pub mod cycle;
 pub mod grow;
 pub mod plates;
 pub mod prepare;
+pub mod scale;
 pub mod shear;
 
 pub use bond::BondParams;
@@ -16,4 +17,5 @@ pub use cycle::CycleParams;
 pub use grow::GrowParams;
 pub use plates::PlatesParams;
 pub use prepare::PrepareParams;
+pub use scale::ScaleParams;
 pub use shear::ShearParams;
