@@ -31,7 +31,7 @@ fn main() -> anyhow::Result<()> {
     for &f in &factors {
         let mut rows = Vec::new();
         for &s in &seeds {
-            let g = grown_with(&ctx, f, Some(s as u64))?;
+            let g = grown_with(&ctx, f, s as u64)?;
             println!(
                 "{f:6} {s:4} {:6} {:12.3} {:7.3} {:15.4} {:10.4}",
                 g.shape.disks,

@@ -57,16 +57,14 @@ pub struct Grown {
     pub r_mean: f64,
 }
 
-/// Run (or reuse) the pipeline with every length scaled by `factor`, and
-/// with `seed` for both the packing and the growth draws if given.
-pub fn grown_with(ctx: &FigureContext, factor: f64, seed: Option<u64>) -> Result<Grown> {
+/// Run (or reuse) the pipeline with `seed` for both the packing and the
+/// growth draws, the packing scaled by `factor`.
+pub fn grown_with(ctx: &FigureContext, factor: f64, seed: u64) -> Result<Grown> {
     let spec = PipelineSpec::load(&ctx.pipelines.join(PIPELINE), ctx.scale, &[])?;
     let mut sets = Vec::new();
-    if let Some(seed) = seed {
-        for s in &spec.stages {
-            if matches!(s.params, StageParams::Prepare(_) | StageParams::Grow(_)) {
-                sets.push(format!("{}.seed={seed}", s.label));
-            }
+    for s in &spec.stages {
+        if matches!(s.params, StageParams::Prepare(_) | StageParams::Grow(_)) {
+            sets.push(format!("{}.seed={seed}", s.label));
         }
     }
     if !spec
@@ -160,50 +158,49 @@ const ARROW: [RGBColor; 3] = [
     RGBColor(215, 20, 20),
 ];
 
-/// The hydrate's own force summed over the disks in each cell of a
-/// `cells` × `cells` grid over `bounds` (time mean), as arrows of one
-/// length (direction) and a colour by magnitude (three bins up to the
-/// largest cell), with the key. In a fluid at rest a cell's mean is the
-/// push of the rest of the body on it: zero in the bulk, outward where
-/// the body presses on what holds it (grains), inward where it pulls.
-fn force_arrows(
-    s: &Scene,
-    bounds: (f64, f64, f64, f64),
-    cells: usize,
-) -> Result<(Vec<Segment>, Key)> {
+/// Time means over FORCE_STEPS steps of a copy of the grown state (the
+/// agitated disks' forces fluctuate from step to step).
+struct MeanForces {
+    /// The hydrate's own force summed over the disks in each cell of a
+    /// `cells` × `cells` grid (Eulerian cell sums), row by row.
+    cell: Vec<Vector2<f64>>,
+    /// Whether a hydrate disk was ever in the cell.
+    seen: Vec<bool>,
+    /// The hydrate's push on each particle: the normal forces of its
+    /// hydrate contacts (the hydrate–grain contact has no friction); zero
+    /// for hydrate disks.
+    push: Vec<Vector2<f64>>,
+}
+
+fn mean_forces(s: &Scene, bounds: (f64, f64, f64, f64), cells: usize) -> Result<MeanForces> {
     let (x0, y0) = (bounds.0, bounds.2);
     let h = (bounds.1 - bounds.0) / cells as f64;
-    let mut sum = vec![Vector2::zeros(); cells * cells];
-    let mut any = vec![false; cells * cells];
-    // The mean over the next FORCE_STEPS steps of a copy (the agitated
-    // disks' forces fluctuate from step to step): Eulerian cell sums.
+    let w = 1.0 / FORCE_STEPS as f64;
+    let mut m = MeanForces {
+        cell: vec![Vector2::zeros(); cells * cells],
+        seen: vec![false; cells * cells],
+        push: vec![Vector2::zeros(); s.particles.len()],
+    };
     let mut copy = s.clone();
     let dt = time_step(&copy).context("no free particle")?;
     let mut ws = Workspace::default();
-    // And the hydrate's push on each grain: its normal contact forces
-    // (the hydrate–grain contact has no friction).
-    let mut push = vec![Vector2::zeros(); s.particles.len()];
     for _ in 0..FORCE_STEPS {
-        let f = hydrate_forces(&copy)?;
+        let hydrate = copy.has_role(Role::Hydrate);
         let p = &copy.particles;
         for c in &copy.contacts.pairs {
             let (i, j) = (c.i as usize, c.j as usize);
-            let (hi, hj) = (
-                copy.role_of(i) == Role::Hydrate,
-                copy.role_of(j) == Role::Hydrate,
-            );
-            if hi == hj {
+            if hydrate[i] == hydrate[j] {
                 continue;
             }
-            let n = (p.pos[j] - p.pos[i]).normalize() * (c.fn_ / FORCE_STEPS as f64);
-            if hi {
-                push[j] += n;
+            let n = (p.pos[j] - p.pos[i]).normalize() * (c.fn_ * w);
+            if hydrate[i] {
+                m.push[j] += n;
             } else {
-                push[i] -= n;
+                m.push[i] -= n;
             }
         }
-        for (i, fi) in f.iter().enumerate() {
-            if copy.role_of(i) != Role::Hydrate {
+        for (i, fi) in hydrate_forces(&copy)?.iter().enumerate() {
+            if !hydrate[i] {
                 continue;
             }
             let (cx, cy) = ((p.pos[i].x - x0) / h, (p.pos[i].y - y0) / h);
@@ -211,77 +208,82 @@ fn force_arrows(
                 continue;
             }
             let c = cy as usize * cells + cx as usize;
-            sum[c] += fi / FORCE_STEPS as f64;
-            any[c] = true;
+            m.cell[c] += fi * w;
+            m.seen[c] = true;
         }
         step(&mut copy, &mut ws, dt)?;
     }
-    let top = sum.iter().map(|v| v.norm()).fold(0.0, f64::max);
+    Ok(m)
+}
+
+/// An arrow from `tail` to `tip` with a head of two strokes at ±150° from
+/// `head` (a vector along the shaft, as long as the strokes).
+fn arrow(
+    tail: Vector2<f64>,
+    tip: Vector2<f64>,
+    head: Vector2<f64>,
+    color: RGBColor,
+) -> [Segment; 3] {
+    let seg = |from: Vector2<f64>, to: Vector2<f64>| Segment {
+        a: (from.x, from.y),
+        b: (to.x, to.y),
+        color,
+        width: 0.8,
+    };
+    let stroke = |angle: f64| {
+        let (sn, cs) = f64::sin_cos(angle);
+        tip + Vector2::new(head.x * cs - head.y * sn, head.x * sn + head.y * cs)
+    };
+    [
+        seg(tail, tip),
+        seg(tip, stroke(2.618)),
+        seg(tip, stroke(-2.618)),
+    ]
+}
+
+/// The mean forces (`mean_forces`) as arrows, with the key: per cell an
+/// arrow of one length (direction) coloured by magnitude (three bins up to
+/// the largest cell); per grain a black arrow from its centre, the largest
+/// push 0.8 of its grain's radius long. In a fluid at rest a cell's mean
+/// is the push of the rest of the body on it: zero in the bulk, outward
+/// where the body presses on what holds it (grains), inward where it pulls.
+fn force_arrows(
+    s: &Scene,
+    bounds: (f64, f64, f64, f64),
+    cells: usize,
+) -> Result<(Vec<Segment>, Key)> {
+    let m = mean_forces(s, bounds, cells)?;
+    let h = (bounds.1 - bounds.0) / cells as f64;
+    let top = m.cell.iter().map(|v| v.norm()).fold(0.0, f64::max);
     if top == 0.0 {
         bail!("no hydrate force inside the frame");
     }
     // Bins: (0, top/9], (top/9, top/3], (top/3, top].
     let edges = [top / 9.0, top / 3.0, top];
     let mut segments = Vec::new();
-    for (c, v) in sum.iter().enumerate() {
-        let m = v.norm();
-        if !any[c] || m == 0.0 {
+    for (c, v) in m.cell.iter().enumerate() {
+        let f = v.norm();
+        if !m.seen[c] || f == 0.0 {
             continue;
         }
-        let bin = edges.iter().position(|&e| m <= e).unwrap_or(2);
-        let d = v / m * (0.42 * h);
+        let bin = edges.iter().position(|&e| f <= e).unwrap_or(2);
+        let d = v / f * (0.42 * h);
         let centre = Vector2::new(
-            x0 + ((c % cells) as f64 + 0.5) * h,
-            y0 + ((c / cells) as f64 + 0.5) * h,
+            bounds.0 + ((c % cells) as f64 + 0.5) * h,
+            bounds.2 + ((c / cells) as f64 + 0.5) * h,
         );
-        let (a, b) = (centre - d, centre + d);
-        let color = ARROW[bin];
-        let seg = |from: Vector2<f64>, to: Vector2<f64>| Segment {
-            a: (from.x, from.y),
-            b: (to.x, to.y),
-            color,
-            width: 0.8,
-        };
-        // Shaft and a head of two strokes at ±150° from the direction.
-        let head = |angle: f64| {
-            let (sn, cs) = angle.sin_cos();
-            let r = Vector2::new(d.x * cs - d.y * sn, d.x * sn + d.y * cs) * 0.45;
-            seg(b, b + r)
-        };
-        segments.push(seg(a, b));
-        segments.push(head(2.618));
-        segments.push(head(-2.618));
+        segments.extend(arrow(centre - d, centre + d, d * 0.45, ARROW[bin]));
     }
-    // The pushes: black arrows from the grain centres, the largest 0.8 of
-    // its grain's radius long.
     let p = &s.particles;
-    let strongest = push.iter().map(|v| v.norm()).fold(0.0, f64::max);
-    for (i, v) in push.iter().enumerate() {
+    let strongest = m.push.iter().map(|v| v.norm()).fold(0.0, f64::max);
+    for (i, v) in m.push.iter().enumerate() {
         let q = p.pos[i];
         let seen = q.x > bounds.0 && q.x < bounds.1 && q.y > bounds.2 && q.y < bounds.3;
         if strongest == 0.0 || v.norm() < 0.02 * strongest || !seen {
             continue;
         }
         let d = v / strongest * (0.8 * p.radius[i]);
-        let tip = q + d;
-        let head = |angle: f64| {
-            let (sn, cs) = angle.sin_cos();
-            let r = Vector2::new(d.x * cs - d.y * sn, d.x * sn + d.y * cs) * 0.25;
-            Segment {
-                a: (tip.x, tip.y),
-                b: (tip.x + r.x, tip.y + r.y),
-                color: BLACK,
-                width: 0.8,
-            }
-        };
-        segments.push(Segment {
-            a: (q.x, q.y),
-            b: (tip.x, tip.y),
-            color: BLACK,
-            width: 0.8,
-        });
-        segments.push(head(2.618));
-        segments.push(head(-2.618));
+        segments.extend(arrow(q, q + d, d * 0.25, BLACK));
     }
     let n_m = |v: f64| format!("{v:.2}");
     let key = vec![
@@ -411,7 +413,7 @@ const HEADER: [&str; 6] = [
 fn samples(ctx: &FigureContext, factor: f64) -> Result<Vec<Grown>> {
     seeds(ctx)
         .iter()
-        .map(|&s| grown_with(ctx, factor, Some(s)))
+        .map(|&s| grown_with(ctx, factor, s))
         .collect()
 }
 
