@@ -60,12 +60,7 @@ fn refusal(scene: &Scene) -> Option<String> {
     if let Some(f) = scene.fixes.iter().find(|f| !matches!(f, Fix::Servo(_))) {
         return Some(format!("the scene has the fix `{}`", f.tag()));
     }
-    let present: Vec<_> = {
-        let mut k: Vec<_> = p.kind.clone();
-        k.sort_unstable();
-        k.dedup();
-        k
-    };
+    let present = scene.kinds_present();
     for &a in &present {
         for &b in &present {
             if let Some(l) = scene.interactions.law(a, b) {
