@@ -452,7 +452,7 @@ fn bench(
         clathrate::say!();
         clathrate::say!("growth (grow stage step: expansion + engine step + splits; cluster in a ring of grains; best of 3 interleaved rounds of 20 steps)");
         clathrate::say!(
-            "{:>8} {:>7} {:>4} {:>12} {:>16} {:>16} {:>12} {:>12}",
+            "{:>8} {:>7} {:>4} {:>12} {:>16} {:>16} {:>12} {:>12} {:>11} {:>11}",
             "hydrate",
             "grains",
             "thr",
@@ -460,13 +460,15 @@ fn bench(
             "p-s/s split",
             "p-s/s no split",
             "splits/step",
-            "µs/split"
+            "µs/split",
+            "Mie bld/st",
+            "cont bld/st"
         );
         for &n in &[1_000usize, 10_000, 100_000] {
             for &t in &threads {
                 let r = clathrate::bench::growth::measure(n, t, 20, 3);
                 clathrate::say!(
-                    "{:>8} {:>7} {:>4} {:>12.1} {:>16.3e} {:>16.3e} {:>12.2} {:>12.1}",
+                    "{:>8} {:>7} {:>4} {:>12.1} {:>16.3e} {:>16.3e} {:>12.2} {:>12.1} {:>11.2} {:>11.2}",
                     r.hydrate,
                     r.grains,
                     r.threads,
@@ -474,7 +476,9 @@ fn bench(
                     r.particle_steps_per_s,
                     r.particle_steps_per_s_no_split,
                     r.splits_per_step,
-                    r.us_per_split
+                    r.us_per_split,
+                    r.mie_builds_per_step,
+                    r.contact_builds_per_step
                 );
             }
         }

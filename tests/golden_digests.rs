@@ -26,6 +26,12 @@
 //! stiffness (issue 18 item 5: 3.8e10 N/m, a `scale` stage, the grow
 //! defaults), so its lines were blessed anew; its `scale` line (factor 1)
 //! equals its `compress` line, and every other pipeline's is unchanged.
+//! Then the Mie pass moved to integer (fixed-point) sums so that its
+//! forces no longer depend on the list (issue 19: the list is kept across
+//! steps): each pair's force is rounded to γ_eff · 2⁻⁴⁰, so every stage
+//! with hydrate moved by that rounding (forces still agree with the
+//! brute-force sum to 1e-12 of the largest, `tests/mie_half_list.rs`);
+//! every line without a Mie law is unchanged.
 
 mod common;
 

@@ -92,16 +92,24 @@ fn fixture2() -> String {
     format!("tests/fixtures/format2/{ID2}.ckpt")
 }
 
-/// An upgraded old state `old` and the same state written today `now`:
-/// equal simulated state, kinds, laws and fixes, and 50 steps of each
-/// give the same state (which differs from the start).
+/// An upgraded old state `old` and the same stage run today, `now`: the
+/// same kinds, laws and fixes. The simulated state itself is not compared
+/// with today's run: since the Mie pass sums fixed-point forces (issue
+/// 19) a hydrate stage moves by that rounding (its stored digest is
+/// checked against the constant above). The upgraded state, written as a
+/// format-4 checkpoint and read back, has the same digest, and 50 steps of
+/// each give the same state (which differs from the start).
 fn same_and_continues_alike(old: &clathrate::model::Scene, now: &Checkpoint) {
     assert_eq!(now.format_version, 4);
-    assert_eq!(state_digest(&now.scene), state_digest(old));
     assert_eq!(now.scene.kinds, old.kinds);
     assert_eq!(now.scene.interactions, old.interactions);
     assert_eq!(now.scene.fixes, old.fixes);
-    let (mut a, mut b) = (old.clone(), now.scene.clone());
+    let rewritten =
+        Checkpoint::decode(&Checkpoint::new(now.provenance.clone(), old.clone()).encode())
+            .expect("a format-4 checkpoint of the upgraded state reads back");
+    assert_eq!(rewritten.format_version, 4);
+    assert_eq!(state_digest(&rewritten.scene), state_digest(old));
+    let (mut a, mut b) = (old.clone(), rewritten.scene.clone());
     let (mut wa, mut wb) = (
         clathrate::engine::Workspace::default(),
         clathrate::engine::Workspace::default(),
@@ -170,7 +178,8 @@ fn a_format_2_checkpoint_reads_to_the_same_state_with_its_fixes_and_continues_al
     );
     // The upgraded fixes are the ones today's code makes.
     assert!(!out.contains("fixes: ["), "{out}");
-    assert!(!out.contains("displacement"), "{out}");
+    // Particles moved by the fixed-point Mie rounding (issue 19): the
+    // diff reports displacements, which are not compared here.
 }
 
 /// A checkpoint holding a fix this build does not know (a newer build's)
@@ -255,5 +264,6 @@ fn a_format_3_checkpoint_reads_to_the_same_state_kinds_and_laws_and_continues_al
     );
     assert!(!out.contains("kinds: ["), "{out}");
     assert!(!out.contains("interactions: ["), "{out}");
-    assert!(!out.contains("displacement"), "{out}");
+    // Particles moved by the fixed-point Mie rounding (issue 19): the
+    // diff reports displacements, which are not compared here.
 }

@@ -33,6 +33,10 @@ pub struct GrowthRow {
     pub us_per_split: f64,
     /// Mie list pairs per hydrate disk.
     pub mie_pairs_per_disk: f64,
+    /// Full Mie list builds per step (with splitting).
+    pub mie_builds_per_step: f64,
+    /// Contact list builds per step (with splitting).
+    pub contact_builds_per_step: f64,
 }
 
 const R_MAX: f64 = 1e-6;
@@ -176,6 +180,7 @@ pub fn measure(n: usize, threads: usize, steps: u64, rounds: usize) -> GrowthRow
         let total = start.particles.len() as f64;
         let (mut best_s, mut best_n, mut splits) = (f64::INFINITY, f64::INFINITY, 0);
         let mut pairs = 0.0;
+        let mut builds = (0.0, 0.0);
         for _ in 0..rounds {
             let mut a = start.clone();
             let mut ws = Workspace::default();
@@ -184,6 +189,10 @@ pub fn measure(n: usize, threads: usize, steps: u64, rounds: usize) -> GrowthRow
                 best_s = t;
                 splits = k;
             }
+            builds = (
+                ws.mie.rebuilds as f64 / steps as f64,
+                ws.list_rebuilds() as f64 / steps as f64,
+            );
             let mut b = start.clone();
             let mut ws = Workspace::default();
             let (t, _) = block(&mut b, &mut ws, &without, steps);
@@ -204,6 +213,8 @@ pub fn measure(n: usize, threads: usize, steps: u64, rounds: usize) -> GrowthRow
                 0.0
             },
             mie_pairs_per_disk: pairs,
+            mie_builds_per_step: builds.0,
+            contact_builds_per_step: builds.1,
         }
     })
 }

@@ -1,13 +1,13 @@
 //! The row kernel of the Mie pass in AVX2 intrinsics, four pairs per block.
 //!
 //! It is [`super::row_sums`] operation for operation (with `PERIODIC`,
-//! the nearest image along x too) (same IEEE
-//! operations, same order, same lane sums), so both give the same bits;
+//! the nearest image along x too): the same IEEE operations in the same
+//! order up to each pair's rounding to the fixed-point quantum, then exact
+//! integer sums, so both give the same bits;
 //! `tests/thread_count_determinism.rs` and `tests/mie_half_list.rs` check it.
 
-use super::{Acc, Columns, RowSums, LANES};
-use crate::engine::mie_7_6::{pair_force, pair_potential};
-use nalgebra::Vector2;
+use super::{overlap_force_over_r, Acc, Columns, LawConsts, RowSums, LANES, MAGIC};
+use crate::engine::mie_7_6::pair_potential;
 use std::arch::x86_64::*;
 
 const _: () = assert!(LANES == 4, "the AVX2 kernel holds four f64 lanes");
@@ -25,10 +25,22 @@ pub(super) unsafe fn row_sums<const RECORD: bool, const PERIODIC: bool>(
     m: usize,
     row: &[u32],
     acc: &mut Acc,
-    gamma: f64,
-    cutoff: f64,
+    law: LawConsts,
 ) -> RowSums {
-    let last = c.x.len().min(c.y.len()).min(c.r.len()) - 1;
+    let LawConsts {
+        gamma,
+        cutoff,
+        inv_quantum,
+    } = law;
+    let last = c
+        .pad
+        .min(c.x.len() - 1)
+        .min(c.y.len() - 1)
+        .min(c.r.len() - 1);
+    let inv_quantum = _mm256_set1_pd(inv_quantum);
+    let round_magic = _mm256_set1_pd(MAGIC);
+    let round_magic_bits = _mm256_castpd_si256(round_magic);
+    let mut poison = 0.0;
     let (xi, yi, ri) = (
         _mm256_set1_pd(c.x[m]),
         _mm256_set1_pd(c.y[m]),
@@ -44,12 +56,9 @@ pub(super) unsafe fn row_sums<const RECORD: bool, const PERIODIC: bool>(
     );
     let magic = _mm256_set1_epi64x(0x5FE6_EB50_C7B5_37A9);
     let last_idx = _mm_set1_epi32(last as i32);
-    let (mut fx, mut fy) = (_mm256_setzero_pd(), _mm256_setzero_pd());
-    let (mut ax, mut ay, mut en) = (
-        _mm256_setzero_pd(),
-        _mm256_setzero_pd(),
-        _mm256_setzero_pd(),
-    );
+    let (mut fx, mut fy) = (_mm256_setzero_si256(), _mm256_setzero_si256());
+    let (mut ax, mut ay) = (_mm256_setzero_si256(), _mm256_setzero_si256());
+    let mut en = _mm256_setzero_pd();
     let (six, seven) = (_mm256_set1_pd(6.0), _mm256_set1_pd(7.0));
     let minus_gamma = _mm256_set1_pd(-gamma);
     for block in row.chunks_exact(LANES) {
@@ -117,26 +126,35 @@ pub(super) unsafe fn row_sums<const RECORD: bool, const PERIODIC: bool>(
             }
             for l in 0..LANES {
                 if rr[l] < sg[l] * sg[l] {
-                    let r = rr[l].sqrt();
-                    fo[l] = pair_force(gamma, sg[l], r).0 / r;
+                    fo[l] = overlap_force_over_r(gamma, sg[l], rr[l], &mut poison);
                 }
             }
             // SAFETY: as above.
             f_over_r = unsafe { _mm256_loadu_pd(fo.as_ptr()) };
         }
-        let cx = _mm256_mul_pd(f_over_r, dx);
-        let cy = _mm256_mul_pd(f_over_r, dy);
-        fx = _mm256_sub_pd(fx, cx);
-        fy = _mm256_sub_pd(fy, cy);
+        // Rounded to the quantum as `to_fixed`: + 1.5·2⁵², then the bits
+        // minus those of 1.5·2⁵².
+        let fq = _mm256_mul_pd(f_over_r, inv_quantum);
+        let fixed = |v: __m256d| {
+            _mm256_sub_epi64(
+                _mm256_castpd_si256(_mm256_add_pd(v, round_magic)),
+                round_magic_bits,
+            )
+        };
+        let cx = fixed(_mm256_mul_pd(fq, dx));
+        let cy = fixed(_mm256_mul_pd(fq, dy));
+        fx = _mm256_sub_epi64(fx, cx);
+        fy = _mm256_sub_epi64(fy, cy);
         add_pairs(cx, cy, block, acc.base, acc.force);
         if RECORD {
             // Attraction and energy of the separated pairs inside the
             // cutoff, as `mie_potential_from_inv_r`; overlapping pairs'
             // spring energy scalar, as `pair_potential`.
             let separated = _mm256_andnot_pd(overlap, inside);
-            let (sx, sy) = (_mm256_and_pd(cx, separated), _mm256_and_pd(cy, separated));
-            ax = _mm256_sub_pd(ax, sx);
-            ay = _mm256_sub_pd(ay, sy);
+            let keep = _mm256_castpd_si256(separated);
+            let (sx, sy) = (_mm256_and_si256(cx, keep), _mm256_and_si256(cy, keep));
+            ax = _mm256_sub_epi64(ax, sx);
+            ay = _mm256_sub_epi64(ay, sy);
             let s6 = _mm256_mul_pd(_mm256_mul_pd(s2, s2), s2);
             let w = _mm256_mul_pd(
                 _mm256_mul_pd(minus_gamma, sigma),
@@ -174,10 +192,17 @@ pub(super) unsafe fn row_sums<const RECORD: bool, const PERIODIC: bool>(
         unsafe { _mm256_storeu_pd(a.as_mut_ptr(), v) };
         a.iter().fold(0.0, |s, x| s + x)
     };
+    let int_lanes = |v: __m256i| {
+        let mut a = [0i64; LANES];
+        // SAFETY: four i64, unaligned store.
+        unsafe { _mm256_storeu_si256(a.as_mut_ptr().cast(), v) };
+        a.iter().fold(0i64, |s, &x| s.wrapping_add(x))
+    };
     RowSums {
-        force: Vector2::new(lanes(fx), lanes(fy)),
-        attraction: Vector2::new(lanes(ax), lanes(ay)),
+        force: [int_lanes(fx), int_lanes(fy)],
+        attraction: [int_lanes(ax), int_lanes(ay)],
         energy: lanes(en),
+        poison,
     }
 }
 
@@ -185,23 +210,23 @@ pub(super) unsafe fn row_sums<const RECORD: bool, const PERIODIC: bool>(
 /// as the portable kernel does; the padding disk's to the spare last).
 #[target_feature(enable = "avx2")]
 #[inline]
-fn add_pairs(x: __m256d, y: __m256d, block: &[u32], base: usize, buf: &mut [[f64; 2]]) {
+fn add_pairs(x: __m256i, y: __m256i, block: &[u32], base: usize, buf: &mut [[i64; 2]]) {
     // Interleave to (x, y) pairs: lo = lanes 0 and 2, hi = 1 and 3.
-    let lo = _mm256_unpacklo_pd(x, y);
-    let hi = _mm256_unpackhi_pd(x, y);
+    let lo = _mm256_unpacklo_epi64(x, y);
+    let hi = _mm256_unpackhi_epi64(x, y);
     let pairs = [
-        _mm256_castpd256_pd128(lo),
-        _mm256_castpd256_pd128(hi),
-        _mm256_extractf128_pd::<1>(lo),
-        _mm256_extractf128_pd::<1>(hi),
+        _mm256_castsi256_si128(lo),
+        _mm256_castsi256_si128(hi),
+        _mm256_extracti128_si256::<1>(lo),
+        _mm256_extracti128_si256::<1>(hi),
     ];
     let last = buf.len() - 1;
     for (l, p) in pairs.into_iter().enumerate() {
         let e = &mut buf[(block[l] as usize - base).min(last)];
-        // SAFETY: `e` is two f64, unaligned load and store.
+        // SAFETY: `e` is two i64, unaligned load and store.
         unsafe {
-            let sum = _mm_add_pd(_mm_loadu_pd(e.as_ptr()), p);
-            _mm_storeu_pd(e.as_mut_ptr(), sum);
+            let sum = _mm_add_epi64(_mm_loadu_si128(e.as_ptr().cast()), p);
+            _mm_storeu_si128(e.as_mut_ptr().cast(), sum);
         }
     }
 }

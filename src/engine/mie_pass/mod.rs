@@ -5,13 +5,31 @@
 //! of two surface-tensed disks), so a long Mie cutoff costs the sediment
 //! nothing.
 //!
+//! **Forces are summed as integers** (fixed point, a quantum of
+//! γ_eff · 2⁻⁴⁰ N/m, see [`FIXED_POINT_BITS`]). Each pair's force is
+//! rounded once to that quantum — a function of the two disks alone,
+//! antisymmetric bit for bit — and integer sums do not depend on their
+//! order. So a disk's force is a pure function of the state: the same for
+//! any neighbour list, member order, thread count or rebuild schedule.
+//! That is what lets the list be reused (below) and a resumed run — which
+//! builds its list afresh — continue bit for bit (as the contact list
+//! already does by filtering its pairs per step). The rounding, ≤ half a
+//! quantum per pair, is 1e-12 of the force scale γ_eff.
+//!
 //! Pairs come from a Verlet list over the member disks only, with reach
-//! cutoff·σ + skin (or every pair when there is no cutoff), rebuilt when a
-//! member has moved more than skin/2 (skin = one smallest radius) or radii changed (without a cutoff the
-//! list holds every pair and never needs a rebuild for motion). Pairs of two
-//! static disks (fixed and not driven) are left out: their force moves
-//! nothing, and so are pairs within one rigid block (two fixed disks driven
-//! at the same velocity).
+//! cutoff·σ + skin (or every pair when there is no cutoff). It is kept
+//! while every member's displacement d plus cutoff × its radius growth
+//! since the build stays within skin/2 (a growing disk's reach grows by
+//! the cutoff times its growth; a split child's parent slot shrinks by as
+//! much as it moves, so it spends nothing), and rebuilt when that budget
+//! is spent, when a member leaves or changes its drive. Disks that join
+//! (split children, appended at the end of the particles) are *added* to
+//! the list: their partners come from the build's cell grid at the build
+//! positions, which is exact under the same budget, and their pairs run in
+//! a short serial pass; past a share of [`MAX_EXTRA_SHARE`] of the members
+//! the list is rebuilt. Pairs of two static disks (fixed and not driven)
+//! are left out: their force moves nothing, and so are pairs within one
+//! rigid block (two fixed disks driven at the same velocity).
 //!
 //! The list is a *half* list (each pair once, in the row of its lower
 //! member, in compressed-row form), so each pair's square root and division
@@ -21,11 +39,9 @@
 //! in parallel tasks of [`ROWS`] rows; each task adds the reactions of its
 //! pairs (the forces on the higher members) into a small buffer of its own
 //! that covers the window its rows reach (it stays in the first-level
-//! cache), in row order; a second pass gives each disk its row's sum plus
-//! the buffers of the tasks that reach it, in task order. Every disk's sum
-//! therefore has an order fixed by the list alone, the force j gets from i
-//! is exactly the negation of the one i gets from j (momentum is conserved
-//! bit for bit), and the result is the same for any thread count.
+//! cache); a second pass gives each disk its row's sum plus the buffers of
+//! the tasks that reach it. The force j gets from i is exactly the negation
+//! of the one i gets from j (momentum is conserved bit for bit).
 //!
 //! [`inv_sqrt`]: super::mie_7_6::inv_sqrt
 
@@ -38,7 +54,33 @@ use crate::model::{Scene, SurfaceTension};
 use nalgebra::Vector2;
 use rayon::prelude::*;
 
-/// Scratch of the Mie pass (never checkpointed).
+/// Forces are integers of γ_eff · 2^-FIXED_POINT_BITS. A pair's force is
+/// at most 168 γ_eff (the overlap spring at full overlap; the separated
+/// branch peaks at 2.1 γ_eff), far inside the ±2¹¹ γ_eff that one
+/// conversion ([`to_fixed`], exact below 2⁵¹ quanta) can take.
+pub const FIXED_POINT_BITS: i32 = 40;
+
+/// 1.5 · 2⁵²: added to |x| < 2⁵¹ it leaves round(x) (ties to even) in the
+/// low mantissa bits.
+const MAGIC: f64 = 6_755_399_441_055_744.0;
+
+/// x rounded to the nearest integer (ties to even), for |x| < 2⁵¹: one
+/// IEEE addition and an integer subtraction, the same bits in the portable
+/// and the AVX2 kernel; round(−x) = −round(x), so pairs stay antisymmetric.
+#[inline(always)]
+fn to_fixed(x: f64) -> i64 {
+    ((x + MAGIC).to_bits() as i64).wrapping_sub(MAGIC.to_bits() as i64)
+}
+
+/// Default skin of the list, in smallest member radii.
+pub const DEFAULT_SKIN: f64 = 1.0;
+
+/// Disks added to a list since its build (split children), as a share of
+/// its members, past which the list is rebuilt (their pairs run serially).
+pub const MAX_EXTRA_SHARE: f64 = 1.0 / 16.0;
+
+/// Scratch of the Mie pass (never checkpointed; the forces do not depend
+/// on it).
 #[derive(Default, Debug, Clone)]
 pub struct MieWorkspace {
     /// Half neighbour list in compressed-row form: the row of member `m`
@@ -47,30 +89,49 @@ pub struct MieWorkspace {
     /// [`LANES`] with the padding disk.
     row_start: Vec<u32>,
     neighbours: Vec<u32>,
-    /// Particles of the kind in the kernel's order (by grid cell).
+    /// Particles of the kind in the kernel's order (by grid cell) at the
+    /// build; the padding disk is slot `members.len()`, the disks added
+    /// since ([`MieWorkspace::extras`]) the slots after it.
     members: Vec<u32>,
     /// Reaction buffer of task c: `acc[acc_start[c]..acc_start[c+1]]`,
     /// entry k for member `c·ROWS + k`, one spare entry last (where the
     /// padding disk's zeros go).
     acc_start: Vec<usize>,
-    acc: Vec<[f64; 2]>,
+    acc: Vec<[i64; 2]>,
     /// Attractive part of the reactions, same layout (when `record`).
-    acc_attraction: Vec<[f64; 2]>,
+    acc_attraction: Vec<[i64; 2]>,
     /// First task whose buffer covers member m.
     first_task: Vec<u32>,
-    /// What the list was built from, in particle index order (for the
-    /// rebuild test).
+    /// What the list was built from, in particle index order (members at
+    /// the build, then the disks added since): for the budget test.
     ref_members: Vec<u32>,
     ref_pos: Vec<Vector2<f64>>,
     ref_radius: Vec<f64>,
     /// Drive (velocity bits) of each fixed member at the last build.
     ref_fixed: Vec<Option<[u64; 3]>>,
+    /// Positions and radii at the build in slot order (for the added
+    /// disks' partner search in `grid`).
+    slot_pos: Vec<Vector2<f64>>,
+    slot_rad: Vec<f64>,
+    /// The law's reach in σ at the build (None: every pair is listed).
+    reach: Option<f64>,
+    /// Largest member radius at the build (the grid's cells cover it).
+    r_max: f64,
+    /// Whether the build was periodic (added disks then force a rebuild).
+    periodic: bool,
     skin: f64,
     grid: CellGrid,
+    /// Particles added since the build, in index order.
+    extras: Vec<u32>,
+    /// Pairs with an added disk: (lower slot, slot of the added disk).
+    extra_pairs: Vec<(u32, u32)>,
+    /// Sums of the added pairs per slot (force, attraction).
+    extra_sum: Vec<[i64; 2]>,
+    extra_attraction: Vec<[i64; 2]>,
     /// Real pairs in the list (rows are padded, see [`LANES`]).
     pairs: usize,
-    /// x, y and r of each member this step, plus the far-away padding disk
-    /// at index `members.len()`.
+    /// x, y and r of each member this step, the far-away padding disk at
+    /// slot `members.len()`, then the added disks.
     xs: Vec<f64>,
     ys: Vec<f64>,
     rs: Vec<f64>,
@@ -81,9 +142,20 @@ pub struct MieWorkspace {
     pub record: bool,
     /// Sum of forces from separated pairs on each particle, N/m (when `record`).
     pub attraction: Vec<Vector2<f64>>,
-    /// Total Mie + overlap-spring potential energy, J/m (when `record`).
+    /// Total Mie + overlap-spring potential energy, J/m (when `record`;
+    /// a floating-point sum in list order, so its last bits may depend on
+    /// the list, unlike the forces).
     pub potential_energy: f64,
+    /// Full list builds.
     pub rebuilds: u64,
+    /// Disks added to a kept list.
+    pub added: u64,
+    /// Skin in smallest member radii (None: [`DEFAULT_SKIN`]). Changes
+    /// speed only, never results.
+    pub skin_factor: Option<f64>,
+    /// Rebuild the list every step (the reference the kept list is tested
+    /// against; speed only).
+    pub rebuild_every_step: bool,
     /// Use the portable (SSE2) row kernel even where AVX2 is available;
     /// for tests that the paths agree bit for bit.
     pub portable_kernel: bool,
@@ -104,41 +176,137 @@ fn drive(p: &crate::model::Particles, i: usize) -> Option<[u64; 3]> {
 /// What one disk's row adds up to.
 #[derive(Clone, Copy, Debug, Default)]
 struct RowSums {
-    force: Vector2<f64>,
-    attraction: Vector2<f64>,
+    /// Force in quanta.
+    force: [i64; 2],
+    attraction: [i64; 2],
     /// Energy of the pairs of the row (each pair is in one row only).
     energy: f64,
+    /// 0, or NaN when an overlapping pair gave a non-finite force (two
+    /// disks at one point): the integer sum cannot carry a NaN, this does.
+    poison: f64,
+}
+
+/// Whether the list still covers the scene.
+enum Freshness {
+    Fresh,
+    /// Covers it once these particles (joined since, in index order) are
+    /// added.
+    Joined(Vec<u32>),
+    Stale,
 }
 
 impl MieWorkspace {
     /// Whether the list built last still holds every pair within reach:
-    /// the same members, radii and drives, and no member moved more than
-    /// half the skin (checked without allocating: this runs every step).
-    fn is_fresh(&self, scene: &Scene, st: &SurfaceTension) -> bool {
+    /// the same members (or more, appended), the same drives, and every
+    /// member's displacement plus reach × growth within half the skin
+    /// (checked without allocating unless disks joined: this runs every
+    /// step).
+    fn freshness(&self, scene: &Scene, st: &SurfaceTension) -> Freshness {
         let p = &scene.particles;
-        let limit = 0.25 * self.skin * self.skin;
+        let half = 0.5 * self.skin;
         let mut k = 0;
+        let mut joined = Vec::new();
         for i in 0..p.len() {
             if p.kind[i] != st.kind {
                 continue;
             }
-            if k >= self.ref_members.len()
-                || self.ref_members[k] as usize != i
-                || p.radius[i] != self.ref_radius[k]
-                || drive(p, i) != self.ref_fixed[k]
-                || (st.cutoff.is_some() && (p.pos[i] - self.ref_pos[k]).norm_squared() > limit)
-            {
-                return false;
+            if k == self.ref_members.len() {
+                joined.push(i as u32);
+                continue;
+            }
+            if self.ref_members[k] as usize != i || drive(p, i) != self.ref_fixed[k] {
+                return Freshness::Stale;
+            }
+            if let Some(c) = self.reach {
+                // d + c Δr ≤ skin/2 with Δr signed: a disk that shrinks
+                // (a split's parent slot) may move as much further.
+                let room = half - c * (p.radius[i] - self.ref_radius[k]);
+                if room < 0.0 || (p.pos[i] - self.ref_pos[k]).norm_squared() > room * room {
+                    return Freshness::Stale;
+                }
             }
             k += 1;
         }
-        k == self.ref_members.len()
+        if k < self.ref_members.len() {
+            Freshness::Stale
+        } else if joined.is_empty() {
+            Freshness::Fresh
+        } else {
+            Freshness::Joined(joined)
+        }
     }
 
     fn refresh(&mut self, scene: &Scene, st: &SurfaceTension) {
-        if self.rebuilds > 0 && self.is_fresh(scene, st) {
-            return;
+        if self.rebuilds > 0 && !self.rebuild_every_step {
+            match self.freshness(scene, st) {
+                Freshness::Fresh => return,
+                Freshness::Joined(new) => {
+                    if self.add(scene, &new) {
+                        return;
+                    }
+                }
+                Freshness::Stale => {}
+            }
         }
+        self.build(scene, st);
+    }
+
+    /// Add the disks `new` (joined since the build) to the list, each
+    /// paired with every member and added disk whose reference circle,
+    /// grown by the reach and the skin, meets its own; false (nothing
+    /// changed) where that is not exact or not worth it: a periodic or
+    /// unbounded list, a fixed newcomer, one larger than the build's
+    /// largest disk (the grid's cells would not cover it), or too many.
+    fn add(&mut self, scene: &Scene, new: &[u32]) -> bool {
+        let p = &scene.particles;
+        let Some(c) = self.reach else { return false };
+        let n = self.members.len();
+        if self.periodic
+            || (self.extras.len() + new.len()) as f64 > MAX_EXTRA_SHARE * n as f64
+            || new
+                .iter()
+                .any(|&i| p.fixed[i as usize] || p.radius[i as usize] > self.r_max)
+        {
+            return false;
+        }
+        for &i in new {
+            let (q, r) = (p.pos[i as usize], p.radius[i as usize]);
+            let slot = (n + 1 + self.extras.len()) as u32;
+            let within = |at: Vector2<f64>, rad: f64| {
+                let reach = c * (r + rad) + self.skin;
+                (q - at).norm_squared() < reach * reach
+            };
+            let mut found = Vec::new();
+            self.grid
+                .for_each_near(&q, c * (r + self.r_max) + self.skin, |k| {
+                    if within(self.slot_pos[k as usize], self.slot_rad[k as usize]) {
+                        found.push(k);
+                    }
+                });
+            found.sort_unstable();
+            let first_extra = self.ref_members.len() - self.extras.len();
+            for (e, _) in self.extras.iter().enumerate() {
+                let (at, rad) = (
+                    self.ref_pos[first_extra + e],
+                    self.ref_radius[first_extra + e],
+                );
+                if within(at, rad) {
+                    found.push((n + 1 + e) as u32);
+                }
+            }
+            self.extra_pairs
+                .extend(found.into_iter().map(|k| (k, slot)));
+            self.extras.push(i);
+            self.ref_members.push(i);
+            self.ref_pos.push(q);
+            self.ref_radius.push(r);
+            self.ref_fixed.push(None);
+        }
+        self.added += new.len() as u64;
+        true
+    }
+
+    fn build(&mut self, scene: &Scene, st: &SurfaceTension) {
         let p = &scene.particles;
         let members: Vec<u32> = (0..p.len() as u32)
             .filter(|&i| p.kind[i as usize] == st.kind)
@@ -151,10 +319,11 @@ impl MieWorkspace {
         // A skin of one radius: the list lasts about twice as many steps
         // as with half a radius in an agitated liquid, for ~8 % more pairs
         // (6σ: 9.3e5 against 7.1e5 particle-steps/s, one run).
-        self.skin = r_min;
+        self.skin = self.skin_factor.unwrap_or(DEFAULT_SKIN) * r_min;
         // Members in cell order, so that partners are near in index.
         // The list reaches as far as the law does (`Law::reach`).
         let reach = st.mie().reach();
+        self.periodic = scene.periodic_x().is_some();
         let order: Vec<u32> = match reach {
             Reach::Sigma(c) => {
                 let cell = 2.0 * c * r_max + self.skin;
@@ -172,11 +341,13 @@ impl MieWorkspace {
         let mut local = Vec::new();
         match reach {
             Reach::Sigma(c) => {
+                self.reach = Some(c);
                 self.grid.renumber_in_cell_order();
                 self.grid
                     .pairs_within(&spos, &srad, c, self.skin, &mut local);
             }
             Reach::Unbounded => {
+                self.reach = None;
                 for a in 0..members.len() as u32 {
                     for b in a + 1..members.len() as u32 {
                         local.push((a, b));
@@ -226,22 +397,27 @@ impl MieWorkspace {
             }
         }
         let total = *self.acc_start.last().expect("starts at 0");
-        self.acc.resize(total, [0.0; 2]);
-        self.acc_attraction.resize(total, [0.0; 2]);
+        self.acc.resize(total, [0; 2]);
+        self.acc_attraction.resize(total, [0; 2]);
         self.row_start = degree;
         self.pairs = local.len();
         self.members = order.iter().map(|&k| members[k as usize]).collect();
+        self.slot_pos = spos;
+        self.slot_rad = srad;
+        self.r_max = r_max;
         self.ref_pos = pos;
         self.ref_radius = rad;
         self.ref_members = members;
         self.ref_fixed = fixed;
+        self.extras.clear();
+        self.extra_pairs.clear();
         self.rebuilds += 1;
     }
 
     /// Candidate pairs currently in the list (each counted once; for
     /// benchmarks).
     pub fn list_len(&self) -> usize {
-        self.pairs
+        self.pairs + self.extra_pairs.len()
     }
 }
 
@@ -255,16 +431,27 @@ const ROWS: usize = 256;
 /// 7.5e5 with two (`bench_mie` example, one thread, same minute).
 const LANES: usize = 4;
 
-/// Member coordinates as columns (x, y, r), the padding disk last.
+/// Member coordinates as columns (x, y, r), the padding disk at `pad`.
 #[derive(Clone, Copy)]
 struct Columns<'a> {
     x: &'a [f64],
     y: &'a [f64],
     r: &'a [f64],
+    /// Slot of the padding disk (every row's entries are ≤ it).
+    pad: usize,
     /// Period along x and its reciprocal (kernels with `PERIODIC` take
     /// the nearest image of each pair, as `PeriodicX::nearest`).
     period: f64,
     inv_period: f64,
+}
+
+/// What a kernel needs of the law: γ_eff, the cutoff in σ and the
+/// reciprocal of the force quantum.
+#[derive(Clone, Copy)]
+struct LawConsts {
+    gamma: f64,
+    cutoff: f64,
+    inv_quantum: f64,
 }
 
 /// Where the padding disk sits (1 m away): its lanes are masked to an exact
@@ -275,8 +462,8 @@ const FAR: f64 = 1.0;
 /// the spare that takes the padding disk's zeros.
 struct Acc<'a> {
     base: usize,
-    force: &'a mut [[f64; 2]],
-    attraction: &'a mut [[f64; 2]],
+    force: &'a mut [[i64; 2]],
+    attraction: &'a mut [[i64; 2]],
 }
 
 impl Acc<'_> {
@@ -289,29 +476,37 @@ impl Acc<'_> {
 
 /// Sum the Mie forces on member `m` over its half row (member indices j > m,
 /// padded to whole blocks with the padding disk) and add each pair's
-/// reaction, the force on j, to the task's buffer (lanes in order). Each lane of a block
-/// keeps its own running sums, added up at the end of the row in lane
-/// order: the order of every addition is fixed by the row alone, and the
-/// lanes vectorise (the coordinates are columns, so a block's loads are
-/// plain gathers).
+/// reaction, the force on j, to the task's buffer. Every pair's force is
+/// rounded to the fixed-point quantum before it is added, so the sums are
+/// exact and their order free; the coordinates are columns, so a block's
+/// loads are plain gathers and the lanes vectorise.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 fn row_sums<const PERIODIC: bool>(
     c: Columns,
     m: usize,
     row: &[u32],
     acc: &mut Acc,
-    gamma: f64,
-    cutoff: f64,
+    law: LawConsts,
     record: bool,
 ) -> RowSums {
     let (xi, yi, ri) = (c.x[m], c.y[m], c.r[m]);
+    let LawConsts {
+        gamma,
+        cutoff,
+        inv_quantum,
+    } = law;
     // Clamping an index to `last` is free in a vector and proves every
     // load in bounds, so the block needs no per-lane checks.
-    let last = c.x.len().min(c.y.len()).min(c.r.len()) - 1;
+    let last = c
+        .pad
+        .min(c.x.len() - 1)
+        .min(c.y.len() - 1)
+        .min(c.r.len() - 1);
     let gamma42 = 42.0 * gamma;
-    let (mut fx, mut fy) = ([0.0; LANES], [0.0; LANES]);
-    let (mut ax, mut ay, mut en) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
+    let (mut fx, mut fy) = ([0i64; LANES], [0i64; LANES]);
+    let (mut ax, mut ay) = ([0i64; LANES], [0i64; LANES]);
+    let mut en = [0.0; LANES];
+    let mut poison = 0.0;
     for block in row.chunks_exact(LANES) {
         let (mut dx, mut dy) = ([0.0; LANES], [0.0; LANES]);
         let (mut sigma, mut r2) = ([0.0; LANES], [0.0; LANES]);
@@ -344,22 +539,22 @@ fn row_sums<const PERIODIC: bool>(
             // Overlapping pairs are rare: the spring branch, scalar.
             for l in 0..LANES {
                 if r2[l] < sigma[l] * sigma[l] {
-                    let r = r2[l].sqrt();
-                    f_over_r[l] = pair_force(gamma, sigma[l], r).0 / r;
+                    f_over_r[l] = overlap_force_over_r(gamma, sigma[l], r2[l], &mut poison);
                 }
             }
         }
-        let (mut cx, mut cy) = ([0.0; LANES], [0.0; LANES]);
+        let (mut cx, mut cy) = ([0i64; LANES], [0i64; LANES]);
         for l in 0..LANES {
-            cx[l] = f_over_r[l] * dx[l];
-            cy[l] = f_over_r[l] * dy[l];
-            fx[l] -= cx[l];
-            fy[l] -= cy[l];
+            let fq = f_over_r[l] * inv_quantum;
+            cx[l] = to_fixed(fq * dx[l]);
+            cy[l] = to_fixed(fq * dy[l]);
+            fx[l] = fx[l].wrapping_sub(cx[l]);
+            fy[l] = fy[l].wrapping_sub(cy[l]);
         }
         for l in 0..LANES {
             let k = acc.entry(block[l]);
-            acc.force[k][0] += cx[l];
-            acc.force[k][1] += cy[l];
+            acc.force[k][0] = acc.force[k][0].wrapping_add(cx[l]);
+            acc.force[k][1] = acc.force[k][1].wrapping_add(cy[l]);
         }
         if record {
             for l in 0..LANES {
@@ -367,10 +562,10 @@ fn row_sums<const PERIODIC: bool>(
                 let k = acc.entry(block[l]);
                 if live[l] && r2[l] < reach * reach {
                     if r2[l] >= sigma[l] * sigma[l] {
-                        acc.attraction[k][0] += cx[l];
-                        acc.attraction[k][1] += cy[l];
-                        ax[l] -= cx[l];
-                        ay[l] -= cy[l];
+                        acc.attraction[k][0] = acc.attraction[k][0].wrapping_add(cx[l]);
+                        acc.attraction[k][1] = acc.attraction[k][1].wrapping_add(cy[l]);
+                        ax[l] = ax[l].wrapping_sub(cx[l]);
+                        ay[l] = ay[l].wrapping_sub(cy[l]);
                         en[l] += mie_potential_from_inv_r(gamma, sigma[l], inv_sqrt(r2[l]));
                     } else {
                         en[l] += pair_potential(gamma, sigma[l], r2[l].sqrt());
@@ -379,16 +574,69 @@ fn row_sums<const PERIODIC: bool>(
             }
         }
     }
-    let sum = |v: &[f64; LANES]| v.iter().fold(0.0, |a, b| a + b);
+    let sum = |v: &[i64; LANES]| v.iter().fold(0i64, |a, &b| a.wrapping_add(b));
     RowSums {
-        force: Vector2::new(sum(&fx), sum(&fy)),
-        attraction: Vector2::new(sum(&ax), sum(&ay)),
-        energy: sum(&en),
+        force: [sum(&fx), sum(&fy)],
+        attraction: [sum(&ax), sum(&ay)],
+        energy: en.iter().fold(0.0, |a, b| a + b),
+        poison,
     }
 }
 
+/// F/r of an overlapping pair (the spring branch, scalar in every kernel);
+/// a non-finite value (r = 0) turns `poison` into NaN.
+#[inline(always)]
+fn overlap_force_over_r(gamma: f64, sigma: f64, r2: f64, poison: &mut f64) -> f64 {
+    let r = r2.sqrt();
+    let f = pair_force(gamma, sigma, r).0 / r;
+    if !f.is_finite() {
+        *poison = f64::NAN;
+    }
+    f
+}
+
+/// One pair (slots a, b) exactly as a kernel lane computes it: the force
+/// on b in quanta (a gets its negation), and with `record` whether it is an
+/// attraction (separated, inside the cutoff) and its energy.
+fn pair_fixed<const PERIODIC: bool>(
+    c: &Columns,
+    a: usize,
+    b: usize,
+    law: LawConsts,
+    poison: &mut f64,
+) -> ([i64; 2], bool, f64) {
+    let mut dx = c.x[b] - c.x[a];
+    if PERIODIC {
+        dx -= c.period * (dx * c.inv_period).round_ties_even();
+    }
+    let dy = c.y[b] - c.y[a];
+    let sigma = c.r[a] + c.r[b];
+    let r2 = dx * dx + dy * dy;
+    let reach = law.cutoff * sigma;
+    let inside = r2 < reach * reach;
+    // As a kernel lane: the spring wherever the disks overlap, the Mie
+    // branch inside the cutoff, energy counted inside the cutoff only.
+    let (f_over_r, separated, energy) = if r2 < sigma * sigma {
+        let f = overlap_force_over_r(law.gamma, sigma, r2, poison);
+        let e = if inside {
+            pair_potential(law.gamma, sigma, r2.sqrt())
+        } else {
+            0.0
+        };
+        (f, false, e)
+    } else if inside {
+        let f = mie_force_over_r(42.0 * law.gamma, &[sigma], &[r2])[0];
+        let e = mie_potential_from_inv_r(law.gamma, sigma, inv_sqrt(r2));
+        (f, true, e)
+    } else {
+        return ([0; 2], false, 0.0);
+    };
+    let fq = f_over_r * law.inv_quantum;
+    ([to_fixed(fq * dx), to_fixed(fq * dy)], separated, energy)
+}
+
 /// Signature of the row kernel.
-type RowKernel = fn(Columns, usize, &[u32], &mut Acc, f64, f64, bool) -> RowSums;
+type RowKernel = fn(Columns, usize, &[u32], &mut Acc, LawConsts, bool) -> RowSums;
 
 /// The row kernel for the widest vector unit this CPU has: the AVX2 form
 /// in [`avx2`] (written with intrinsics: the compiler's own vectorisation
@@ -396,28 +644,27 @@ type RowKernel = fn(Columns, usize, &[u32], &mut Acc, f64, f64, bool) -> RowSums
 /// portable [`row_sums`]. Both perform the same IEEE operations in the same
 /// order — Rust never fuses a multiply and an add on its own, and the kernel
 /// uses only additions, multiplications and integer shifts (a square root
-/// only in the rare overlap branch, which is scalar and shared) — so the
-/// forces are bit-identical on every path and machine; only the speed
-/// differs (`tests/thread_count_determinism.rs` compares them through
-/// [`MieWorkspace::portable_kernel`]). Recording runs use the portable
-/// kernel compiled for AVX2.
+/// only in the rare overlap branch, which is scalar and shared) — so every
+/// pair's rounded force is bit-identical on every path and machine; only
+/// the speed differs (`tests/thread_count_determinism.rs` compares them
+/// through [`MieWorkspace::portable_kernel`]).
 fn row_kernel(portable: bool, record: bool, periodic: bool) -> RowKernel {
     #[cfg(target_arch = "x86_64")]
     {
         if !portable && std::is_x86_feature_detected!("avx2") {
             // SAFETY (each arm): the CPU was just checked to have AVX2.
             return match (record, periodic) {
-                (true, false) => |c, m, row, acc, g, cut, _| unsafe {
-                    avx2::row_sums::<true, false>(c, m, row, acc, g, cut)
+                (true, false) => |c, m, row, acc, law, _| unsafe {
+                    avx2::row_sums::<true, false>(c, m, row, acc, law)
                 },
-                (false, false) => |c, m, row, acc, g, cut, _| unsafe {
-                    avx2::row_sums::<false, false>(c, m, row, acc, g, cut)
+                (false, false) => |c, m, row, acc, law, _| unsafe {
+                    avx2::row_sums::<false, false>(c, m, row, acc, law)
                 },
-                (true, true) => |c, m, row, acc, g, cut, _| unsafe {
-                    avx2::row_sums::<true, true>(c, m, row, acc, g, cut)
+                (true, true) => |c, m, row, acc, law, _| unsafe {
+                    avx2::row_sums::<true, true>(c, m, row, acc, law)
                 },
-                (false, true) => |c, m, row, acc, g, cut, _| unsafe {
-                    avx2::row_sums::<false, true>(c, m, row, acc, g, cut)
+                (false, true) => |c, m, row, acc, law, _| unsafe {
+                    avx2::row_sums::<false, true>(c, m, row, acc, law)
                 },
             };
         }
@@ -434,7 +681,7 @@ mod avx2;
 
 /// `buf` cut at `bounds` (ascending, from 0 to `buf.len()`) into one
 /// mutable piece per task.
-fn split_at_bounds<'a>(mut buf: &'a mut [[f64; 2]], bounds: &[usize]) -> Vec<&'a mut [[f64; 2]]> {
+fn split_at_bounds<'a>(mut buf: &'a mut [[i64; 2]], bounds: &[usize]) -> Vec<&'a mut [[i64; 2]]> {
     let mut pieces = Vec::with_capacity(bounds.len().saturating_sub(1));
     for w in bounds.windows(2) {
         let (piece, rest) = std::mem::take(&mut buf).split_at_mut(w[1] - w[0]);
@@ -442,6 +689,16 @@ fn split_at_bounds<'a>(mut buf: &'a mut [[f64; 2]], bounds: &[usize]) -> Vec<&'a
         buf = rest;
     }
     pieces
+}
+
+fn add2(a: &mut [i64; 2], b: [i64; 2]) {
+    a[0] = a[0].wrapping_add(b[0]);
+    a[1] = a[1].wrapping_add(b[1]);
+}
+
+fn sub2(a: &mut [i64; 2], b: [i64; 2]) {
+    a[0] = a[0].wrapping_sub(b[0]);
+    a[1] = a[1].wrapping_sub(b[1]);
 }
 
 /// Add the Mie forces of `scene` to `force`.
@@ -454,15 +711,24 @@ pub fn accumulate(
     ws.refresh(scene, st);
     let p = &scene.particles;
     let gamma = st.effective_gamma();
-    let cutoff = st.cutoff.unwrap_or(f64::INFINITY);
+    let quantum = gamma * 2f64.powi(-FIXED_POINT_BITS);
+    let law = LawConsts {
+        gamma,
+        cutoff: st.cutoff.unwrap_or(f64::INFINITY),
+        inv_quantum: 1.0 / quantum,
+    };
     let record = ws.record;
     let members = &ws.members;
-    ws.row_out.resize(members.len(), RowSums::default());
-    // Columns of the members, then the padding disk (see FAR).
+    let n = members.len();
+    ws.row_out.resize(n, RowSums::default());
+    // Columns of the members, the padding disk (see FAR), then the disks
+    // added since the build.
+    let extras = &ws.extras;
     let fill = |col: &mut Vec<f64>, value: &dyn Fn(usize) -> f64, pad: f64| {
         col.clear();
         col.extend(members.iter().map(|&i| value(i as usize)));
         col.push(pad);
+        col.extend(extras.iter().map(|&i| value(i as usize)));
     };
     fill(&mut ws.xs, &|i| p.pos[i].x, FAR);
     fill(&mut ws.ys, &|i| p.pos[i].y, FAR);
@@ -472,6 +738,7 @@ pub fn accumulate(
         x: &ws.xs,
         y: &ws.ys,
         r: &ws.rs,
+        pad: n,
         period,
         inv_period: if period > 0.0 { 1.0 / period } else { 0.0 },
     };
@@ -487,9 +754,9 @@ pub fn accumulate(
         .zip(attraction_bufs.par_iter_mut())
         .enumerate()
         .for_each(|(t, ((sums, force), attraction))| {
-            force.fill([0.0; 2]);
+            force.fill([0; 2]);
             if record {
-                attraction.fill([0.0; 2]);
+                attraction.fill([0; 2]);
             }
             let mut acc = Acc {
                 base: t * ROWS,
@@ -499,11 +766,10 @@ pub fn accumulate(
             for (k, o) in sums.iter_mut().enumerate() {
                 let m = t * ROWS + k;
                 let row = &nbrs[starts[m] as usize..starts[m + 1] as usize];
-                *o = kernel(cols, m, row, &mut acc, gamma, cutoff, record);
+                *o = kernel(cols, m, row, &mut acc, law, record);
             }
         });
-    // Each disk adds the reactions the tasks reaching it hold, in task
-    // order, after its own row.
+    // Each disk adds the reactions the tasks reaching it hold.
     let (acc, acc_attraction, first_task) = (&ws.acc, &ws.acc_attraction, &ws.first_task);
     ws.row_out
         .par_chunks_mut(ROWS)
@@ -514,26 +780,83 @@ pub fn accumulate(
                 for t in first_task[j] as usize..=c {
                     let e = bounds[t] + j - t * ROWS;
                     if e + 1 < bounds[t + 1] {
-                        o.force += Vector2::new(acc[e][0], acc[e][1]);
+                        add2(&mut o.force, acc[e]);
                         if record {
-                            o.attraction +=
-                                Vector2::new(acc_attraction[e][0], acc_attraction[e][1]);
+                            add2(&mut o.attraction, acc_attraction[e]);
                         }
                     }
                 }
             }
         });
-    for (&i, o) in members.iter().zip(&ws.row_out) {
-        force[i as usize] += o.force;
+    // The added disks' pairs, serially (a few per cent of the list).
+    let slots = cols.x.len();
+    let mut poison = 0.0;
+    let mut extra_energy = 0.0;
+    ws.extra_sum.clear();
+    ws.extra_attraction.clear();
+    if !ws.extra_pairs.is_empty() {
+        ws.extra_sum.resize(slots, [0; 2]);
+        ws.extra_attraction.resize(slots, [0; 2]);
+        for &(a, b) in &ws.extra_pairs {
+            let (a, b) = (a as usize, b as usize);
+            let (f, separated, e) = if period > 0.0 {
+                pair_fixed::<true>(&cols, a, b, law, &mut poison)
+            } else {
+                pair_fixed::<false>(&cols, a, b, law, &mut poison)
+            };
+            add2(&mut ws.extra_sum[b], f);
+            sub2(&mut ws.extra_sum[a], f);
+            if record {
+                extra_energy += e;
+                if separated {
+                    add2(&mut ws.extra_attraction[b], f);
+                    sub2(&mut ws.extra_attraction[a], f);
+                }
+            }
+        }
+    }
+    let to_force = |q: [i64; 2], poison: f64| {
+        let f = Vector2::new(q[0] as f64 * quantum, q[1] as f64 * quantum);
+        if poison.is_nan() {
+            Vector2::repeat(f64::NAN)
+        } else {
+            f
+        }
+    };
+    let extra = |slot: usize, sums: &[[i64; 2]]| sums.get(slot).copied().unwrap_or([0; 2]);
+    let particle_of = |slot: usize| {
+        if slot < n {
+            members[slot]
+        } else {
+            extras[slot - n - 1]
+        }
+    };
+    let mut slot_force = |slot: usize, row: Option<&RowSums>| {
+        let mut q = row.map_or([0; 2], |o| o.force);
+        add2(&mut q, extra(slot, &ws.extra_sum));
+        let bad = row.map_or(0.0, |o| o.poison) + poison;
+        force[particle_of(slot) as usize] += to_force(q, bad);
+    };
+    for (m, o) in ws.row_out.iter().enumerate() {
+        slot_force(m, Some(o));
+    }
+    for slot in n + 1..slots {
+        slot_force(slot, None);
     }
     if record {
         ws.attraction.clear();
         ws.attraction.resize(p.len(), Vector2::zeros());
         let mut e = 0.0;
-        for (&i, o) in members.iter().zip(&ws.row_out) {
-            ws.attraction[i as usize] = o.attraction;
+        for (m, o) in ws.row_out.iter().enumerate() {
+            let mut q = o.attraction;
+            add2(&mut q, extra(m, &ws.extra_attraction));
+            ws.attraction[members[m] as usize] = to_force(q, 0.0);
             e += o.energy;
         }
-        ws.potential_energy = e;
+        for slot in n + 1..slots {
+            ws.attraction[particle_of(slot) as usize] =
+                to_force(extra(slot, &ws.extra_attraction), 0.0);
+        }
+        ws.potential_energy = e + extra_energy;
     }
 }
