@@ -192,13 +192,34 @@ enum Command {
         /// Steps per timed block (the best block counts).
         #[arg(long, default_value_t = 200)]
         steps: u64,
-        /// Which groups: granular, features, skin, mie, growth (default all).
+        /// Which groups: granular, features, skin, mie, growth (default all),
+        /// and growth-resolution (not in the default: it grows hydrate in
+        /// the oedometer cell at several disk sizes, tens of minutes).
         #[arg(
             long,
             value_delimiter = ',',
             default_value = "granular,features,skin,mie,growth"
         )]
         only: Vec<String>,
+        /// growth-resolution: a second binary (e.g. the previous release's)
+        /// timed on the same runs in interleaved rounds.
+        #[arg(long)]
+        baseline: Option<PathBuf>,
+        /// growth-resolution: interleaved rounds per resolution (best counts).
+        #[arg(long, default_value_t = 2)]
+        rounds: usize,
+        /// growth-resolution: `divisor[:target[:mass_scale]]` — hydrate
+        /// r_max = r_min / divisor, grown to `target` of the grain area
+        /// (below 0.1: extrapolated to 0.1), `grow.mass_scale` (default 1).
+        #[arg(
+            long,
+            value_delimiter = ',',
+            default_value = "5:0.1,10:0.025,15:0.01,30:0.0025"
+        )]
+        resolutions: Vec<String>,
+        /// growth-resolution: the pipeline's scale (smoke for a quick look).
+        #[arg(long, value_enum, default_value = "full")]
+        resolution_scale: Scale,
         /// Also print the Mie cutoff and time-step error tables.
         #[arg(long)]
         errors: bool,
@@ -377,7 +398,24 @@ fn main() -> ExitCode {
             only,
             errors,
             tsv,
-        } => bench(sizes, threads, steps, only, errors, tsv),
+            baseline,
+            rounds,
+            resolutions,
+            resolution_scale,
+        } => bench(
+            sizes,
+            threads,
+            steps,
+            only,
+            errors,
+            tsv,
+            ResolutionArgs {
+                baseline,
+                rounds,
+                resolutions,
+                scale: resolution_scale,
+            },
+        ),
     })();
     match result {
         Ok(code) => code,
@@ -388,6 +426,69 @@ fn main() -> ExitCode {
     }
 }
 
+/// The growth-resolution group's options.
+struct ResolutionArgs {
+    baseline: Option<PathBuf>,
+    rounds: usize,
+    resolutions: Vec<String>,
+    scale: Scale,
+}
+
+/// `bench --only growth-resolution`: the oedometer cell grown at each
+/// resolution by this binary (and the baseline), interleaved.
+fn bench_resolution(threads: &[usize], a: ResolutionArgs) -> Result<()> {
+    use clathrate::bench::resolution::{self, Binary};
+    if a.rounds == 0 {
+        return Err(bad_input("--rounds 0: at least one round"));
+    }
+    let res = a
+        .resolutions
+        .iter()
+        .map(|s| resolution::parse_resolution(s))
+        .collect::<Result<Vec<_>>>()
+        .map_err(|e| bad_input(format!("{e:#}")))?;
+    let pipeline = PathBuf::from("pipeline/growth_resolution.toml");
+    if !pipeline.is_file() {
+        return Err(bad_input(format!(
+            "growth-resolution needs {} (run it from the repository's top directory)",
+            pipeline.display()
+        )));
+    }
+    let mut binaries = vec![Binary {
+        label: resolution::THIS.into(),
+        path: std::env::current_exe().context("locating this binary")?,
+    }];
+    if let Some(b) = a.baseline {
+        if !b.is_file() {
+            return Err(bad_input(format!(
+                "--baseline {}: no such file",
+                b.display()
+            )));
+        }
+        binaries.insert(
+            0,
+            Binary {
+                label: "baseline".into(),
+                path: b,
+            },
+        );
+    }
+    let scale = match a.scale {
+        Scale::Smoke => "smoke",
+        Scale::Full => "full",
+    };
+    for &t in threads {
+        clathrate::say!(
+            "growth-resolution ({scale} cell, {t} thread(s), best of {} interleaved rounds; r_max = r_min / divisor; below a 10 % target, extrapolated to 10 %)",
+            a.rounds
+        );
+        let rows = resolution::measure(&binaries, &res, a.rounds, scale, t, &pipeline)?;
+        resolution::print_table(&rows);
+        clathrate::say!();
+    }
+    Ok(())
+}
+
 /// `bench`: the kernel groups asked for, then the error tables.
 fn bench(
     sizes: Vec<usize>,
@@ -396,6 +497,7 @@ fn bench(
     only: Vec<String>,
     errors: bool,
     tsv: bool,
+    resolution_args: ResolutionArgs,
 ) -> Result<ExitCode> {
     use clathrate::bench::harness;
     if steps == 0 {
@@ -414,16 +516,18 @@ fn bench(
     }
     let mut cases = Vec::new();
     let mut growth = false;
+    let mut resolution = false;
     for group in &only {
         match group.as_str() {
             "growth" => growth = true,
+            "growth-resolution" => resolution = true,
             "granular" => cases.extend(harness::granular_cases(&sizes, &threads)),
             "features" => cases.extend(harness::feature_cases()),
             "mie" => cases.extend(harness::mie_cases(&threads)),
             "skin" => cases.extend(harness::skin_cases()),
             other => {
                 return Err(bad_input(format!(
-                    "unknown benchmark group `{other}` (granular, features, skin, mie, growth)"
+                    "unknown benchmark group `{other}` (granular, features, skin, mie, growth, growth-resolution)"
                 )))
             }
         }
@@ -446,8 +550,10 @@ fn bench(
         std::thread::available_parallelism().map_or(1, |n| n.get()),
         harness::BLOCKS
     );
-    let rows = harness::measure_all(&cases, steps);
-    harness::print_table(&rows);
+    if !cases.is_empty() {
+        let rows = harness::measure_all(&cases, steps);
+        harness::print_table(&rows);
+    }
     if growth {
         clathrate::say!();
         clathrate::say!("growth (grow stage step: expansion + engine step + splits; cluster in a ring of grains; best of 3 interleaved rounds of 20 steps)");
@@ -482,6 +588,10 @@ fn bench(
                 );
             }
         }
+    }
+    if resolution {
+        clathrate::say!();
+        bench_resolution(&threads, resolution_args)?;
     }
     if errors {
         clathrate::say!();

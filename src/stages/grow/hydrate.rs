@@ -101,7 +101,7 @@ pub fn install_hydrate(scene: &mut Scene, p: &GrowParams) -> Result<(KindId, f64
         kn: k,
         ks: k,
         friction: p.friction,
-        density: p.density,
+        density: p.simulated_density(),
     };
     let (kind, retuned) = match hydrate_kind(scene) {
         Some(k) => {

@@ -220,7 +220,7 @@ pub struct GrowthRecord {
 fn sustainable_rate(area: f64, r_max: f64, p: &GrowParams, dt: f64) -> f64 {
     let r = 0.75 * r_max;
     let dre = growth::energy_limit(2.0 * r, p.fract);
-    let m = p.density * PI * r * r;
+    let m = p.simulated_density() * PI * r * r;
     let drt = growth::motion_limit(
         dre,
         growth::overlap_stiffness(2.0 * r, p.gamma_eff()),

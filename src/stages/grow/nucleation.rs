@@ -100,7 +100,7 @@ pub fn nucleate(
             vel: Vector2::zeros(),
             omega: 0.0,
             radius: r_seed,
-            density: p.density,
+            density: p.simulated_density(),
             kind,
         })?;
         placed.push(Nucleus {

@@ -75,6 +75,10 @@ fn d_ratio() -> f64 {
 fn d_rate_dispersion() -> f64 {
     0.5
 }
+fn d_mass_scale() -> f64 {
+    1.0
+}
+
 pub(crate) fn d_density() -> f64 {
     920.0
 }
@@ -173,6 +177,19 @@ pub struct GrowParams {
     /// Hydrate density, kg/m³. Default 920 (methane hydrate, 0.91–0.93 g/cm³).
     #[serde(default = "d_density")]
     pub density: f64,
+    /// Density (mass) scaling of the hydrate disks, ≥ 1: they are
+    /// simulated with `density` × `mass_scale`, so their critical time step
+    /// is √mass_scale longer (PFC's device for quasi-static problems).
+    /// The hydrate's own motion per step does not change — its agitation
+    /// sets energies, not speeds, and its accelerations shrink as its
+    /// steps lengthen (`tests/mass_scale.rs`: the same positions after
+    /// hundreds of steps, to rounding) — so neither do its configurational
+    /// properties. What does change: the growth per step (`area_rate` is
+    /// per second, a step √mass_scale longer) and the momentum a hydrate
+    /// disk brings to a grain (√mass_scale larger at one agitation
+    /// energy). Default 1 (off).
+    #[serde(default = "d_mass_scale")]
+    pub mass_scale: f64,
     /// Normal and shear stiffness of a hydrate disk against grains and
     /// walls, N/m. Default: the larger of the Mie overlap spring
     /// 4 · 42 γ_eff/σ of two disks of the maximum radius, and the stiffness
@@ -277,6 +294,12 @@ impl GrowParams {
             check::positive("max_radius", r)?;
         }
         check::positive("density", self.density)?;
+        if !(1.0..=1e6).contains(&self.mass_scale) {
+            bail!(
+                "`mass_scale` = {} must be in [1, 1e6] (1: the hydrate's own density)",
+                self.mass_scale
+            );
+        }
         if let Some(k) = self.stiffness {
             check::positive("stiffness", k)?;
         }
@@ -308,6 +331,11 @@ impl GrowParams {
             bail!("`telemetry_every` = 0 must be ≥ 1");
         }
         Ok(())
+    }
+
+    /// The density the hydrate disks are simulated with, kg/m³.
+    pub fn simulated_density(&self) -> f64 {
+        self.density * self.mass_scale
     }
 
     /// γ · correction, J/m².
