@@ -7,6 +7,7 @@
 
 use super::bond_contact::bond_forces;
 use super::contact_linear::LinearContact;
+use super::neighbours::PairFilter;
 use super::step::{Instability, StepStats, Workspace, MAX_WALLS};
 use crate::model::{Axis, PairContact, Particles, Scene, Wall, WallContact};
 use nalgebra::Vector2;
@@ -84,7 +85,27 @@ pub(super) fn detect(scene: &Scene, ws: &mut Workspace, dt: f64) {
             Axis::Y => (1, w.position, w.inward()),
         })
         .collect();
-    ws.neighbours.update(&p.pos, &p.radius, &walls);
+    // The contact law of each pair of kinds, from the table, rebuilt only
+    // when the table changes (a stage adding the hydrate kind); pairs
+    // without one (the hydrate's own, the Mie pass's) stay out of the list.
+    let nk = scene.kinds.len();
+    if ws.contact_of.0 != scene.interactions || ws.contact_of.1 != nk {
+        ws.contact = scene.interactions.contact_matrix(nk);
+        ws.contact_of = (scene.interactions.clone(), nk);
+        ws.contact_needed = ws.contact.iter().map(Option::is_some).collect();
+        // The pairs the list leaves out follow the table.
+        ws.neighbours.invalidate();
+    }
+    ws.kind_class.clear();
+    ws.kind_class
+        .extend(p.kind.iter().map(|k| k.index() as u32));
+    let filter = PairFilter {
+        class: &ws.kind_class,
+        needed: &ws.contact_needed,
+        classes: nk,
+    };
+    ws.neighbours
+        .update_filtered(&p.pos, &p.radius, &walls, Some(filter));
     pair_contacts(scene, ws, dt);
     ws.walls.clear();
     let old = &scene.contacts.walls;
@@ -150,13 +171,7 @@ impl PairKinematics {
 /// forward; the output is in candidate order for any thread count.
 fn pair_contacts(scene: &Scene, ws: &mut Workspace, dt: f64) {
     let p = &scene.particles;
-    // The contact law of each pair of kinds, from the table, rebuilt only
-    // when the table changes (a stage adding the hydrate kind).
     let nk = scene.kinds.len();
-    if ws.contact_of.0 != scene.interactions || ws.contact_of.1 != nk {
-        ws.contact = scene.interactions.contact_matrix(nk);
-        ws.contact_of = (scene.interactions.clone(), nk);
-    }
     let cands = &ws.neighbours.pairs;
     let chunks = cands.len().div_ceil(PAIR_CHUNK);
     if ws.pair_out.len() < chunks {

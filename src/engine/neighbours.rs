@@ -48,10 +48,59 @@ pub struct NeighbourList {
 /// skin rebuilds every few steps.
 pub const DEFAULT_SKIN: f64 = 0.3;
 
+/// Which pairs the list's user needs, by class (kind) of the two
+/// particles: pairs of two classes with `needed[a · classes + b]` false
+/// may be left out (the contact pass leaves the hydrate's own pairs to the
+/// Mie pass). Speed only: the list stays a superset of the needed pairs.
+#[derive(Clone, Copy)]
+pub struct PairFilter<'a> {
+    pub class: &'a [u32],
+    pub needed: &'a [bool],
+    pub classes: usize,
+}
+
+impl PairFilter<'_> {
+    #[inline]
+    fn needs(&self, i: u32, j: u32) -> bool {
+        self.needed
+            [self.class[i as usize] as usize * self.classes + self.class[j as usize] as usize]
+    }
+
+    /// Whether any pair of two of `ids` may be needed.
+    fn any_among(&self, ids: &[u32]) -> bool {
+        let mut present = vec![false; self.classes];
+        for &i in ids {
+            present[self.class[i as usize] as usize] = true;
+        }
+        (0..self.classes).any(|a| {
+            present[a] && (0..self.classes).any(|b| present[b] && self.needed[a * self.classes + b])
+        })
+    }
+}
+
 impl NeighbourList {
     /// Make sure the list covers every pair that can touch now.
     /// `walls` = (axis coordinate index 0/1, position, inward sign) per wall.
     pub fn update(&mut self, pos: &[Vector2<f64>], radius: &[f64], walls: &[(usize, f64, f64)]) {
+        self.update_filtered(pos, radius, walls, None)
+    }
+
+    /// Rebuild at the next update (what the list may leave out changed).
+    pub fn invalidate(&mut self) {
+        self.ref_pos.clear();
+        self.ref_radius.clear();
+        self.ref_walls.clear();
+    }
+
+    /// [`NeighbourList::update`], leaving out pairs `filter` says are not
+    /// needed.
+    pub fn update_filtered(
+        &mut self,
+        pos: &[Vector2<f64>],
+        radius: &[f64],
+        walls: &[(usize, f64, f64)],
+        filter: Option<PairFilter>,
+    ) {
         if !self.needs_rebuild(pos, radius, walls) {
             return;
         }
@@ -59,11 +108,14 @@ impl NeighbourList {
         self.skin = self.skin_factor.unwrap_or(DEFAULT_SKIN) * r_min;
         let r_max = radius.iter().cloned().fold(0.0_f64, f64::max);
         if r_max > SIZE_CLASSES * r_min {
-            self.pairs_by_size_class(pos, radius, r_min, r_max);
+            self.pairs_by_size_class(pos, radius, r_min, r_max, filter);
         } else {
             self.grid.build(pos, 2.0 * r_max + self.skin);
             self.grid
                 .pairs_within(pos, radius, 1.0, self.skin, &mut self.pairs);
+            if let Some(f) = filter {
+                self.pairs.retain(|&(i, j)| f.needs(i, j));
+            }
         }
         self.walls.clear();
         for (w, &(axis, at, inward)) in walls.iter().enumerate() {
@@ -91,13 +143,17 @@ impl NeighbourList {
     /// largest disk would hold hundreds of small disks per cell. Small and
     /// large disks (split at the geometric mean radius) get grids of their
     /// own; each large disk then looks for small partners in the cells of
-    /// the small grid it can reach. The same pairs as one grid, sorted.
+    /// the small grid it can reach. The same pairs as one grid, sorted
+    /// (less those `filter` leaves out: when no pair of two small disks is
+    /// needed — the hydrate's own, with Mie 7-6 — their grid pass is
+    /// skipped altogether).
     fn pairs_by_size_class(
         &mut self,
         pos: &[Vector2<f64>],
         radius: &[f64],
         r_min: f64,
         r_max: f64,
+        filter: Option<PairFilter>,
     ) {
         let split = (r_min * r_max).sqrt();
         let (small, large): (Vec<u32>, Vec<u32>) =
@@ -116,12 +172,15 @@ impl NeighbourList {
         let mut local = Vec::new();
         // Small with small.
         self.grid.build(&sp, 2.0 * rs_max + self.skin);
-        self.grid.pairs_within(&sp, &sr, 1.0, self.skin, &mut local);
-        out.extend(
-            local
-                .iter()
-                .map(|&(a, b)| (small[a as usize], small[b as usize])),
-        );
+        if filter.is_none_or(|f| f.any_among(&small)) {
+            self.grid.pairs_within(&sp, &sr, 1.0, self.skin, &mut local);
+            out.extend(
+                local
+                    .iter()
+                    .map(|&(a, b)| (small[a as usize], small[b as usize]))
+                    .filter(|&(i, j)| filter.is_none_or(|f| f.needs(i, j))),
+            );
+        }
         // Large with small, through the small grid.
         for (k, &l) in large.iter().enumerate() {
             let reach = lr[k] + rs_max + self.skin;
@@ -569,5 +628,49 @@ mod tests {
             }
         }
         assert!(got.iter().any(|&(i, j)| i % 50 == 0 || j % 50 == 0));
+    }
+
+    #[test]
+    fn a_filtered_list_is_the_unfiltered_one_less_the_pairs_not_needed() {
+        // Grains (class 0) and small disks (class 1) whose own pairs are
+        // not needed, as the contact pass filters the hydrate's.
+        let (pos, mut rad) = cloud(2500, 77);
+        for (k, r) in rad.iter_mut().enumerate() {
+            if k % 50 != 0 {
+                *r *= 1.0 / 30.0;
+            }
+        }
+        let class: Vec<u32> = (0..pos.len()).map(|k| u32::from(k % 50 != 0)).collect();
+        let needed = [true, true, true, false];
+        let filter = PairFilter {
+            class: &class,
+            needed: &needed,
+            classes: 2,
+        };
+        let mut all = NeighbourList::default();
+        all.update(&pos, &rad, &[]);
+        let mut some = NeighbourList::default();
+        some.update_filtered(&pos, &rad, &[], Some(filter));
+        let expected: Vec<(u32, u32)> = all
+            .pairs
+            .iter()
+            .copied()
+            .filter(|&(i, j)| class[i as usize] == 0 || class[j as usize] == 0)
+            .collect();
+        assert_eq!(some.pairs, expected);
+        assert!(some.pairs.len() < all.pairs.len() && !some.pairs.is_empty());
+        // The one-grid path (similar sizes) filters too.
+        let (pos, rad) = cloud(500, 78);
+        let mut all = NeighbourList::default();
+        all.update(&pos, &rad, &[]);
+        let mut some = NeighbourList::default();
+        some.update_filtered(&pos, &rad, &[], Some(filter));
+        let expected: Vec<(u32, u32)> = all
+            .pairs
+            .iter()
+            .copied()
+            .filter(|&(i, j)| class[i as usize] == 0 || class[j as usize] == 0)
+            .collect();
+        assert_eq!(some.pairs, expected);
     }
 }
