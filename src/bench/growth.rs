@@ -11,7 +11,7 @@ use crate::model::{
     Agitation, Kind, KindId, Material, Role, Scene, Settings, SurfaceTension, WallSet,
 };
 use crate::registry::StageParams;
-use crate::stages::grow::{growth_step, MEAN_RADIUS_RATIO};
+use crate::stages::grow::{growth_step, workspace, MEAN_RADIUS_RATIO};
 use crate::stages::GrowParams;
 use nalgebra::Vector2;
 use std::time::Instant;
@@ -183,7 +183,7 @@ pub fn measure(n: usize, threads: usize, steps: u64, rounds: usize) -> GrowthRow
         let mut builds = (0.0, 0.0);
         for _ in 0..rounds {
             let mut a = start.clone();
-            let mut ws = Workspace::default();
+            let mut ws = workspace();
             let (t, k) = block(&mut a, &mut ws, &with, steps);
             if t < best_s {
                 best_s = t;
@@ -194,7 +194,7 @@ pub fn measure(n: usize, threads: usize, steps: u64, rounds: usize) -> GrowthRow
                 ws.list_rebuilds() as f64 / steps as f64,
             );
             let mut b = start.clone();
-            let mut ws = Workspace::default();
+            let mut ws = workspace();
             let (t, _) = block(&mut b, &mut ws, &without, steps);
             best_n = best_n.min(t);
             pairs = ws.mie.list_len() as f64 / n as f64;

@@ -65,6 +65,25 @@ pub struct GrowthStep {
 struct NoHooks;
 impl Hooks for NoHooks {}
 
+/// Verlet skins of the grow stage's lists, in smallest radii (speed only:
+/// the forces do not depend on the lists). Growth spends the Mie list's
+/// budget as well as motion does, and the smallest disk of the contact
+/// list is a hydrate disk that moves and grows: at the defaults (1 and
+/// 0.3) the Mie list was built every 9 steps and the contact list every
+/// 3; at 2 and 2, every 19 and 18 (the splits' new particle counts), and
+/// the full `growth_resolution` cell at r_min/10 grew 13 % faster (two
+/// runs each; 3 and 3 gained no more).
+pub const MIE_SKIN: f64 = 2.0;
+pub const CONTACT_SKIN: f64 = 2.0;
+
+/// The workspace the grow stage steps with (its lists' skins set).
+pub fn workspace() -> Workspace {
+    let mut ws = Workspace::default();
+    ws.mie.skin_factor = Some(MIE_SKIN);
+    ws.set_contact_skin(CONTACT_SKIN);
+    ws
+}
+
 /// One step of the grow stage through its slots (the benchmark times
 /// exactly this); the stage's growth and splitting fixes are added to the
 /// scene if it lacks them.
@@ -340,7 +359,7 @@ pub fn run(input: &Scene, p: &GrowParams, tel: &mut TelemetryWriter) -> Result<S
     };
     let (steps, done) = stepping::run(
         &mut scene,
-        &mut Workspace::default(),
+        &mut workspace(),
         &mut hooks,
         TimeStep::FromState,
         p.max_steps,
