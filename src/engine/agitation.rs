@@ -8,7 +8,8 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
-const CHUNK: usize = 4096;
+/// Disks per parallel task (small: a pore's hydrate is a few thousand disks).
+const CHUNK: usize = 1024;
 
 /// Seed bytes for the agitation draws: the user seed plus a purpose tag, so
 /// these streams never coincide with other uses of the same seed.

@@ -13,6 +13,7 @@
 //! 0.2, `Settings`).
 
 use crate::model::{KindId, Scene};
+use rayon::prelude::*;
 
 /// √(m/k) minimised over all free particles, s. `None` for a scene with no
 /// free particle (nothing to integrate).
@@ -39,7 +40,12 @@ pub fn critical_dt(scene: &Scene) -> Option<f64> {
                 .collect()
         })
         .collect();
+    // The smallest m/k, in parallel (a minimum is exact in any order),
+    // then one square root (monotone, so the root of the minimum is the
+    // minimum of the roots, bit for bit).
     (0..p.len())
+        .into_par_iter()
+        .with_min_len(4096)
         .filter(|&i| !p.fixed[i])
         .map(|i| {
             let kind = scene.kind_of(i);
@@ -48,9 +54,10 @@ pub fn critical_dt(scene: &Scene) -> Option<f64> {
             for (law, r_partner) in &laws[p.kind[i].index()] {
                 k = k.max(law.law().timestep_stiffness(own, p.radius[i], *r_partner));
             }
-            (p.mass(i) / k).sqrt()
+            p.mass(i) / k
         })
-        .reduce(f64::min)
+        .reduce_with(f64::min)
+        .map(f64::sqrt)
 }
 
 /// The time step a stage uses: safety × critical estimate.
