@@ -31,7 +31,9 @@
 //! steps): each pair's force is rounded to γ_eff · 2⁻⁴⁰, so every stage
 //! with hydrate moved by that rounding (forces still agree with the
 //! brute-force sum to 1e-12 of the largest, `tests/mie_half_list.rs`);
-//! every line without a Mie law is unchanged.
+//! every line without a Mie law is unchanged. (Blessed twice in that
+//! session: the second time the quantum's reciprocal moved into 42γ, one
+//! multiply less per pair, which rounds F/r once less.)
 
 mod common;
 

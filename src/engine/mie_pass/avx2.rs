@@ -31,13 +31,13 @@ pub(super) unsafe fn row_sums<const RECORD: bool, const PERIODIC: bool>(
         gamma,
         cutoff,
         inv_quantum,
+        gamma42_q,
     } = law;
     let last = c
         .pad
         .min(c.x.len() - 1)
         .min(c.y.len() - 1)
         .min(c.r.len() - 1);
-    let inv_quantum = _mm256_set1_pd(inv_quantum);
     let round_magic = _mm256_set1_pd(MAGIC);
     let round_magic_bits = _mm256_castpd_si256(round_magic);
     let mut poison = 0.0;
@@ -47,7 +47,8 @@ pub(super) unsafe fn row_sums<const RECORD: bool, const PERIODIC: bool>(
         _mm256_set1_pd(c.r[m]),
     );
     let (period, inv_period) = (_mm256_set1_pd(c.period), _mm256_set1_pd(c.inv_period));
-    let gamma42 = _mm256_set1_pd(42.0 * gamma);
+    // F/r in quanta per metre (see `LawConsts::gamma42_q`).
+    let gamma42 = _mm256_set1_pd(gamma42_q);
     let cutoff = _mm256_set1_pd(cutoff);
     let (half, one, three_halves) = (
         _mm256_set1_pd(0.5),
@@ -126,7 +127,7 @@ pub(super) unsafe fn row_sums<const RECORD: bool, const PERIODIC: bool>(
             }
             for l in 0..LANES {
                 if rr[l] < sg[l] * sg[l] {
-                    fo[l] = overlap_force_over_r(gamma, sg[l], rr[l], &mut poison);
+                    fo[l] = overlap_force_over_r(gamma, sg[l], rr[l], &mut poison) * inv_quantum;
                 }
             }
             // SAFETY: as above.
@@ -134,15 +135,14 @@ pub(super) unsafe fn row_sums<const RECORD: bool, const PERIODIC: bool>(
         }
         // Rounded to the quantum as `to_fixed`: + 1.5·2⁵², then the bits
         // minus those of 1.5·2⁵².
-        let fq = _mm256_mul_pd(f_over_r, inv_quantum);
         let fixed = |v: __m256d| {
             _mm256_sub_epi64(
                 _mm256_castpd_si256(_mm256_add_pd(v, round_magic)),
                 round_magic_bits,
             )
         };
-        let cx = fixed(_mm256_mul_pd(fq, dx));
-        let cy = fixed(_mm256_mul_pd(fq, dy));
+        let cx = fixed(_mm256_mul_pd(f_over_r, dx));
+        let cy = fixed(_mm256_mul_pd(f_over_r, dy));
         fx = _mm256_sub_epi64(fx, cx);
         fy = _mm256_sub_epi64(fy, cy);
         add_pairs(cx, cy, block, acc.base, acc.force);

@@ -452,6 +452,9 @@ struct LawConsts {
     gamma: f64,
     cutoff: f64,
     inv_quantum: f64,
+    /// 42 γ / quantum: the separated branch's F/r comes out in quanta per
+    /// metre, so a pair's rounding needs no extra multiply.
+    gamma42_q: f64,
 }
 
 /// Where the padding disk sits (1 m away): its lanes are masked to an exact
@@ -494,6 +497,7 @@ fn row_sums<const PERIODIC: bool>(
         gamma,
         cutoff,
         inv_quantum,
+        gamma42_q,
     } = law;
     // Clamping an index to `last` is free in a vector and proves every
     // load in bounds, so the block needs no per-lane checks.
@@ -502,7 +506,6 @@ fn row_sums<const PERIODIC: bool>(
         .min(c.x.len() - 1)
         .min(c.y.len() - 1)
         .min(c.r.len() - 1);
-    let gamma42 = 42.0 * gamma;
     let (mut fx, mut fy) = ([0i64; LANES], [0i64; LANES]);
     let (mut ax, mut ay) = ([0i64; LANES], [0i64; LANES]);
     let mut en = [0.0; LANES];
@@ -522,7 +525,8 @@ fn row_sums<const PERIODIC: bool>(
             sigma[l] = ri + c.r[j];
             r2[l] = dx[l] * dx[l] + dy[l] * dy[l];
         }
-        let f = mie_force_over_r(gamma42, &sigma, &r2);
+        // F/r in quanta per metre.
+        let f = mie_force_over_r(gamma42_q, &sigma, &r2);
         let mut f_over_r = [0.0; LANES];
         let mut overlapping = false;
         for l in 0..LANES {
@@ -539,15 +543,15 @@ fn row_sums<const PERIODIC: bool>(
             // Overlapping pairs are rare: the spring branch, scalar.
             for l in 0..LANES {
                 if r2[l] < sigma[l] * sigma[l] {
-                    f_over_r[l] = overlap_force_over_r(gamma, sigma[l], r2[l], &mut poison);
+                    f_over_r[l] =
+                        overlap_force_over_r(gamma, sigma[l], r2[l], &mut poison) * inv_quantum;
                 }
             }
         }
         let (mut cx, mut cy) = ([0i64; LANES], [0i64; LANES]);
         for l in 0..LANES {
-            let fq = f_over_r[l] * inv_quantum;
-            cx[l] = to_fixed(fq * dx[l]);
-            cy[l] = to_fixed(fq * dy[l]);
+            cx[l] = to_fixed(f_over_r[l] * dx[l]);
+            cy[l] = to_fixed(f_over_r[l] * dy[l]);
             fx[l] = fx[l].wrapping_sub(cx[l]);
             fy[l] = fy[l].wrapping_sub(cy[l]);
         }
@@ -617,7 +621,7 @@ fn pair_fixed<const PERIODIC: bool>(
     // As a kernel lane: the spring wherever the disks overlap, the Mie
     // branch inside the cutoff, energy counted inside the cutoff only.
     let (f_over_r, separated, energy) = if r2 < sigma * sigma {
-        let f = overlap_force_over_r(law.gamma, sigma, r2, poison);
+        let f = overlap_force_over_r(law.gamma, sigma, r2, poison) * law.inv_quantum;
         let e = if inside {
             pair_potential(law.gamma, sigma, r2.sqrt())
         } else {
@@ -625,14 +629,17 @@ fn pair_fixed<const PERIODIC: bool>(
         };
         (f, false, e)
     } else if inside {
-        let f = mie_force_over_r(42.0 * law.gamma, &[sigma], &[r2])[0];
+        let f = mie_force_over_r(law.gamma42_q, &[sigma], &[r2])[0];
         let e = mie_potential_from_inv_r(law.gamma, sigma, inv_sqrt(r2));
         (f, true, e)
     } else {
         return ([0; 2], false, 0.0);
     };
-    let fq = f_over_r * law.inv_quantum;
-    ([to_fixed(fq * dx), to_fixed(fq * dy)], separated, energy)
+    (
+        [to_fixed(f_over_r * dx), to_fixed(f_over_r * dy)],
+        separated,
+        energy,
+    )
 }
 
 /// Signature of the row kernel.
@@ -716,6 +723,7 @@ pub fn accumulate(
         gamma,
         cutoff: st.cutoff.unwrap_or(f64::INFINITY),
         inv_quantum: 1.0 / quantum,
+        gamma42_q: 42.0 * gamma / quantum,
     };
     let record = ws.record;
     let members = &ws.members;
