@@ -72,6 +72,9 @@ fn to_fixed(x: f64) -> i64 {
     ((x + MAGIC).to_bits() as i64).wrapping_sub(MAGIC.to_bits() as i64)
 }
 
+/// Particles per parallel task of the list's freshness test.
+const FRESH_CHUNK: usize = 4096;
+
 /// Default skin of the list, in smallest member radii.
 pub const DEFAULT_SKIN: f64 = 1.0;
 
@@ -204,32 +207,43 @@ impl MieWorkspace {
     fn freshness(&self, scene: &Scene, st: &SurfaceTension) -> Freshness {
         let p = &scene.particles;
         let half = 0.5 * self.skin;
-        let mut k = 0;
-        let mut joined = Vec::new();
-        for i in 0..p.len() {
-            if p.kind[i] != st.kind {
-                continue;
-            }
-            if k == self.ref_members.len() {
-                joined.push(i as u32);
-                continue;
-            }
-            if self.ref_members[k] as usize != i || drive(p, i) != self.ref_fixed[k] {
-                return Freshness::Stale;
-            }
-            if let Some(c) = self.reach {
-                // d + c Δr ≤ skin/2 with Δr signed: a disk that shrinks
-                // (a split's parent slot) may move as much further.
-                let room = half - c * (p.radius[i] - self.ref_radius[k]);
-                if room < 0.0 || (p.pos[i] - self.ref_pos[k]).norm_squared() > room * room {
-                    return Freshness::Stale;
+        let reach = self.reach;
+        // Every listed member is still one, with its drive, within its
+        // budget: d + c Δr ≤ skin/2 with Δr signed (a disk that shrinks —
+        // a split's parent slot — may move as much further). In parallel.
+        let listed_ok = (0..self.ref_members.len())
+            .into_par_iter()
+            .with_min_len(FRESH_CHUNK)
+            .all(|k| {
+                let i = self.ref_members[k] as usize;
+                if i >= p.len() || p.kind[i] != st.kind || drive(p, i) != self.ref_fixed[k] {
+                    return false;
                 }
-            }
-            k += 1;
+                reach.is_none_or(|c| {
+                    let room = half - c * (p.radius[i] - self.ref_radius[k]);
+                    room >= 0.0 && (p.pos[i] - self.ref_pos[k]).norm_squared() <= room * room
+                })
+            });
+        if !listed_ok {
+            return Freshness::Stale;
         }
-        if k < self.ref_members.len() {
-            Freshness::Stale
-        } else if joined.is_empty() {
+        // No other member up to the last listed index (the listed ones are
+        // distinct and in increasing order, so equal counts mean the same
+        // set), and the members past it joined since.
+        let end = self.ref_members.last().map_or(0, |&i| i as usize + 1);
+        let count = (0..end)
+            .into_par_iter()
+            .with_min_len(FRESH_CHUNK)
+            .filter(|&i| p.kind[i] == st.kind)
+            .count();
+        if count != self.ref_members.len() {
+            return Freshness::Stale;
+        }
+        let joined: Vec<u32> = (end..p.len())
+            .filter(|&i| p.kind[i] == st.kind)
+            .map(|i| i as u32)
+            .collect();
+        if joined.is_empty() {
             Freshness::Fresh
         } else {
             Freshness::Joined(joined)
@@ -732,9 +746,14 @@ pub fn accumulate(
     // Columns of the members, the padding disk (see FAR), then the disks
     // added since the build.
     let extras = &ws.extras;
-    let fill = |col: &mut Vec<f64>, value: &dyn Fn(usize) -> f64, pad: f64| {
+    let fill = |col: &mut Vec<f64>, value: &(dyn Fn(usize) -> f64 + Sync), pad: f64| {
         col.clear();
-        col.extend(members.iter().map(|&i| value(i as usize)));
+        col.par_extend(
+            members
+                .par_iter()
+                .with_min_len(FRESH_CHUNK)
+                .map(|&i| value(i as usize)),
+        );
         col.push(pad);
         col.extend(extras.iter().map(|&i| value(i as usize)));
     };
