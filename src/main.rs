@@ -482,7 +482,14 @@ fn bench_resolution(threads: &[usize], a: ResolutionArgs) -> Result<()> {
             "growth-resolution ({scale} cell, {t} thread(s), best of {} interleaved rounds; r_max = r_min / divisor; below a 10 % target, extrapolated to 10 %)",
             a.rounds
         );
-        let rows = resolution::measure(&binaries, &res, a.rounds, scale, t, &pipeline)?;
+        let rows = resolution::measure(&resolution::Plan {
+            binaries: &binaries,
+            resolutions: &res,
+            rounds: a.rounds,
+            scale,
+            threads: t,
+            pipeline: &pipeline,
+        })?;
         resolution::print_table(&rows);
         clathrate::say!();
     }

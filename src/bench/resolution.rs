@@ -215,39 +215,35 @@ fn run_stage(
         .with_context(|| format!("no line for stage `{stage}` in the output: {stdout}"))
 }
 
-/// Measure every resolution with every binary, `rounds` interleaved rounds.
-pub fn measure(
-    binaries: &[Binary],
-    resolutions: &[Resolution],
-    rounds: usize,
-    scale: &str,
-    threads: usize,
-    pipeline: &Path,
-) -> Result<Vec<ResolutionRow>> {
+/// What to measure: every resolution with every binary, `rounds`
+/// interleaved rounds, the pipeline at `scale` on `threads` threads.
+pub struct Plan<'a> {
+    pub binaries: &'a [Binary],
+    pub resolutions: &'a [Resolution],
+    pub rounds: usize,
+    pub scale: &'a str,
+    pub threads: usize,
+    pub pipeline: &'a Path,
+}
+
+/// Run the plan in a scratch directory (removed afterwards).
+pub fn measure(plan: &Plan) -> Result<Vec<ResolutionRow>> {
     let work = std::env::temp_dir().join(format!("clathrate-resolution-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&work);
-    let result = measure_in(
-        &work,
+    let result = measure_in(&work, plan);
+    let _ = std::fs::remove_dir_all(&work);
+    result
+}
+
+fn measure_in(work: &Path, plan: &Plan) -> Result<Vec<ResolutionRow>> {
+    let &Plan {
         binaries,
         resolutions,
         rounds,
         scale,
         threads,
         pipeline,
-    );
-    let _ = std::fs::remove_dir_all(&work);
-    result
-}
-
-fn measure_in(
-    work: &Path,
-    binaries: &[Binary],
-    resolutions: &[Resolution],
-    rounds: usize,
-    scale: &str,
-    threads: usize,
-    pipeline: &Path,
-) -> Result<Vec<ResolutionRow>> {
+    } = plan;
     // Each binary's settled cell, computed once (cache keys differ between
     // builds, so each has its own).
     let mut bases = Vec::new();

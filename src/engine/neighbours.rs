@@ -647,30 +647,27 @@ mod tests {
             needed: &needed,
             classes: 2,
         };
-        let mut all = NeighbourList::default();
-        all.update(&pos, &rad, &[]);
-        let mut some = NeighbourList::default();
-        some.update_filtered(&pos, &rad, &[], Some(filter));
-        let expected: Vec<(u32, u32)> = all
-            .pairs
-            .iter()
-            .copied()
-            .filter(|&(i, j)| class[i as usize] == 0 || class[j as usize] == 0)
-            .collect();
-        assert_eq!(some.pairs, expected);
-        assert!(some.pairs.len() < all.pairs.len() && !some.pairs.is_empty());
+        // The unfiltered list less the small disks' own pairs, and the
+        // filtered list.
+        let lists = |pos: &[Vector2<f64>], rad: &[f64]| {
+            let mut all = NeighbourList::default();
+            all.update(pos, rad, &[]);
+            let mut some = NeighbourList::default();
+            some.update_filtered(pos, rad, &[], Some(filter));
+            let expected: Vec<(u32, u32)> = all
+                .pairs
+                .iter()
+                .copied()
+                .filter(|&(i, j)| class[i as usize] == 0 || class[j as usize] == 0)
+                .collect();
+            (all.pairs, some.pairs, expected)
+        };
+        let (all, some, expected) = lists(&pos, &rad);
+        assert_eq!(some, expected);
+        assert!(some.len() < all.len() && !some.is_empty());
         // The one-grid path (similar sizes) filters too.
         let (pos, rad) = cloud(500, 78);
-        let mut all = NeighbourList::default();
-        all.update(&pos, &rad, &[]);
-        let mut some = NeighbourList::default();
-        some.update_filtered(&pos, &rad, &[], Some(filter));
-        let expected: Vec<(u32, u32)> = all
-            .pairs
-            .iter()
-            .copied()
-            .filter(|&(i, j)| class[i as usize] == 0 || class[j as usize] == 0)
-            .collect();
-        assert_eq!(some.pairs, expected);
+        let (_, some, expected) = lists(&pos, &rad);
+        assert_eq!(some, expected);
     }
 }
