@@ -208,9 +208,10 @@ enum Command {
         /// growth-resolution: interleaved rounds per resolution (best counts).
         #[arg(long, default_value_t = 2)]
         rounds: usize,
-        /// growth-resolution: `divisor[:target[:mass_scale]]` — hydrate
-        /// r_max = r_min / divisor, grown to `target` of the grain area
-        /// (below 0.1: extrapolated to 0.1), `grow.mass_scale` (default 1).
+        /// growth-resolution: `divisor[:target[:mass_scale[:area_rate]]]` —
+        /// hydrate r_max = r_min / divisor, grown to `target` of the grain
+        /// area (below 0.1: extrapolated to 0.1), `grow.mass_scale`
+        /// (default 1), `grow.area_rate` (default the pipeline's 40/s).
         #[arg(
             long,
             value_delimiter = ',',

@@ -46,18 +46,37 @@ pub struct Resolution {
     pub divisor: f64,
     pub target: f64,
     pub mass_scale: f64,
+    /// `grow.area_rate` (None: the pipeline's, 40 per second): mass
+    /// scaling lengthens the step, and the Δr limits cap the growth per
+    /// step, so a scaled run may need a lower rate.
+    pub area_rate: Option<f64>,
 }
 
-/// Parse `d[:target[:mass_scale]]` (e.g. `30:0.0025:216`); the target
-/// defaults to 10 %, the mass scale to 1.
+/// Parse `d[:target[:mass_scale[:area_rate]]]` (e.g. `30:0.0025:216:20`);
+/// the target defaults to 10 %, the mass scale to 1, the area rate to the
+/// pipeline's.
 pub fn parse_resolution(s: &str) -> Result<Resolution> {
     let mut parts = s.split(':');
     let d = parts.next().unwrap_or_default();
     let t = parts.next();
     let m = parts.next();
+    let a = parts.next();
     if parts.next().is_some() {
-        bail!("--resolutions `{s}`: at most three fields, divisor:target:mass_scale");
+        bail!("--resolutions `{s}`: at most four fields, divisor:target:mass_scale:area_rate");
     }
+    let area_rate = match a {
+        Some(a) => {
+            let v: f64 = a
+                .trim()
+                .parse()
+                .with_context(|| format!("--resolutions `{s}`: `{a}` is not a number"))?;
+            if !(v > 0.0 && v.is_finite()) {
+                bail!("--resolutions `{s}`: the area rate {v} must be positive");
+            }
+            Some(v)
+        }
+        None => None,
+    };
     let mass_scale: f64 = match m {
         Some(m) => m
             .trim()
@@ -89,6 +108,7 @@ pub fn parse_resolution(s: &str) -> Result<Resolution> {
         divisor,
         target,
         mass_scale,
+        area_rate,
     })
 }
 
@@ -106,6 +126,7 @@ pub struct ResolutionRow {
     pub divisor: f64,
     pub target: f64,
     pub mass_scale: f64,
+    pub area_rate: Option<f64>,
     pub grains: usize,
     pub disks: usize,
     pub steps: u64,
@@ -262,6 +283,9 @@ fn measure_in(work: &Path, plan: &Plan) -> Result<Vec<ResolutionRow>> {
         if res.mass_scale != 1.0 {
             sets.push(format!("grow.mass_scale={:e}", res.mass_scale));
         }
+        if let Some(a) = res.area_rate {
+            sets.push(format!("grow.area_rate={a:e}"));
+        }
         // A binary of another release may not know `mass_scale`.
         let runs: Vec<usize> = (0..binaries.len())
             .filter(|&b| res.mass_scale == 1.0 || binaries[b].label == THIS)
@@ -328,6 +352,7 @@ fn measure_in(work: &Path, plan: &Plan) -> Result<Vec<ResolutionRow>> {
                 divisor: res.divisor,
                 target: res.target,
                 mass_scale: res.mass_scale,
+                area_rate: res.area_rate,
                 grains,
                 disks,
                 steps,
@@ -349,11 +374,12 @@ fn measure_in(work: &Path, plan: &Plan) -> Result<Vec<ResolutionRow>> {
 /// Print the rows as a table.
 pub fn print_table(rows: &[ResolutionRow]) {
     crate::say!(
-        "{:<10} {:>6} {:>7} {:>6} {:>7} {:>7} {:>9} {:>10} {:>9} {:>11} {:>9} {:>11} {:>11} {:>9} {:>9}",
+        "{:<10} {:>6} {:>7} {:>6} {:>5} {:>7} {:>7} {:>9} {:>10} {:>9} {:>11} {:>9} {:>11} {:>11} {:>9} {:>9}",
         "binary",
         "r_max",
         "target",
         "mass",
+        "rate",
         "grains",
         "disks",
         "steps",
@@ -368,11 +394,12 @@ pub fn print_table(rows: &[ResolutionRow]) {
     );
     for r in rows {
         crate::say!(
-            "{:<10} {:>6} {:>7} {:>6} {:>7} {:>7} {:>9} {:>10.3e} {:>9.1} {:>11.3e} {:>9.0} {:>11} {:>11} {:>9.4} {:>9.4}",
+            "{:<10} {:>6} {:>7} {:>6} {:>5} {:>7} {:>7} {:>9} {:>10.3e} {:>9.1} {:>11.3e} {:>9.0} {:>11} {:>11} {:>9.4} {:>9.4}",
             r.binary,
             format!("1/{}", r.divisor),
             r.target,
             r.mass_scale,
+            r.area_rate.map_or("40".to_string(), |a| format!("{a}")),
             r.grains,
             r.disks,
             r.steps,
@@ -405,18 +432,24 @@ mod tests {
             Resolution {
                 divisor: 30.0,
                 target: 0.0025,
-                mass_scale: 1.0
+                mass_scale: 1.0,
+                area_rate: None
             }
         );
         assert_eq!(parse_resolution("5").unwrap().target, STUDY_TARGET);
         assert_eq!(parse_resolution("15:0.01:27").unwrap().mass_scale, 27.0);
+        assert_eq!(
+            parse_resolution("15:0.01:27:20").unwrap().area_rate,
+            Some(20.0)
+        );
         for (bad, says) in [
             ("x:0.1", "`x` is not a number"),
             ("5:y", "`y` is not a number"),
             ("0.5", "the divisor 0.5 must be in [1, 200]"),
             ("5:0.2", "the target 0.2 must be in (0, 0.1]"),
             ("5:0.1:0.5", "the mass scale 0.5 must be in [1, 1e6]"),
-            ("5:0.1:2:3", "at most three fields"),
+            ("5:0.1:2:3:4", "at most four fields"),
+            ("5:0.1:2:-3", "the area rate -3 must be positive"),
         ] {
             let e = format!("{:#}", parse_resolution(bad).unwrap_err());
             assert!(e.contains(says), "{bad}: {e}");
