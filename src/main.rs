@@ -483,7 +483,8 @@ fn bench_resolution(threads: &[usize], a: ResolutionArgs) -> Result<()> {
             "growth-resolution ({scale} cell, {t} thread(s), best of {} interleaved rounds; r_max = r_min / divisor; below a 10 % target, extrapolated to 10 %)",
             a.rounds
         );
-        let rows = resolution::measure(&resolution::Plan {
+        // Rows are printed as each resolution completes.
+        resolution::measure(&resolution::Plan {
             binaries: &binaries,
             resolutions: &res,
             rounds: a.rounds,
@@ -491,7 +492,6 @@ fn bench_resolution(threads: &[usize], a: ResolutionArgs) -> Result<()> {
             threads: t,
             pipeline: &pipeline,
         })?;
-        resolution::print_table(&rows);
         clathrate::say!();
     }
     Ok(())

@@ -260,10 +260,10 @@ fn measure_in(work: &Path, plan: &Plan) -> Result<Vec<ResolutionRow>> {
     let &Plan {
         binaries,
         resolutions,
-        rounds,
         scale,
         threads,
         pipeline,
+        ..
     } = plan;
     // Each binary's settled cell, computed once (cache keys differ between
     // builds, so each has its own).
@@ -275,104 +275,140 @@ fn measure_in(work: &Path, plan: &Plan) -> Result<Vec<ResolutionRow>> {
         bases.push((base, settled));
     }
     let mut rows = Vec::new();
+    print_header();
     for res in resolutions {
-        let mut sets = vec![
-            format!("grow.max_radius={:e}", R_MIN / res.divisor),
-            format!("grow.target_area_fraction={}", res.target),
-        ];
-        if res.mass_scale != 1.0 {
-            sets.push(format!("grow.mass_scale={:e}", res.mass_scale));
-        }
-        if let Some(a) = res.area_rate {
-            sets.push(format!("grow.area_rate={a:e}"));
-        }
-        // A binary of another release may not know `mass_scale`.
-        let runs: Vec<usize> = (0..binaries.len())
-            .filter(|&b| res.mass_scale == 1.0 || binaries[b].label == THIS)
-            .collect();
-        let mut times = vec![Vec::new(); binaries.len()];
-        let mut last: Vec<Option<(String, PathBuf)>> = vec![None; binaries.len()];
-        for round in 0..rounds {
-            // Alternate which binary goes first.
-            let order: Vec<usize> = if round % 2 == 0 {
-                runs.clone()
-            } else {
-                runs.iter().rev().cloned().collect()
-            };
-            for b in order {
-                let dir = work.join(format!("run-{b}-{round}-{}", res.divisor));
-                copy_dir(&bases[b].0, &dir)?;
-                let t0 = Instant::now();
-                let id = run_stage(
-                    &binaries[b].path,
-                    pipeline,
-                    &dir,
-                    scale,
-                    threads,
-                    &sets,
-                    "grow",
-                )?;
-                times[b].push(t0.elapsed().as_secs_f64());
-                if let Some((_, old)) = last[b].replace((id, dir)) {
-                    let _ = std::fs::remove_dir_all(old);
+        // A failed resolution (a rate the Δr limits refuse, say) is
+        // reported and the others still run.
+        match measure_one(work, plan, &bases, res) {
+            Ok(done) => {
+                for r in &done {
+                    print_row(r);
                 }
+                rows.extend(done);
             }
-        }
-        for &b in &runs {
-            let bin = &binaries[b];
-            let (id, dir) = last[b].clone().expect("at least one round");
-            let cache = Cache::new(&dir);
-            let grown = cache.load(&id)?.scene;
-            let settled = &bases[b].1;
-            let (settle_step, grains) = (settled.step, settled.particles.len());
-            let recs: Vec<GrowthRecord> =
-                crate::telemetry::read_records(&cache.telemetry(&id)?, TOPIC)?;
-            let disks = grown.particles.len() - grains;
-            let steps = grown.step - settle_step;
-            // Particle-steps: the disk count between records, trapezoid.
-            let mut particle_steps = 0.0;
-            let (mut at, mut n_at) = (settle_step, 0.0);
-            for r in &recs {
-                let n = r.hydrate_disks as f64;
-                particle_steps += (r.step - at) as f64 * (grains as f64 + 0.5 * (n + n_at));
-                at = r.step;
-                n_at = n;
-            }
-            particle_steps +=
-                (grown.step - at) as f64 * (grains as f64 + 0.5 * (disks as f64 + n_at));
-            let wall_s = times[b].iter().cloned().fold(f64::INFINITY, f64::min);
-            let k = STUDY_TARGET / res.target;
-            let (full_steps, full_disks) = (steps as f64 * k, disks as f64 * k);
-            let rest =
-                (full_steps - steps as f64) * (grains as f64 + 0.5 * (disks as f64 + full_disks));
-            let full_s = wall_s * (particle_steps + rest) / particle_steps;
-            let (rise, shift) = grain_change(settled, &grown);
-            rows.push(ResolutionRow {
-                binary: bin.label.clone(),
-                divisor: res.divisor,
-                target: res.target,
-                mass_scale: res.mass_scale,
-                area_rate: res.area_rate,
-                grains,
-                disks,
-                steps,
-                particle_steps,
-                wall_s,
-                rounds_s: times[b].clone(),
-                full_steps,
-                full_disks,
-                full_s,
-                void_ratio_rise: rise,
-                grain_rms_shift: shift,
-            });
-            let _ = std::fs::remove_dir_all(dir);
+            Err(e) => crate::say!(
+                "r_max 1/{} target {} mass {}: failed: {e:#}",
+                res.divisor,
+                res.target,
+                res.mass_scale
+            ),
         }
     }
     Ok(rows)
 }
 
-/// Print the rows as a table.
-pub fn print_table(rows: &[ResolutionRow]) {
+/// One resolution with every binary that can run it.
+fn measure_one(
+    work: &Path,
+    plan: &Plan,
+    bases: &[(PathBuf, crate::model::Scene)],
+    res: &Resolution,
+) -> Result<Vec<ResolutionRow>> {
+    let &Plan {
+        binaries,
+        rounds,
+        scale,
+        threads,
+        pipeline,
+        ..
+    } = plan;
+    let mut rows = Vec::new();
+    let mut sets = vec![
+        format!("grow.max_radius={:e}", R_MIN / res.divisor),
+        format!("grow.target_area_fraction={}", res.target),
+    ];
+    if res.mass_scale != 1.0 {
+        sets.push(format!("grow.mass_scale={:e}", res.mass_scale));
+    }
+    if let Some(a) = res.area_rate {
+        sets.push(format!("grow.area_rate={a:e}"));
+    }
+    // A binary of another release may not know `mass_scale`.
+    let runs: Vec<usize> = (0..binaries.len())
+        .filter(|&b| res.mass_scale == 1.0 || binaries[b].label == THIS)
+        .collect();
+    let mut times = vec![Vec::new(); binaries.len()];
+    let mut last: Vec<Option<(String, PathBuf)>> = vec![None; binaries.len()];
+    for round in 0..rounds {
+        // Alternate which binary goes first.
+        let order: Vec<usize> = if round % 2 == 0 {
+            runs.clone()
+        } else {
+            runs.iter().rev().cloned().collect()
+        };
+        for b in order {
+            let dir = work.join(format!("run-{b}-{round}-{}", res.divisor));
+            copy_dir(&bases[b].0, &dir)?;
+            let t0 = Instant::now();
+            let id = run_stage(
+                &binaries[b].path,
+                pipeline,
+                &dir,
+                scale,
+                threads,
+                &sets,
+                "grow",
+            )?;
+            times[b].push(t0.elapsed().as_secs_f64());
+            if let Some((_, old)) = last[b].replace((id, dir)) {
+                let _ = std::fs::remove_dir_all(old);
+            }
+        }
+    }
+    for &b in &runs {
+        let bin = &binaries[b];
+        let (id, dir) = last[b].clone().expect("at least one round");
+        let cache = Cache::new(&dir);
+        let grown = cache.load(&id)?.scene;
+        let settled = &bases[b].1;
+        let (settle_step, grains) = (settled.step, settled.particles.len());
+        let recs: Vec<GrowthRecord> =
+            crate::telemetry::read_records(&cache.telemetry(&id)?, TOPIC)?;
+        let disks = grown.particles.len() - grains;
+        let steps = grown.step - settle_step;
+        // Particle-steps: the disk count between records, trapezoid.
+        let mut particle_steps = 0.0;
+        let (mut at, mut n_at) = (settle_step, 0.0);
+        for r in &recs {
+            let n = r.hydrate_disks as f64;
+            particle_steps += (r.step - at) as f64 * (grains as f64 + 0.5 * (n + n_at));
+            at = r.step;
+            n_at = n;
+        }
+        particle_steps += (grown.step - at) as f64 * (grains as f64 + 0.5 * (disks as f64 + n_at));
+        let wall_s = times[b].iter().cloned().fold(f64::INFINITY, f64::min);
+        let k = STUDY_TARGET / res.target;
+        let (full_steps, full_disks) = (steps as f64 * k, disks as f64 * k);
+        let rest =
+            (full_steps - steps as f64) * (grains as f64 + 0.5 * (disks as f64 + full_disks));
+        let full_s = wall_s * (particle_steps + rest) / particle_steps;
+        let (rise, shift) = grain_change(settled, &grown);
+        rows.push(ResolutionRow {
+            binary: bin.label.clone(),
+            divisor: res.divisor,
+            target: res.target,
+            mass_scale: res.mass_scale,
+            area_rate: res.area_rate,
+            grains,
+            disks,
+            steps,
+            particle_steps,
+            wall_s,
+            rounds_s: times[b].clone(),
+            full_steps,
+            full_disks,
+            full_s,
+            void_ratio_rise: rise,
+            grain_rms_shift: shift,
+        });
+        let _ = std::fs::remove_dir_all(dir);
+    }
+
+    Ok(rows)
+}
+
+/// The table's header.
+fn print_header() {
     crate::say!(
         "{:<10} {:>6} {:>7} {:>6} {:>5} {:>7} {:>7} {:>9} {:>10} {:>9} {:>11} {:>9} {:>11} {:>11} {:>9} {:>9}",
         "binary",
@@ -392,27 +428,29 @@ pub fn print_table(rows: &[ResolutionRow]) {
         "Δe",
         "rms/r_min"
     );
-    for r in rows {
-        crate::say!(
-            "{:<10} {:>6} {:>7} {:>6} {:>5} {:>7} {:>7} {:>9} {:>10.3e} {:>9.1} {:>11.3e} {:>9.0} {:>11} {:>11} {:>9.4} {:>9.4}",
-            r.binary,
-            format!("1/{}", r.divisor),
-            r.target,
-            r.mass_scale,
-            r.area_rate.map_or("40".to_string(), |a| format!("{a}")),
-            r.grains,
-            r.disks,
-            r.steps,
-            r.particle_steps_per_s(),
-            r.wall_s,
-            r.full_steps,
-            r.full_disks,
-            hms(r.full_s),
-            hms(r.study_growth_s()),
-            r.void_ratio_rise,
-            r.grain_rms_shift
-        );
-    }
+}
+
+/// One row of the table.
+fn print_row(r: &ResolutionRow) {
+    crate::say!(
+        "{:<10} {:>6} {:>7} {:>6} {:>5} {:>7} {:>7} {:>9} {:>10.3e} {:>9.1} {:>11.3e} {:>9.0} {:>11} {:>11} {:>9.4} {:>9.4}",
+        r.binary,
+        format!("1/{}", r.divisor),
+        r.target,
+        r.mass_scale,
+        r.area_rate.map_or("40".to_string(), |a| format!("{a}")),
+        r.grains,
+        r.disks,
+        r.steps,
+        r.particle_steps_per_s(),
+        r.wall_s,
+        r.full_steps,
+        r.full_disks,
+        hms(r.full_s),
+        hms(r.study_growth_s()),
+        r.void_ratio_rise,
+        r.grain_rms_shift
+    );
 }
 
 /// Seconds as h:mm:ss.
