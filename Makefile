@@ -8,7 +8,7 @@ JOBS   ?= 2
 OUT    ?= $(if $(filter smoke,$(SCALE)),figures/smoke,figures)
 BIN    := target/release/clathrate
 
-.PHONY: all build test figures figures-sweep figures-smoke bench bench-peer lint fmt clean-cache
+.PHONY: all build test figures figures-sweep figures-smoke bench bench-peer bench-resolution lint fmt clean-cache
 
 all: build
 
@@ -38,6 +38,12 @@ figures-smoke:
 # then the Mie cutoff and time-step error tables.
 bench: build
 	$(BIN) bench --sizes 10000,40000 --threads 1,2 --steps 200 --errors
+
+# Hydrate growth in the oedometer cell at r_max = r_min/5 … /30 (tens of
+# minutes), side by side with another build when BASELINE=<binary> is given
+# (e.g. the previous release's); README, Resolution benchmark.
+bench-resolution: build
+	$(BIN) bench --only growth-resolution --threads 2 $(if $(BASELINE),--baseline $(BASELINE))
 
 # The same kernels side by side with LAMMPS on equivalent inputs
 # (data/peer/*.in). INSTALL=1 installs Debian's lammps package if missing;
