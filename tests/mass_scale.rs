@@ -126,3 +126,64 @@ fn a_mass_scale_out_of_range_is_refused_by_name() {
         assert!(e.contains("`mass_scale`") && e.contains("[1, 1e6]"), "{e}");
     }
 }
+
+/// The smoke tension state (as `tests/tension.rs`), with the hydrate
+/// `m` × heavier.
+fn tension_params(m: f64) -> clathrate::experiments::tension::TensionParams {
+    let mut p: clathrate::experiments::tension::TensionParams = serde_json::from_str("{}").unwrap();
+    p.slab_width = 24.0;
+    p.slab_thickness = 12.0;
+    p.equilibrate = 4000;
+    p.hold = 20000;
+    p.every = 20;
+    p.blocks = 5;
+    p.density *= m;
+    p
+}
+
+/// The measures themselves, 100× heavier, within three combined standard
+/// errors (measured: γ_KB 0.0773 ± 0.011 against 0.0955 ± 0.015 N/m; the
+/// drop's ΔP 1.45e4 ± 0.57e4 against 1.91e4 ± 0.47e4 Pa at R = 8 r_max). At smoke size
+/// the errors are 15–40 % of the values, so this rules out only a gross
+/// dependence on mass; the per-step test above is the exact statement.
+#[test]
+fn kirkwood_buff_gamma_laplace_pressure_and_the_fluid_bulk_are_unchanged_by_mass_scaling() {
+    use clathrate::experiments::tension::{measure_drop, measure_slab};
+    let within =
+        |a: f64, sa: f64, b: f64, sb: f64| (a - b).abs() <= 3.0 * (sa * sa + sb * sb).sqrt();
+    let (light, _) = measure_slab(&tension_params(1.0), 1).unwrap();
+    let (heavy, _) = measure_slab(&tension_params(100.0), 1).unwrap();
+    eprintln!(
+        "γ_KB {:.4e} ± {:.1e} vs {:.4e} ± {:.1e}; bulk P_N − P_T {:.2e} ± {:.1e} vs {:.2e} ± {:.1e}",
+        light.gamma_kb,
+        light.gamma_kb_se,
+        heavy.gamma_kb,
+        heavy.gamma_kb_se,
+        light.bulk_anisotropy,
+        light.bulk_anisotropy_se,
+        heavy.bulk_anisotropy,
+        heavy.bulk_anisotropy_se
+    );
+    assert!(within(
+        light.gamma_kb,
+        light.gamma_kb_se,
+        heavy.gamma_kb,
+        heavy.gamma_kb_se
+    ));
+    // The fluid criterion of the slab: its bulk's P_N − P_T (zero in a
+    // liquid) is the same scaled or not. (At this smoke size it reads
+    // 2.5 standard errors above zero unscaled: the 12-radius band is thin.)
+    assert!(within(
+        light.bulk_anisotropy,
+        light.bulk_anisotropy_se,
+        heavy.bulk_anisotropy,
+        heavy.bulk_anisotropy_se
+    ));
+    let (dl, _) = measure_drop(&tension_params(1.0), 8.0, 1).unwrap();
+    let (dh, _) = measure_drop(&tension_params(100.0), 8.0, 1).unwrap();
+    eprintln!(
+        "Laplace ΔP {:.4e} ± {:.1e} vs {:.4e} ± {:.1e}",
+        dl.dp, dl.dp_se, dh.dp, dh.dp_se
+    );
+    assert!(within(dl.dp, dl.dp_se, dh.dp, dh.dp_se));
+}
