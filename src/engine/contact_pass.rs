@@ -96,13 +96,10 @@ pub(super) fn detect(scene: &Scene, ws: &mut Workspace, dt: f64) {
         // The pairs the list leaves out follow the table.
         ws.neighbours.invalidate();
     }
-    ws.kind_class.clear();
-    ws.kind_class
-        .extend(p.kind.iter().map(|k| k.index() as u32));
     let filter = PairFilter {
-        class: &ws.kind_class,
+        kind: &p.kind,
         needed: &ws.contact_needed,
-        classes: nk,
+        kinds: nk,
     };
     ws.neighbours
         .update_filtered(&p.pos, &p.radius, &walls, Some(filter));

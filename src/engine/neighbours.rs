@@ -48,32 +48,31 @@ pub struct NeighbourList {
 /// skin rebuilds every few steps.
 pub const DEFAULT_SKIN: f64 = 0.3;
 
-/// Which pairs the list's user needs, by class (kind) of the two
-/// particles: pairs of two classes with `needed[a · classes + b]` false
-/// may be left out (the contact pass leaves the hydrate's own pairs to the
-/// Mie pass). Speed only: the list stays a superset of the needed pairs.
+/// Which pairs the list's user needs, by the kinds of the two particles:
+/// pairs of kinds a, b with `needed[a · kinds + b]` false may be left out
+/// (the contact pass leaves the hydrate's own pairs to the Mie pass).
+/// Speed only: the list stays a superset of the needed pairs.
 #[derive(Clone, Copy)]
 pub struct PairFilter<'a> {
-    pub class: &'a [u32],
+    pub kind: &'a [crate::model::KindId],
     pub needed: &'a [bool],
-    pub classes: usize,
+    pub kinds: usize,
 }
 
 impl PairFilter<'_> {
     #[inline]
     fn needs(&self, i: u32, j: u32) -> bool {
-        self.needed
-            [self.class[i as usize] as usize * self.classes + self.class[j as usize] as usize]
+        self.needed[self.kind[i as usize].index() * self.kinds + self.kind[j as usize].index()]
     }
 
     /// Whether any pair of two of `ids` may be needed.
     fn any_among(&self, ids: &[u32]) -> bool {
-        let mut present = vec![false; self.classes];
+        let mut present = vec![false; self.kinds];
         for &i in ids {
-            present[self.class[i as usize] as usize] = true;
+            present[self.kind[i as usize].index()] = true;
         }
-        (0..self.classes).any(|a| {
-            present[a] && (0..self.classes).any(|b| present[b] && self.needed[a * self.classes + b])
+        (0..self.kinds).any(|a| {
+            present[a] && (0..self.kinds).any(|b| present[b] && self.needed[a * self.kinds + b])
         })
     }
 }
@@ -632,7 +631,7 @@ mod tests {
 
     #[test]
     fn a_filtered_list_is_the_unfiltered_one_less_the_pairs_not_needed() {
-        // Grains (class 0) and small disks (class 1) whose own pairs are
+        // Grains (kind 0) and small disks (kind 1) whose own pairs are
         // not needed, as the contact pass filters the hydrate's.
         let (pos, mut rad) = cloud(2500, 77);
         for (k, r) in rad.iter_mut().enumerate() {
@@ -640,12 +639,14 @@ mod tests {
                 *r *= 1.0 / 30.0;
             }
         }
-        let class: Vec<u32> = (0..pos.len()).map(|k| u32::from(k % 50 != 0)).collect();
+        let kind: Vec<crate::model::KindId> = (0..pos.len())
+            .map(|k| crate::model::KindId(u32::from(k % 50 != 0)))
+            .collect();
         let needed = [true, true, true, false];
         let filter = PairFilter {
-            class: &class,
+            kind: &kind,
             needed: &needed,
-            classes: 2,
+            kinds: 2,
         };
         // The unfiltered list less the small disks' own pairs, and the
         // filtered list.
@@ -658,7 +659,7 @@ mod tests {
                 .pairs
                 .iter()
                 .copied()
-                .filter(|&(i, j)| class[i as usize] == 0 || class[j as usize] == 0)
+                .filter(|&(i, j)| kind[i as usize].index() == 0 || kind[j as usize].index() == 0)
                 .collect();
             (all.pairs, some.pairs, expected)
         };

@@ -51,10 +51,9 @@ pub struct Workspace {
     pub(super) contact: Vec<Option<crate::model::PairLaw>>,
     /// The table and kind count `contact` was built from.
     pub(super) contact_of: (crate::model::InteractionTable, usize),
-    /// Whether each pair of kinds has a contact-pass law (`contact`), and
-    /// each particle's kind index: what the contact list may leave out.
+    /// Whether each pair of kinds has a contact-pass law (`contact`): what
+    /// the contact list may leave out.
     pub(super) contact_needed: Vec<bool>,
-    pub(super) kind_class: Vec<u32>,
     /// The fixes' own damping per kind (`fixes::own_damping`).
     pub(super) own_damping: Vec<Option<f64>>,
     pub(super) pairs: Vec<PairContact>,
