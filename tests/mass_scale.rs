@@ -11,6 +11,8 @@
 //! second: the growth per step (the area rate is per second) and the
 //! momentum a disk brings to a grain.
 
+mod common;
+
 use clathrate::bench::mie_liquid;
 use clathrate::engine::{step, time_step, Workspace};
 use clathrate::model::{KindId, Scene};
@@ -127,15 +129,11 @@ fn a_mass_scale_out_of_range_is_refused_by_name() {
     }
 }
 
-/// The smoke tension state (as `tests/tension.rs`), with the hydrate
-/// `m` × heavier.
+/// The smoke tension state (`common::smoke_tension`) held five times as
+/// long, with the hydrate `m` × heavier.
 fn tension_params(m: f64) -> clathrate::experiments::tension::TensionParams {
-    let mut p: clathrate::experiments::tension::TensionParams = serde_json::from_str("{}").unwrap();
-    p.slab_width = 24.0;
-    p.slab_thickness = 12.0;
-    p.equilibrate = 4000;
+    let mut p = common::smoke_tension();
     p.hold = 20000;
-    p.every = 20;
     p.blocks = 5;
     p.density *= m;
     p

@@ -17,15 +17,10 @@ use clathrate::experiments::tension::{measure_drop, measure_slab, TensionParams}
 use clathrate::pipeline::{PipelineSpec, Scale};
 use clathrate::registry::StageParams;
 
+mod common;
+
 fn smoke() -> TensionParams {
-    let mut p: TensionParams = serde_json::from_str("{}").unwrap();
-    p.slab_width = 24.0;
-    p.slab_thickness = 12.0;
-    p.equilibrate = 4000;
-    p.hold = 4000;
-    p.every = 20;
-    p.blocks = 4;
-    p
+    common::smoke_tension()
 }
 
 fn with_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {

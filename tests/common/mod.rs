@@ -119,3 +119,16 @@ pub fn python_tool(name: &str, package: &str, exe: &str, probe: &[&str]) -> Opti
         None
     }
 }
+
+/// The smoke-scale `tension` state: a 24 × 12 r_max slab, 4000 steps to
+/// equilibrate and 4000 to hold in four blocks.
+pub fn smoke_tension() -> clathrate::experiments::tension::TensionParams {
+    let mut p: clathrate::experiments::tension::TensionParams = serde_json::from_str("{}").unwrap();
+    p.slab_width = 24.0;
+    p.slab_thickness = 12.0;
+    p.equilibrate = 4000;
+    p.hold = 4000;
+    p.every = 20;
+    p.blocks = 4;
+    p
+}
