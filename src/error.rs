@@ -16,6 +16,10 @@ pub enum Error {
     /// A cached or given file that is corrupt, misnamed or not a checkpoint.
     #[error("{0}")]
     Cache(String),
+    /// A stage stopped at a safe point with an in-stage snapshot (its
+    /// wall time was up, `--stop-after`); the same command continues it.
+    #[error("{0}")]
+    Paused(String),
 }
 
 /// What went wrong, as a kind.
@@ -25,19 +29,22 @@ pub enum Kind {
     OverBudget,
     Cache,
     Unstable,
+    Paused,
 }
 
 impl Kind {
     /// The CLI's exit code for this kind (documented in `clathrate --help`):
     /// 2 bad input (as clap's usage errors), 3 over budget, 4 cache
-    /// trouble, 5 unstable simulation. 0 is success, 1 "different" (`diff`)
-    /// or "not all cached" (`status`), [`EXIT_OTHER`] any other failure.
+    /// trouble, 5 unstable simulation, 7 paused with an in-stage snapshot
+    /// (`--stop-after`). 0 is success, 1 "different" (`diff`) or "not all
+    /// cached" (`status`), [`EXIT_OTHER`] any other failure.
     pub fn exit_code(self) -> u8 {
         match self {
             Kind::BadInput => 2,
             Kind::OverBudget => 3,
             Kind::Cache => 4,
             Kind::Unstable => 5,
+            Kind::Paused => 7,
         }
     }
 }
@@ -63,6 +70,7 @@ pub fn kind(e: &anyhow::Error) -> Option<Kind> {
                 Error::BadInput(_) => Kind::BadInput,
                 Error::OverBudget(_) => Kind::OverBudget,
                 Error::Cache(_) => Kind::Cache,
+                Error::Paused(_) => Kind::Paused,
             });
         }
         c.downcast_ref::<crate::engine::Instability>()

@@ -20,7 +20,9 @@ const EXIT_CODES: &str = "Exit codes:
   3  over budget: a stage would exceed --max-particles, --max-memory or --max-steps
   4  cache trouble: a corrupt, misnamed or foreign checkpoint or telemetry file
   5  unstable simulation: NaN, runaway motion or overlap beyond the bound
-  6  any other failure (I/O, a figure that could not be drawn)";
+  6  any other failure (I/O, a figure that could not be drawn)
+  7  paused: --stop-after was reached; a stage saved an in-stage snapshot,
+     and the same command continues from it";
 
 #[derive(Parser)]
 #[command(
@@ -76,6 +78,51 @@ impl LimitArgs {
     }
 }
 
+/// In-stage snapshots of long stages (`grow`): saved every so often so a
+/// killed run loses little, and a wall-time limit after which the stage
+/// stops at a safe point with a snapshot (exit 7); the same command then
+/// continues it. Neither changes any result.
+#[derive(clap::Args, Clone, Debug)]
+struct SnapshotArgs {
+    /// Wall seconds between in-stage snapshots (0: at every safe point).
+    #[arg(long, value_name = "SECS", default_value_t = 300.0)]
+    snapshot_every: f64,
+    /// Save no in-stage snapshots.
+    #[arg(long, conflicts_with = "stop_after")]
+    no_snapshots: bool,
+    /// Stop at the first safe point of a long stage after this many wall
+    /// seconds of the command, with a snapshot (exit 7); rerun the command
+    /// to continue.
+    #[arg(long, value_name = "SECS")]
+    stop_after: Option<f64>,
+}
+
+impl SnapshotArgs {
+    fn policy(&self) -> Result<clathrate::stages::resume::SnapshotPolicy> {
+        let secs = |flag: &str, v: f64| {
+            if v.is_finite() && v >= 0.0 {
+                Ok(std::time::Duration::from_secs_f64(v))
+            } else {
+                Err(bad_input(format!(
+                    "{flag} {v}: must be a number of seconds ≥ 0"
+                )))
+            }
+        };
+        Ok(clathrate::stages::resume::SnapshotPolicy {
+            every: if self.no_snapshots {
+                None
+            } else {
+                Some(secs("--snapshot-every", self.snapshot_every)?)
+            },
+            // From now: the command's start, not each stage's.
+            stop_at: self
+                .stop_after
+                .map(|v| secs("--stop-after", v).map(|d| std::time::Instant::now() + d))
+                .transpose()?,
+        })
+    }
+}
+
 /// The `figures` arguments.
 #[derive(clap::Args)]
 struct FiguresArgs {
@@ -102,6 +149,8 @@ struct FiguresArgs {
     jobs: usize,
     #[command(flatten)]
     limits: LimitArgs,
+    #[command(flatten)]
+    snapshots: SnapshotArgs,
 }
 
 #[derive(Subcommand)]
@@ -124,6 +173,8 @@ enum Command {
         threads: Option<usize>,
         #[command(flatten)]
         limits: LimitArgs,
+        #[command(flatten)]
+        snapshots: SnapshotArgs,
     },
     /// For each stage: hit, or miss and why (which params, parent or code
     /// fingerprint differ from the nearest cached run). Runs nothing.
@@ -338,6 +389,7 @@ fn main() -> ExitCode {
             cache,
             threads,
             limits,
+            snapshots,
         } => {
             let opts = RunOptions {
                 scale,
@@ -346,6 +398,7 @@ fn main() -> ExitCode {
                 cache,
                 threads,
                 limits: limits.limits()?,
+                snapshots: snapshots.policy()?,
             };
             run_pipeline(&pipeline, &opts, |r| clathrate::say!("{r}"))?;
             Ok(ExitCode::SUCCESS)
@@ -631,6 +684,7 @@ fn figures(a: FiguresArgs) -> Result<ExitCode> {
         threads,
         jobs,
         limits,
+        snapshots,
     } = a;
     if !(1..=clathrate::budget::max_threads()).contains(&jobs) {
         return Err(bad_input(format!(
@@ -654,6 +708,7 @@ fn figures(a: FiguresArgs) -> Result<ExitCode> {
         pipelines,
         threads,
         limits: limits.limits()?,
+        snapshots: snapshots.policy()?,
         jobs,
         slots: clathrate::figures::JobSlots::new(jobs),
     };

@@ -15,6 +15,7 @@ use crate::experiments::shells::{self, ShellsParams};
 use crate::experiments::tension::{self, TensionParams};
 use crate::model::integration::{Integration, StageKnobs};
 use crate::model::Scene;
+use crate::stages::resume::InStage;
 use crate::stages::{bond, compress, cycle, grow, plates, prepare, scale, shear};
 use crate::stages::{
     BondParams, CompressParams, CycleParams, GrowParams, PlatesParams, PrepareParams, ScaleParams,
@@ -113,6 +114,18 @@ macro_rules! registry {
             /// (`model::integration`); the stage sees the pushed scene and,
             /// as `base`, the input as it came.
             pub fn run(&self, scene: Option<&Scene>, tel: &mut TelemetryWriter) -> Result<Scene> {
+                self.run_resumable(scene, tel, &mut InStage::none())
+            }
+
+            /// [`Self::run`] with in-stage snapshots (the runner's): a
+            /// long stage saves them at its safe points and continues from
+            /// the last one (`stages::resume`).
+            pub fn run_resumable(
+                &self,
+                scene: Option<&Scene>,
+                tel: &mut TelemetryWriter,
+                snapshots: &mut InStage,
+            ) -> Result<Scene> {
                 if let Some(s) = scene {
                     s.check_interactions()?;
                 }
@@ -129,8 +142,8 @@ macro_rules! registry {
                 let input = pushed.as_ref().or(scene);
                 let mut out = match self {
                     $(StageParams::$variant(p) => {
-                        let run: fn(&$ty, Option<&Scene>, Option<&Scene>, &mut TelemetryWriter) -> Result<Scene> = $run;
-                        run(p, input, scene, tel)?
+                        let run: fn(&$ty, Option<&Scene>, Option<&Scene>, &mut TelemetryWriter, &mut InStage) -> Result<Scene> = $run;
+                        run(p, input, scene, tel, snapshots)?
                     }),*
                 };
                 if let Some(saved) = saved {
@@ -144,19 +157,19 @@ macro_rules! registry {
 }
 
 registry! {
-    Prepare(PrepareParams) = "prepare", input: false, run: |p, _, _, t| prepare::run(p, t);
-    Plates(PlatesParams) = "plates", input: true, run: |p, s, _, t| plates::run(input(s, "plates")?, p, t);
-    Compress(CompressParams) = "compress", input: true, run: |p, s, base, t| compress::run(input(s, "compress")?, input(base, "compress")?, p, t);
-    Scale(ScaleParams) = "scale", input: true, run: |p, s, _, t| scale::run(input(s, "scale")?, p, t);
-    Bond(BondParams) = "bond", input: true, run: |p, s, _, t| bond::run(input(s, "bond")?, p, t);
-    Grow(GrowParams) = "grow", input: true, run: |p, s, _, t| grow::run(input(s, "grow")?, p, t);
-    Cycle(CycleParams) = "cycle", input: true, run: |p, s, _, t| cycle::run(input(s, "cycle")?, p, t);
-    Shear(ShearParams) = "shear", input: true, run: |p, s, _, t| shear::run(input(s, "shear")?, p, t);
-    Shells(ShellsParams) = "shells", input: false, run: |p, _, _, t| shells::run(p, t);
-    RandomEnsemble(RandomEnsembleParams) = "random_ensemble", input: false, run: |p, _, _, t| random_ensemble::run(p, t);
-    DuNouy(DuNouyParams) = "du_nouy", input: false, run: |p, _, _, t| du_nouy::run(p, t);
-    Melting(MeltingParams) = "melting", input: false, run: |p, _, _, t| melting::run(p, t);
-    Tension(TensionParams) = "tension", input: false, run: |p, _, _, t| tension::run(p, t);
+    Prepare(PrepareParams) = "prepare", input: false, run: |p, _, _, t, _| prepare::run(p, t);
+    Plates(PlatesParams) = "plates", input: true, run: |p, s, _, t, _| plates::run(input(s, "plates")?, p, t);
+    Compress(CompressParams) = "compress", input: true, run: |p, s, base, t, _| compress::run(input(s, "compress")?, input(base, "compress")?, p, t);
+    Scale(ScaleParams) = "scale", input: true, run: |p, s, _, t, _| scale::run(input(s, "scale")?, p, t);
+    Bond(BondParams) = "bond", input: true, run: |p, s, _, t, _| bond::run(input(s, "bond")?, p, t);
+    Grow(GrowParams) = "grow", input: true, run: |p, s, _, t, snap| grow::run(input(s, "grow")?, p, t, snap);
+    Cycle(CycleParams) = "cycle", input: true, run: |p, s, _, t, _| cycle::run(input(s, "cycle")?, p, t);
+    Shear(ShearParams) = "shear", input: true, run: |p, s, _, t, _| shear::run(input(s, "shear")?, p, t);
+    Shells(ShellsParams) = "shells", input: false, run: |p, _, _, t, _| shells::run(p, t);
+    RandomEnsemble(RandomEnsembleParams) = "random_ensemble", input: false, run: |p, _, _, t, _| random_ensemble::run(p, t);
+    DuNouy(DuNouyParams) = "du_nouy", input: false, run: |p, _, _, t, _| du_nouy::run(p, t);
+    Melting(MeltingParams) = "melting", input: false, run: |p, _, _, t, _| melting::run(p, t);
+    Tension(TensionParams) = "tension", input: false, run: |p, _, _, t, _| tension::run(p, t);
 }
 
 impl StageParams {

@@ -14,7 +14,10 @@
 //! 4. **end of step**: the scene's fixes (splitting), then the stage's
 //!    [`Hooks::end_of_step`]: events, measurements, the stop criterion;
 //! 5. **output** ([`Hooks::output`]) every `every` steps, at the stop and at
-//!    the last step.
+//!    the last step;
+//! 6. **safe point** ([`Hooks::safe_point`]) after an output the loop goes
+//!    on from: where a stage may save an in-stage snapshot
+//!    (`stages::resume`) and [`run_from`] can later continue.
 //!
 //! New physics is a fix of the scene (`model::fixes`, kept in the
 //! checkpoint); what only a stage needs (its telemetry, its stop test) is
@@ -67,6 +70,13 @@ pub trait Hooks {
     fn output(&mut self, _scene: &Scene, _stats: &StepStats, _k: u64, _dt: f64) -> Result<()> {
         Ok(())
     }
+    /// After an output from which the loop continues, with the `k` steps
+    /// taken: a snapshot of the scene and of what the hooks hold here lets
+    /// [`run_from`]`(k, …)` go on exactly as this run does. An error stops
+    /// the loop (a pause).
+    fn safe_point(&mut self, _scene: &Scene, _k: u64) -> Result<()> {
+        Ok(())
+    }
 }
 
 /// One step through every slot but output; returns the stats, the flow
@@ -102,12 +112,30 @@ pub fn run(
     max_steps: u64,
     every: u64,
 ) -> Result<(u64, bool)> {
-    for k in 1..=max_steps {
+    run_from(0, scene, ws, hooks, dt, max_steps, every)
+}
+
+/// [`run`] continued after `done` steps were taken (from a snapshot saved
+/// at a safe point): steps `done + 1 ..= max_steps`, output and safe points
+/// on the same steps as the uninterrupted loop.
+pub fn run_from(
+    done: u64,
+    scene: &mut Scene,
+    ws: &mut Workspace,
+    hooks: &mut impl Hooks,
+    dt: TimeStep,
+    max_steps: u64,
+    every: u64,
+) -> Result<(u64, bool)> {
+    for k in done + 1..=max_steps {
         let (stats, flow, dt) = step_once(scene, ws, hooks, dt, k)?;
         crate::observe::step();
         let stop = flow == Flow::Stop;
         if k % every.max(1) == 0 || stop || k == max_steps {
             hooks.output(scene, &stats, k, dt)?;
+            if !stop && k < max_steps {
+                hooks.safe_point(scene, k)?;
+            }
         }
         if stop {
             return Ok((k, true));

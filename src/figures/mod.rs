@@ -65,6 +65,8 @@ pub struct FigureContext {
     pub threads: Option<usize>,
     /// Budgets of every pipeline run.
     pub limits: crate::budget::Limits,
+    /// In-stage snapshots and the wall-time stop of every pipeline run.
+    pub snapshots: crate::stages::resume::SnapshotPolicy,
     /// Independent figures and sweep members run this many at a time
     /// (sharing the cache; each run's bytes do not depend on it).
     pub jobs: usize,
@@ -82,6 +84,7 @@ impl FigureContext {
     pub fn pipeline_with(&self, file: &str, sets: &[String]) -> Result<Vec<StageResult>> {
         let mut o = RunOptions::new(&self.cache, self.scale);
         o.limits = self.limits;
+        o.snapshots = self.snapshots.clone();
         o.threads = self.threads;
         o.sets = sets.to_vec();
         self.slots
@@ -132,6 +135,7 @@ impl FigureContext {
             pipelines,
             threads: None,
             limits: crate::budget::Limits::default(),
+            snapshots: Default::default(),
             jobs: 1,
             slots: JobSlots::new(1),
         }

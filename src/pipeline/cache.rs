@@ -6,6 +6,8 @@
 //! telemetry/<id>.mcap.sha256     sha256 of that telemetry, taken when written
 //! runs/<key>                     the id a stage run with cache key <key> produced
 //! locks/<key>.lock               held (OS file lock) while a run computes <key>
+//! partial/<key>.snap             in-stage snapshot of an unfinished run of <key>
+//!                                (`stages::resume`), removed once it is stored
 //! ```
 //!
 //! Every file is written to a temporary name and renamed into place, in the
@@ -70,7 +72,7 @@ pub fn sweep_stale_temporaries(root: &Path) -> usize {
     let me = std::process::id();
     let proc_fs = Path::new("/proc/self").exists();
     let mut removed = 0;
-    for sub in ["checkpoints", "telemetry", "runs"] {
+    for sub in ["checkpoints", "telemetry", "runs", "partial"] {
         let Ok(rd) = fs::read_dir(root.join(sub)) else {
             continue;
         };
@@ -150,6 +152,12 @@ impl Cache {
         self.root
             .join("telemetry")
             .join(format!("{id}.mcap.sha256"))
+    }
+
+    /// The in-stage snapshot of the stage run with cache key `key`
+    /// (`stages::resume`), while that run is unfinished.
+    pub fn snapshot_path(&self, key: &str) -> PathBuf {
+        self.root.join("partial").join(format!("{key}.snap"))
     }
 
     fn run_path(&self, key: &str) -> PathBuf {

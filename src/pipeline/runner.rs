@@ -11,6 +11,7 @@ use super::{sha256_hex, CODE_FINGERPRINT};
 use crate::budget::{self, Limits};
 use crate::error::bad_input;
 use crate::registry::StageParams;
+use crate::stages::resume::{InStage, SnapshotFile, SnapshotPolicy};
 use crate::telemetry::TelemetryWriter;
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
@@ -29,6 +30,8 @@ pub struct RunOptions {
     pub threads: Option<usize>,
     /// Particle, memory and step limits checked before any stage steps.
     pub limits: Limits,
+    /// When a long stage saves in-stage snapshots, and when it pauses.
+    pub snapshots: SnapshotPolicy,
 }
 
 impl RunOptions {
@@ -40,6 +43,7 @@ impl RunOptions {
             cache: cache.into(),
             threads: None,
             limits: Limits::default(),
+            snapshots: SnapshotPolicy::default(),
         }
     }
 }
@@ -188,6 +192,7 @@ pub fn run_pipeline(
                         stage,
                         input: input.as_deref(),
                         limits: &opts.limits,
+                        snapshots: &opts.snapshots,
                     };
                     (run.compute(&cache, &key, provenance)?, false)
                 }
@@ -216,6 +221,7 @@ struct StageRun<'a> {
     stage: &'a super::spec::StageSpec,
     input: Option<&'a str>,
     limits: &'a Limits,
+    snapshots: &'a SnapshotPolicy,
 }
 
 impl StageRun<'_> {
@@ -236,19 +242,40 @@ impl StageRun<'_> {
                 .with_context(|| format!("{}", path.display()))?;
         }
         let mut tel = TelemetryWriter::new(stage.params.kind())?;
+        let snapshot = cache.snapshot_path(key);
+        let mut snapshots = InStage::new(
+            Some(SnapshotFile {
+                path: snapshot.clone(),
+                key: key.to_string(),
+                code_fingerprint: CODE_FINGERPRINT.to_string(),
+            }),
+            self.snapshots.clone(),
+        );
         crate::observe::begin(&stage.label, need.steps);
-        let ran = stage.params.run(input_scene, &mut tel);
+        let ran = stage
+            .params
+            .run_resumable(input_scene, &mut tel, &mut snapshots);
         crate::observe::end();
         // Context, not a new error: the cause keeps its type (an
         // `Instability` stays one for `error::kind`).
-        let scene = ran.with_context(|| {
-            format!(
-                "{}: stage `{}` failed, no checkpoint written",
+        let scene = ran.map_err(|e| {
+            let what = match crate::error::kind(&e) {
+                Some(crate::error::Kind::Paused) => "paused, no checkpoint written yet",
+                _ => "failed, no checkpoint written",
+            };
+            e.context(format!(
+                "{}: stage `{}` {what}",
                 path.display(),
                 stage.label
-            )
+            ))
         })?;
         let ckpt = Checkpoint::new(provenance, scene);
-        cache.store(key, &ckpt.encode(), &tel.finish()?)
+        let id = cache.store(key, &ckpt.encode(), &tel.finish()?)?;
+        // The checkpoint is stored: the snapshot that led to it is spent.
+        if snapshot.exists() {
+            std::fs::remove_file(&snapshot)
+                .with_context(|| format!("removing the spent snapshot {}", snapshot.display()))?;
+        }
+        Ok(id)
     }
 }

@@ -8,6 +8,7 @@ pub mod cycle;
 pub mod grow;
 pub mod plates;
 pub mod prepare;
+pub mod resume;
 pub mod scale;
 pub mod shear;
 

@@ -10,7 +10,7 @@ mod reader;
 mod writer;
 
 pub use reader::{read_events, read_records, read_scalars};
-pub use writer::{ScalarRecord, TelemetryWriter};
+pub use writer::{ScalarRecord, TelemetryJournal, TelemetryWriter};
 
 pub const SCALARS_TOPIC: &str = "/clathrate/scalars";
 pub const EVENTS_TOPIC: &str = "/clathrate/events";

@@ -37,6 +37,7 @@ pub use hydrate::{empty_box, hydrate_area, MEAN_RADIUS_RATIO};
 pub use params::{GrowParams, TargetOf, WallControl};
 
 use super::cycle::{record, report_bond_breaks};
+use super::resume::InStage;
 use crate::engine::growth::{self, GrowthCounts};
 use crate::engine::splitting::{max_radii, Split};
 use crate::engine::stepping::{self, Flow, Hooks, TimeStep};
@@ -107,6 +108,7 @@ pub fn growth_step(scene: &mut Scene, ws: &mut Workspace, p: &GrowParams) -> Res
 struct StageHooks<'a> {
     p: &'a GrowParams,
     tel: &'a mut TelemetryWriter,
+    snapshots: &'a mut InStage,
     counts: GrowthCounts,
     splits: u64,
     area: f64,
@@ -184,6 +186,12 @@ impl Hooks for StageHooks<'_> {
         self.counts = GrowthCounts::default();
         self.splits = 0;
         Ok(())
+    }
+
+    /// Right after an output the counters are reset and `area` is
+    /// recomputed every step: the scene and the telemetry are all there is.
+    fn safe_point(&mut self, scene: &Scene, k: u64) -> Result<()> {
+        self.snapshots.safe_point(k, scene, self.tel)
     }
 }
 
@@ -315,8 +323,16 @@ fn control_walls(scene: &mut Scene, p: &GrowParams) -> Result<()> {
     Ok(())
 }
 
-/// The recipe (see the module doc).
-pub fn run(input: &Scene, p: &GrowParams, tel: &mut TelemetryWriter) -> Result<Scene> {
+/// The recipe (see the module doc). A long run saves in-stage snapshots
+/// at its safe points (`snapshots`, `stages::resume`) and continues from
+/// the last one: the set-up is repeated (it is a pure function of the
+/// input) and its scene and telemetry replaced by the snapshot's.
+pub fn run(
+    input: &Scene,
+    p: &GrowParams,
+    tel: &mut TelemetryWriter,
+    snapshots: &mut InStage,
+) -> Result<Scene> {
     tel.add_channel(TOPIC, "clathrate.Growth", SCHEMA)?;
     let mut scene = input.clone();
     let r_max = set_up(&mut scene, p, tel)?;
@@ -349,15 +365,26 @@ pub fn run(input: &Scene, p: &GrowParams, tel: &mut TelemetryWriter) -> Result<S
         );
     }
     control_walls(&mut scene, p)?;
+    let mut done = 0;
+    if let Some(r) = snapshots.resume() {
+        if r.scene.kinds != scene.kinds {
+            bail!("the in-stage snapshot's scene is not this stage's (its kinds differ)");
+        }
+        done = r.loop_steps;
+        scene = r.scene;
+        *tel = TelemetryWriter::replay(r.telemetry);
+    }
     let mut hooks = StageHooks {
         p,
         tel,
+        snapshots,
         counts: GrowthCounts::default(),
         splits: 0,
         area: 0.0,
         grain_area,
     };
-    let (steps, done) = stepping::run(
+    let (steps, done) = stepping::run_from(
+        done,
         &mut scene,
         &mut workspace(),
         &mut hooks,
