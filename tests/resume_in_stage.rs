@@ -186,6 +186,11 @@ fn the_cli_pauses_with_exit_7_and_refuses_a_negative_wall_time() {
         common::stdout(&o)
     );
 
+    // `status` says what the rerun will continue from.
+    let o = common::cli(&["status", p, "--cache", c]);
+    let out = common::stdout(&o);
+    assert!(out.contains("in-stage snapshot at loop step 1000"), "{out}");
+
     let o = common::cli(&["run", p, "--cache", c, "--quiet"]);
     assert_eq!(o.status.code(), Some(0), "{}", common::stderr(&o));
     assert!(common::stderr(&o).contains("continuing from the in-stage snapshot"));

@@ -6,6 +6,7 @@
 use super::cache::Cache;
 use super::checkpoint::{Checkpoint, Provenance};
 use super::runner::{cache_key, load_spec, provenance_of, RunOptions};
+use crate::stages::resume::{saved_at, SnapshotFile};
 use anyhow::Result;
 use std::path::Path;
 
@@ -144,6 +145,24 @@ fn cached_provenance(cache: &Cache) -> Vec<(String, Provenance)> {
         .collect()
 }
 
+/// What a miss's run would continue from: its in-stage snapshot, if any.
+fn snapshot_note(cache: &Cache, key: &str) -> String {
+    let f = SnapshotFile {
+        path: cache.snapshot_path(key),
+        key: key.to_string(),
+        code_fingerprint: super::CODE_FINGERPRINT.to_string(),
+    };
+    if !f.path.exists() {
+        return String::new();
+    }
+    match saved_at(&f) {
+        Ok((k, step)) => format!(
+            "; a run continues from its in-stage snapshot at loop step {k} (scene step {step})"
+        ),
+        Err(e) => format!("; its in-stage snapshot would be ignored ({e:#})"),
+    }
+}
+
 /// Hit or miss, and why, for every stage of `path` (up to `--until`).
 pub fn status(path: &Path, opts: &RunOptions) -> Result<Vec<StageStatus>> {
     let spec = load_spec(path, opts)?;
@@ -175,10 +194,12 @@ pub fn status(path: &Path, opts: &RunOptions) -> Result<Vec<StageStatus>> {
                 },
                 None => {
                     let all = cached.get_or_insert_with(|| cached_provenance(&cache));
+                    let mut reason = explain(all, &wanted);
+                    reason.push_str(&snapshot_note(&cache, &key));
                     StageStatus {
                         label: stage.label.clone(),
                         hit: None,
-                        reason: explain(all, &wanted),
+                        reason,
                     }
                 }
             }

@@ -197,6 +197,14 @@ impl InStage {
     }
 }
 
+/// The loop step and scene step a verified snapshot at `f` was saved at
+/// (`clathrate status`); an error says why it would be ignored.
+pub fn saved_at(f: &SnapshotFile) -> Result<(u64, u64)> {
+    let bytes = std::fs::read(&f.path).with_context(|| format!("reading {}", f.path.display()))?;
+    let r = decode(&bytes, f)?;
+    Ok((r.loop_steps, r.scene.step))
+}
+
 fn decode(bytes: &[u8], f: &SnapshotFile) -> Result<Resumed> {
     if bytes.len() < 32 {
         bail!("{} bytes, shorter than its digest", bytes.len());
