@@ -53,14 +53,27 @@ fn draws(seed: &[u8; 32], step: u64, id: u32, cache: &mut Option<(u32, [u64; 64]
 }
 
 /// Mean translational kinetic energy of the agitated disks, J/m, and their count.
+/// Summed over fixed chunks of [`CHUNK`] particles, in chunk order: the
+/// same bits on any thread count.
 pub fn mean_energy(scene: &Scene, ag: &Agitation) -> (f64, usize) {
     let p = &scene.particles;
+    let parts: Vec<(f64, usize)> = (0..p.len().div_ceil(CHUNK))
+        .into_par_iter()
+        .map(|c| {
+            let (mut e, mut n) = (0.0, 0usize);
+            for i in c * CHUNK..p.len().min((c + 1) * CHUNK) {
+                if p.kind[i] == ag.kind && !p.fixed[i] {
+                    e += 0.5 * p.mass(i) * p.vel[i].norm_squared();
+                    n += 1;
+                }
+            }
+            (e, n)
+        })
+        .collect();
     let (mut e, mut n) = (0.0, 0usize);
-    for i in 0..p.len() {
-        if p.kind[i] == ag.kind && !p.fixed[i] {
-            e += 0.5 * p.mass(i) * p.vel[i].norm_squared();
-            n += 1;
-        }
+    for (pe, pn) in parts {
+        e += pe;
+        n += pn;
     }
     (if n > 0 { e / n as f64 } else { 0.0 }, n)
 }

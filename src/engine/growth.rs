@@ -33,6 +33,7 @@
 use super::fixes::{FixReport, FixSlots};
 use super::mie_7_6::OVERLAP_STIFFNESS_FACTOR;
 use crate::model::{GrowthFix, KindId, Scene};
+use rayon::prelude::*;
 use std::f64::consts::PI;
 
 /// Energy limit Δr_E of a disk whose smallest pair has contact distance
@@ -134,8 +135,15 @@ pub enum Limit {
     Motion,
 }
 
+/// Disks per parallel task of the increments.
+const CHUNK: usize = 4096;
+
 /// Expand every free disk of `g.kind` by its increment for a step of `dt`.
-/// Serial and in index order (the sums are reproducible; the pass is O(n)).
+/// The sum that sets the interface speed runs serially in index order (its
+/// bits are the ones every earlier run had); the increments are per disk
+/// and run in parallel, their counts are integers, and the area they add
+/// is summed over fixed chunks in order — the same bits on any thread
+/// count.
 pub fn grow(scene: &mut Scene, g: &Growth, dt: f64) -> GrowthCounts {
     let p = &mut scene.particles;
     let growing = |p: &crate::model::Particles, i: usize| {
@@ -152,26 +160,40 @@ pub fn grow(scene: &mut Scene, g: &Growth, dt: f64) -> GrowthCounts {
             weighted += 2.0 * PI * p.radius[i] * rate_factor(g.seed, p.id[i], g.rate_dispersion);
         }
     }
-    let mut c = GrowthCounts::default();
     if weighted == 0.0 {
-        return c;
+        return GrowthCounts::default();
     }
     let dr_rate = g.area_rate * dt / weighted;
-    for i in 0..p.len() {
-        if !growing(p, i) {
-            continue;
-        }
-        let r = p.radius[i];
-        let m = p.density[i] * PI * r * r;
-        let f = rate_factor(g.seed, p.id[i], g.rate_dispersion);
-        let (dr, limit) = increment(r + r_min, m, f, dr_rate, g, dt);
-        match limit {
-            Limit::Rate => c.by_rate += 1,
-            Limit::Energy => c.by_energy += 1,
-            Limit::Motion => c.by_motion += 1,
-        }
-        p.radius[i] = r + dr;
-        c.area_added += PI * ((r + dr) * (r + dr) - r * r);
+    let (kind, fixed, clump, id, density) = (&p.kind, &p.fixed, &p.clump, &p.id, &p.density);
+    let chunks: Vec<GrowthCounts> = p
+        .radius
+        .par_chunks_mut(CHUNK)
+        .enumerate()
+        .map(|(c, radii)| {
+            let mut counts = GrowthCounts::default();
+            for (k, radius) in radii.iter_mut().enumerate() {
+                let i = c * CHUNK + k;
+                if kind[i] != g.kind || fixed[i] || clump[i].is_some() {
+                    continue;
+                }
+                let r = *radius;
+                let m = density[i] * PI * r * r;
+                let f = rate_factor(g.seed, id[i], g.rate_dispersion);
+                let (dr, limit) = increment(r + r_min, m, f, dr_rate, g, dt);
+                match limit {
+                    Limit::Rate => counts.by_rate += 1,
+                    Limit::Energy => counts.by_energy += 1,
+                    Limit::Motion => counts.by_motion += 1,
+                }
+                *radius = r + dr;
+                counts.area_added += PI * ((r + dr) * (r + dr) - r * r);
+            }
+            counts
+        })
+        .collect();
+    let mut c = GrowthCounts::default();
+    for k in &chunks {
+        c.add(k);
     }
     c
 }

@@ -15,6 +15,7 @@ use anyhow::Result;
 use nalgebra::Vector2;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
 
 /// Orientation of the split of particle `id` at `step`, rad in [0, 2π).
 pub fn split_angle(seed: u64, step: u64, id: u32) -> f64 {
@@ -163,13 +164,22 @@ pub fn split_oversized(
     fixed: Option<f64>,
     seed: u64,
 ) -> Result<Vec<Split>> {
-    let limit = max_radii(scene, kind, ratio, fixed);
     let p = &scene.particles;
-    let parents: Vec<usize> = (0..p.len())
-        .filter(|&i| {
-            p.kind[i] == kind && !p.fixed[i] && p.clump[i].is_none() && p.radius[i] > limit[i]
-        })
-        .collect();
+    let free = |i: usize| p.kind[i] == kind && !p.fixed[i] && p.clump[i].is_none();
+    // With a fixed maximum (every study's case) a parallel test of each
+    // disk, in index order; otherwise each disk's own maximum.
+    let parents: Vec<usize> = match fixed {
+        Some(f) => (0..p.len())
+            .into_par_iter()
+            .filter(|&i| free(i) && p.radius[i] > f)
+            .collect(),
+        None => {
+            let limit = max_radii(scene, kind, ratio, fixed);
+            (0..p.len())
+                .filter(|&i| free(i) && p.radius[i] > limit[i])
+                .collect()
+        }
+    };
     let before: Vec<(u32, f64)> = parents
         .iter()
         .map(|&i| (scene.particles.id[i], scene.particles.radius[i]))
