@@ -18,6 +18,8 @@ use nalgebra::Vector2;
 use rayon::prelude::*;
 
 const CHUNK: usize = 2048;
+/// Points per list of [`CellGrid::pairs_within_by_rows`].
+pub const ROWS_PER_TASK: usize = CHUNK;
 
 /// Above this ratio of largest to smallest radius the list is built per
 /// size class (`pairs_by_size_class`); below it one grid is as good.
@@ -439,8 +441,25 @@ impl CellGrid {
         skin: f64,
         out: &mut Vec<(u32, u32)>,
     ) {
+        let chunks = self.pairs_within_by_rows(pos, radius, factor, skin);
+        out.clear();
+        for c in chunks {
+            out.extend_from_slice(&c);
+        }
+    }
+
+    /// [`Self::pairs_within`] as it is computed: one sorted list per
+    /// [`ROWS_PER_TASK`] consecutive points i (their pairs (i, j > i)), for
+    /// callers that go on working on the rows in parallel.
+    pub fn pairs_within_by_rows(
+        &self,
+        pos: &[Vector2<f64>],
+        radius: &[f64],
+        factor: f64,
+        skin: f64,
+    ) -> Vec<Vec<(u32, u32)>> {
         let n = pos.len();
-        let chunks: Vec<Vec<(u32, u32)>> = (0..n.div_ceil(CHUNK))
+        (0..n.div_ceil(CHUNK))
             .into_par_iter()
             .map(|c| {
                 let mut local = Vec::with_capacity(CHUNK * 4);
@@ -483,11 +502,7 @@ impl CellGrid {
                 }
                 local
             })
-            .collect();
-        out.clear();
-        for c in chunks {
-            out.extend_from_slice(&c);
-        }
+            .collect()
     }
 }
 

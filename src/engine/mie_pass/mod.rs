@@ -49,7 +49,7 @@ use super::laws::{Law, Reach};
 use super::mie_7_6::{
     inv_sqrt, mie_force_over_r, mie_potential_from_inv_r, pair_force, pair_potential,
 };
-use super::neighbours::CellGrid;
+use super::neighbours::{CellGrid, ROWS_PER_TASK};
 use crate::model::{Scene, SurfaceTension};
 use nalgebra::Vector2;
 use rayon::prelude::*;
@@ -352,53 +352,88 @@ impl MieWorkspace {
         let spos: Vec<Vector2<f64>> = order.iter().map(|&k| pos[k as usize]).collect();
         let srad: Vec<f64> = order.iter().map(|&k| rad[k as usize]).collect();
         let sfixed: Vec<Option<[u64; 3]>> = order.iter().map(|&k| fixed[k as usize]).collect();
-        let mut local = Vec::new();
-        match reach {
+        // Pairs (a, b > a) per task of ROWS_PER_TASK rows, sorted.
+        let n = members.len();
+        let by_rows: Vec<Vec<(u32, u32)>> = match reach {
             Reach::Sigma(c) => {
                 self.reach = Some(c);
                 self.grid.renumber_in_cell_order();
-                self.grid
-                    .pairs_within(&spos, &srad, c, self.skin, &mut local);
+                self.grid.pairs_within_by_rows(&spos, &srad, c, self.skin)
             }
             Reach::Unbounded => {
                 self.reach = None;
-                for a in 0..members.len() as u32 {
-                    for b in a + 1..members.len() as u32 {
-                        local.push((a, b));
-                    }
-                }
+                (0..n.div_ceil(ROWS_PER_TASK))
+                    .into_par_iter()
+                    .map(|t| {
+                        let rows = t * ROWS_PER_TASK..n.min((t + 1) * ROWS_PER_TASK);
+                        rows.flat_map(|a| (a + 1..n).map(move |b| (a as u32, b as u32)))
+                            .collect()
+                    })
+                    .collect()
             }
-        }
-        let local: Vec<(u32, u32)> = local
-            .into_iter()
-            .filter(|&(a, b)| {
-                let (fa, fb) = (&sfixed[a as usize], &sfixed[b as usize]);
-                fa.is_none() || fa != fb
+        };
+        // Not the pairs of one probe (driven together, no force between).
+        let by_rows: Vec<Vec<(u32, u32)>> = by_rows
+            .into_par_iter()
+            .map(|mut pairs| {
+                pairs.retain(|&(a, b)| {
+                    let (fa, fb) = (&sfixed[a as usize], &sfixed[b as usize]);
+                    fa.is_none() || fa != fb
+                });
+                pairs
             })
             .collect();
-        // Half rows (the list is sorted, so each row is in increasing j),
-        // padded to whole blocks of LANES with the padding disk.
-        let n = members.len();
+        // Half rows (each row is in increasing j), padded to whole blocks
+        // of LANES with the padding disk; each task fills its own rows.
         let mut degree = vec![0u32; n + 1];
-        for &(a, _) in &local {
-            degree[a as usize + 1] += 1;
-        }
+        degree[1..]
+            .par_chunks_mut(ROWS_PER_TASK)
+            .zip(&by_rows)
+            .enumerate()
+            .for_each(|(t, (d, pairs))| {
+                for &(a, _) in pairs {
+                    d[a as usize - t * ROWS_PER_TASK] += 1;
+                }
+            });
         for m in 0..n {
             degree[m + 1] = degree[m] + degree[m + 1].next_multiple_of(LANES as u32);
         }
         let pad = n as u32;
         self.neighbours.clear();
         self.neighbours.resize(degree[n] as usize, pad);
-        let mut fill = degree.clone();
-        // The farthest member each task's rows reach.
-        let tasks = n.div_ceil(ROWS);
-        let mut reach = vec![0usize; tasks];
-        for &(a, b) in &local {
-            self.neighbours[fill[a as usize] as usize] = b;
-            fill[a as usize] += 1;
-            let t = a as usize / ROWS;
-            reach[t] = reach[t].max(b as usize + 1 - t * ROWS);
+        let mut slices: Vec<&mut [u32]> = Vec::with_capacity(by_rows.len());
+        let mut rest: &mut [u32] = &mut self.neighbours;
+        for t in 0..by_rows.len() {
+            let (lo, hi) = (t * ROWS_PER_TASK, n.min((t + 1) * ROWS_PER_TASK));
+            let (mine, others) = rest.split_at_mut((degree[hi] - degree[lo]) as usize);
+            slices.push(mine);
+            rest = others;
         }
+        // The farthest member each kernel task's ROWS rows reach.
+        let reach: Vec<usize> = slices
+            .into_par_iter()
+            .zip(&by_rows)
+            .enumerate()
+            .flat_map_iter(|(t, (slice, pairs))| {
+                let (lo, hi) = (t * ROWS_PER_TASK, n.min((t + 1) * ROWS_PER_TASK));
+                let base = degree[lo] as usize;
+                let mut reach = vec![0usize; (hi - lo).div_ceil(ROWS)];
+                let (mut row, mut at) = (usize::MAX, 0usize);
+                for &(a, b) in pairs {
+                    let a = a as usize;
+                    if a != row {
+                        row = a;
+                        at = degree[a] as usize - base;
+                    }
+                    slice[at] = b;
+                    at += 1;
+                    let k = (a - lo) / ROWS;
+                    reach[k] = reach[k].max(b as usize + 1 - (a / ROWS) * ROWS);
+                }
+                reach
+            })
+            .collect();
+        let pairs: usize = by_rows.iter().map(Vec::len).sum();
         self.acc_start.clear();
         self.acc_start.push(0);
         self.first_task.clear();
@@ -414,7 +449,7 @@ impl MieWorkspace {
         self.acc.resize(total, [0; 2]);
         self.acc_attraction.resize(total, [0; 2]);
         self.row_start = degree;
-        self.pairs = local.len();
+        self.pairs = pairs;
         self.members = order.iter().map(|&k| members[k as usize]).collect();
         self.slot_pos = spos;
         self.slot_rad = srad;
@@ -437,6 +472,8 @@ impl MieWorkspace {
 
 /// Rows per parallel task.
 const ROWS: usize = 256;
+// The list's build tasks hold whole kernel tasks.
+const _: () = assert!(ROWS_PER_TASK % ROWS == 0);
 
 /// Pairs per block of the row kernel: the arithmetic of a block runs over
 /// fixed-size arrays (so the compiler can vectorise it) and the block is
