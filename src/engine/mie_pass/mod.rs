@@ -473,7 +473,7 @@ impl MieWorkspace {
 /// Rows per parallel task.
 const ROWS: usize = 256;
 // The list's build tasks hold whole kernel tasks.
-const _: () = assert!(ROWS_PER_TASK % ROWS == 0);
+const _: () = assert!(ROWS_PER_TASK.is_multiple_of(ROWS));
 
 /// Pairs per block of the row kernel: the arithmetic of a block runs over
 /// fixed-size arrays (so the compiler can vectorise it) and the block is
