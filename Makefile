@@ -24,10 +24,12 @@ figures: build
 	$(BIN) figures --scale $(SCALE) $(if $(THREADS),--threads $(THREADS)) --jobs $(JOBS) --out $(OUT) --cache data/cache
 
 # The sweeps that do not fit the full-scale budget of `make figures`: the
-# oedometer claims over three seeds (p1-seeds) and the fabric sweep of
-# plate lengths 1..5 x three stresses x three seeds (p3-f8-sweep).
+# oedometer claims over three seeds (p1-seeds) and at hydrate disks of
+# r_min/5, /15 and /30 (p1-resolution: hours; an interrupted run continues
+# from its in-stage snapshots), and the fabric sweep of plate lengths
+# 1..5 x three stresses x three seeds (p3-f8-sweep).
 figures-sweep: build
-	$(BIN) figures --scale $(SCALE) $(if $(THREADS),--threads $(THREADS)) --jobs $(JOBS) --out $(OUT) --cache data/cache --only p1-seeds --only p3-f8-sweep
+	$(BIN) figures --scale $(SCALE) $(if $(THREADS),--threads $(THREADS)) --jobs $(JOBS) --out $(OUT) --cache data/cache --only p1-seeds --only p1-resolution --only p3-f8-sweep
 
 figures-smoke:
 	$(MAKE) figures SCALE=smoke

@@ -289,6 +289,11 @@ pub const FIGURES: &[Figure] = &[
         make: oedometer_hydrate::seeds,
     },
     Figure {
+        id: "p1-resolution",
+        caption: "The oedometer claims at hydrate disks of r_min/5, /15 and /30 (mass scale (d/5)^3), one seed (make figures-sweep)",
+        make: oedometer_hydrate::resolution,
+    },
+    Figure {
         id: "x-hydrate-melting",
         caption: "Grown hydrate disks against agitation: hexatic order, rms displacement, condensed fraction; the fluid window marked",
         make: melting::melting,
@@ -357,7 +362,7 @@ pub const FIGURES: &[Figure] = &[
 
 /// Figures made only when named (`make figures-sweep`): their sweeps do
 /// not fit the full-scale budget of `make figures`.
-pub const ON_REQUEST: &[&str] = &["p1-seeds", "p3-f8-sweep"];
+pub const ON_REQUEST: &[&str] = &["p1-seeds", "p1-resolution", "p3-f8-sweep"];
 
 /// Make the figures named in `only` (all but [`ON_REQUEST`] when empty).
 pub fn generate(ctx: &FigureContext, only: &[String], mut report: impl FnMut(&str)) -> Result<()> {

@@ -706,6 +706,136 @@ pub fn seeds(ctx: &FigureContext, id: &str) -> Result<()> {
     line_figure(&ctx.out, id, &seed_panels(&all))
 }
 
+/// p1-resolution's hydrate sizes: r_max = r_min / d of the grains, each
+/// with the mass scale (d/5)³ that keeps the hydrate's critical time step
+/// that of d = 5 (`grow.mass_scale`; README, Resolution benchmark). d = 5
+/// is the study as `make figures` runs it (no overrides, shared cache).
+pub const RESOLUTIONS: [f64; 3] = [5.0, 15.0, 30.0];
+
+/// The overrides of one resolution: every grow stage's maximum radius and
+/// mass scale.
+fn resolution_sets(spec: &PipelineSpec, d: f64) -> Vec<String> {
+    if d == 5.0 {
+        return Vec::new();
+    }
+    let r_min = spec
+        .stages
+        .iter()
+        .find_map(|s| match &s.params {
+            crate::registry::StageParams::Prepare(p) => Some(p.r_min),
+            _ => None,
+        })
+        .expect("the study prepares its sample");
+    let mass = (d / 5.0).powi(3);
+    spec.stages
+        .iter()
+        .filter(|s| s.params.kind() == "grow")
+        .flat_map(|s| {
+            [
+                format!("{}.max_radius={:e}", s.label, r_min / d),
+                format!("{}.mass_scale={mass}", s.label),
+            ]
+        })
+        .collect()
+}
+
+/// p1-resolution (`make figures-sweep`): every claim of the study (one
+/// seed) at hydrate disks of r_min/5, /15 and /30 — does a claim's number
+/// settle as the hydrate is resolved? CSV: claim, quantity, value per
+/// resolution.
+pub fn resolution(ctx: &FigureContext, id: &str) -> Result<()> {
+    let spec = PipelineSpec::load(&ctx.pipelines.join(PIPELINE), ctx.scale, &[])?;
+    let members: Vec<Vec<String>> = RESOLUTIONS
+        .iter()
+        .map(|&d| resolution_sets(&spec, d))
+        .collect();
+    // One at a time: each member already uses every worker thread.
+    let all: Vec<Claims> = members
+        .iter()
+        .map(|m| paths_for(ctx, m).map(|p| claims(&p)))
+        .collect::<Result<_>>()?;
+    let mut rows = Vec::new();
+    for (k, (claim, q, _)) in all[0].rows().into_iter().enumerate() {
+        let mut r = vec![claim.to_string(), q.to_string()];
+        r.extend(all.iter().map(|c| format!("{:.4e}", c.rows()[k].2)));
+        rows.push(r);
+    }
+    let mut header = vec!["thesis claim".to_string(), "measured quantity".to_string()];
+    header.extend(RESOLUTIONS.iter().map(|d| format!("r_max = r_min/{d}")));
+    let h: Vec<&str> = header.iter().map(String::as_str).collect();
+    write_table(&ctx.out, id, &h, &rows)?;
+    line_figure(&ctx.out, id, &resolution_panels(&all))
+}
+
+/// p1-resolution drawn against d = r_min / r_max: (a) the void-ratio rise
+/// of each growth, (b) the first load step against the reference's (the
+/// collapse), (c) σv − σh at 160 kPa.
+fn resolution_panels(all: &[Claims]) -> Vec<Panel> {
+    let per_d = |f: &dyn Fn(&Claims) -> f64| -> Vec<(f64, f64)> {
+        RESOLUTIONS
+            .iter()
+            .zip(all)
+            .map(|(&d, c)| (d, f(c)))
+            .collect()
+    };
+    let both = |name: &str, f: &dyn Fn(&Claims) -> f64, colour: RGBColor| {
+        [
+            Series::line(name, per_d(f), colour),
+            Series::markers("", per_d(f), colour),
+        ]
+    };
+    let x_label = "hydrate resolution d = r_min / r_max (–; mass scale (d/5)³)";
+    let x_range = (0.0, 33.0);
+    let mut a = Panel {
+        title: "(a) void-ratio rise by growth".into(),
+        x_label: x_label.into(),
+        y_label: "Δe (–)".into(),
+        x_range,
+        series: [
+            both("early, at 10 kPa", &|c| c.de_early_growth, EARLY),
+            both("late, at 160 kPa", &|c| c.de_late_growth, LATE),
+        ]
+        .concat(),
+        ..Panel::default()
+    };
+    let mut b = Panel {
+        title: "(b) first load step 10 → 20 kPa (a collapse: early below reference)".into(),
+        x_label: x_label.into(),
+        y_label: "Δe of the step (–)".into(),
+        x_range,
+        series: [
+            both("early", &|c| c.de_first_load_early, EARLY),
+            both(
+                "reference (no hydrate)",
+                &|c| c.de_first_load_reference,
+                REFERENCE,
+            ),
+        ]
+        .concat(),
+        ..Panel::default()
+    };
+    let mut c = Panel {
+        title: "(c) deviatoric stress at 160 kPa".into(),
+        x_label: x_label.into(),
+        y_label: "σv − σh (kPa, walls)".into(),
+        x_range,
+        series: [
+            both("reference", &|c| c.q_final_reference / 1e3, REFERENCE),
+            both("early, after loading", &|c| c.q_final_early / 1e3, EARLY),
+            both("late, after growth", &|c| c.q_late_after_growth / 1e3, LATE),
+        ]
+        .concat(),
+        ..Panel::default()
+    };
+    // Headroom above the data for the legend (three points a line leave
+    // no empty corner otherwise).
+    for p in [&mut a, &mut b, &mut c] {
+        p.fit_y(0.15);
+        p.y_range.1 += 0.7 * (p.y_range.1 - p.y_range.0);
+    }
+    vec![a, b, c]
+}
+
 /// p1-seeds drawn: per seed, (a) the void-ratio rise of each growth,
 /// (b) σv − σh at 160 kPa, (c) the final tilt of the major principal
 /// stress.
