@@ -137,9 +137,17 @@ pub fn cycle(
 ) -> Result<(u64, bool)> {
     let solid = scene.particles.solid_area();
     let mut hooks = CycleHooks { tel, done, solid };
+    // A scene with hydrate steps with the grow stage's skins: its smallest
+    // disks are agitated and move far between builds (speed only: forces
+    // do not depend on the lists).
+    let mut ws = if scene.surface_tensions().is_empty() {
+        Workspace::default()
+    } else {
+        super::grow::workspace()
+    };
     stepping::run(
         scene,
-        &mut Workspace::default(),
+        &mut ws,
         &mut hooks,
         TimeStep::Fixed(dt),
         max_steps,
