@@ -354,14 +354,27 @@ pub fn render(
     Ok(())
 }
 
+/// One CSV line (RFC 4180: a cell with a comma, quote or newline is
+/// quoted, its quotes doubled).
+fn csv_line<'a>(cells: impl Iterator<Item = &'a str>) -> String {
+    let cell = |c: &str| {
+        if c.contains([',', '"', '\n', '\r']) {
+            format!("\"{}\"", c.replace('"', "\"\""))
+        } else {
+            c.to_string()
+        }
+    };
+    let mut s = cells.map(cell).collect::<Vec<_>>().join(",");
+    s.push('\n');
+    s
+}
+
 /// The plotted series as CSV (full float precision, shortest round-trip).
 pub fn write_csv(out: &Path, id: &str, header: &[&str], rows: &[Vec<f64>]) -> Result<()> {
-    let mut s = header.join(",");
-    s.push('\n');
+    let mut s = csv_line(header.iter().copied());
     for r in rows {
         let cells: Vec<String> = r.iter().map(|v| format!("{v:e}")).collect();
-        s.push_str(&cells.join(","));
-        s.push('\n');
+        s.push_str(&csv_line(cells.iter().map(String::as_str)));
     }
     atomic_write(&out.join(format!("{id}.csv")), s.as_bytes())
 }
@@ -369,27 +382,22 @@ pub fn write_csv(out: &Path, id: &str, header: &[&str], rows: &[Vec<f64>]) -> Re
 /// A table of text cells as CSV (labelled rows, e.g. the claims of a
 /// study with their numbers).
 pub fn write_table(out: &Path, id: &str, header: &[&str], rows: &[Vec<String>]) -> Result<()> {
-    // RFC 4180: a cell with a comma, quote or newline is quoted.
-    let cell = |c: &str| {
-        if c.contains([',', '"', '\n']) {
-            format!("\"{}\"", c.replace('"', "\"\""))
-        } else {
-            c.to_string()
-        }
-    };
-    let line = |r: &mut dyn Iterator<Item = &str>| r.map(cell).collect::<Vec<_>>().join(",");
-    let mut s = line(&mut header.iter().copied());
-    s.push('\n');
+    let mut s = csv_line(header.iter().copied());
     for r in rows {
-        s.push_str(&line(&mut r.iter().map(String::as_str)));
-        s.push('\n');
+        s.push_str(&csv_line(r.iter().map(String::as_str)));
     }
     atomic_write(&out.join(format!("{id}.csv")), s.as_bytes())
 }
 
 #[cfg(test)]
 mod tests {
-    use super::tidy;
+    use super::{csv_line, tidy};
+
+    #[test]
+    fn csv_cells_with_commas_or_quotes_are_quoted() {
+        let line = csv_line(["branch (0 early, 1 late)", "e", "say \"hi\""].into_iter());
+        assert_eq!(line, "\"branch (0 early, 1 late)\",e,\"say \"\"hi\"\"\"\n");
+    }
 
     #[test]
     fn tick_labels_have_no_trailing_zeros() {
