@@ -189,11 +189,16 @@ where
                     .legend(move |(x, y)| Circle::new((x + 10, y), 4, color.filled()));
             }
         } else {
+            // Segment by segment: the bitmap backend joins a wide
+            // polyline's segments with unlimited miters, which shoot far
+            // past a point where the path doubles back (separate segments
+            // have no joins; the SVG was never affected).
             let drawn = chart
-                .draw_series(LineSeries::new(
-                    s.points.iter().cloned(),
-                    color.stroke_width(2),
-                ))
+                .draw_series(
+                    s.points
+                        .windows(2)
+                        .map(|w| PathElement::new(vec![w[0], w[1]], color.stroke_width(2))),
+                )
                 .map_err(err)?;
             if !s.name.is_empty() {
                 drawn.label(s.name.as_str()).legend(move |(x, y)| {
@@ -391,7 +396,54 @@ pub fn write_table(out: &Path, id: &str, header: &[&str], rows: &[Vec<String>]) 
 
 #[cfg(test)]
 mod tests {
-    use super::{csv_line, tidy};
+    use super::{csv_line, draw_all, register_font, tidy, Panel, Series};
+    use plotters::prelude::*;
+
+    /// Pixel columns of the raster holding exactly `c`.
+    fn columns_of(buf: &[u8], w: usize, c: RGBColor) -> (usize, usize) {
+        let mut lo_hi = (usize::MAX, 0);
+        for (k, px) in buf.chunks(3).enumerate() {
+            if px == [c.0, c.1, c.2] {
+                lo_hi = (lo_hi.0.min(k % w), lo_hi.1.max(k % w));
+            }
+        }
+        lo_hi
+    }
+
+    #[test]
+    fn a_line_that_doubles_back_stays_within_its_data_when_rasterised() {
+        // A path that runs right and back left at a shallow angle, as a
+        // noisy stress path does: a wide polyline's miter joins at its
+        // turns reached far beyond the data in the PNG (p1-f7's spikes),
+        // never in the SVG.
+        register_font();
+        let (w, h) = (600usize, 400usize);
+        let (zig_c, ref_c) = (RGBColor(201, 10, 10), RGBColor(10, 10, 201));
+        let zig: Vec<(f64, f64)> = (0..40)
+            .map(|k| (if k % 2 == 0 { 2.0 } else { 4.0 }, 5.0 + 0.01 * k as f64))
+            .collect();
+        let panel = Panel {
+            x_range: (0.0, 10.0),
+            y_range: (0.0, 10.0),
+            series: vec![
+                Series::line("", zig, zig_c),
+                Series::line("", vec![(2.0, 3.0), (4.0, 3.0)], ref_c),
+            ],
+            ..Default::default()
+        };
+        let mut buf = vec![255u8; w * h * 3];
+        {
+            let root =
+                BitMapBackend::with_buffer(&mut buf, (w as u32, h as u32)).into_drawing_area();
+            draw_all(root, &[panel]).unwrap();
+        }
+        let (zig_cols, ref_cols) = (columns_of(&buf, w, zig_c), columns_of(&buf, w, ref_c));
+        assert!(ref_cols.0 < ref_cols.1, "the reference line is drawn");
+        assert!(
+            zig_cols.0 + 3 >= ref_cols.0 && zig_cols.1 <= ref_cols.1 + 3,
+            "the zig-zag spans pixel columns {zig_cols:?}, its data only {ref_cols:?}"
+        );
+    }
 
     #[test]
     fn csv_cells_with_commas_or_quotes_are_quoted() {
