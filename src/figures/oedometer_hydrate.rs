@@ -113,6 +113,9 @@ struct Path {
     branch: Branch,
     /// Smoothed telemetry path.
     curve: Vec<Point>,
+    /// The curve's point at the end of each stage (the settled sample's
+    /// own walls for the start): the markers, on the line they mark.
+    marks: Vec<Point>,
     stations: Vec<Station>,
     final_scene: Scene,
 }
@@ -172,6 +175,7 @@ fn read_path(
 ) -> Result<Path> {
     let cache = ctx.cache();
     let mut curve = Vec::new();
+    let mut marks = Vec::new();
     let mut stations = Vec::new();
     let mut last = None;
     for label in b.labels(spec) {
@@ -181,6 +185,7 @@ fn read_path(
         if label == "settle" {
             // The path starts at the settled sample (its own loading from
             // the loose packing is not part of either history).
+            marks.push(stations.last().expect("just pushed").walls);
             last = Some(s);
             continue;
         }
@@ -227,11 +232,15 @@ fn read_path(
                 e: e[k],
             });
         }
+        if let Some(&end) = curve.last() {
+            marks.push(end);
+        }
         last = Some(s);
     }
     Ok(Path {
         branch: b,
         curve,
+        marks,
         stations,
         final_scene: last.context("empty branch")?,
     })
@@ -477,7 +486,7 @@ fn curve_rows(ps: &[Path]) -> Vec<Vec<f64>> {
 }
 
 const CURVE_HEADER: [&str; 6] = [
-    "branch (0 early, 1 late, 2 reference)",
+    "branch (0 early; 1 late; 2 reference)",
     "sigma_v_Pa",
     "sigma_h_Pa",
     "void_ratio",
@@ -485,8 +494,8 @@ const CURVE_HEADER: [&str; 6] = [
     "p_Pa ((sigma_v + sigma_h)/2)",
 ];
 
-/// Each path as a line (its smoothed telemetry) with its checkpoints as
-/// markers, in the coordinates `xy` of a state.
+/// Each path as a line (its smoothed telemetry) with the end of each
+/// stage as a marker on it, in the coordinates `xy` of a state.
 fn path_series(ps: &[Path], xy: impl Fn(&Point) -> (f64, f64)) -> Vec<Series> {
     let mut series = Vec::new();
     for p in ps {
@@ -497,7 +506,7 @@ fn path_series(ps: &[Path], xy: impl Fn(&Point) -> (f64, f64)) -> Vec<Series> {
         ));
         series.push(Series::markers(
             "",
-            p.stations.iter().map(|s| xy(&s.walls)).collect(),
+            p.marks.iter().map(&xy).collect(),
             p.branch.colour(),
         ));
     }
@@ -571,31 +580,24 @@ pub fn principal_direction(ctx: &FigureContext, id: &str) -> Result<()> {
     let mut aniso = Vec::new();
     let mut rows = Vec::new();
     for (k, p) in ps.iter().enumerate() {
-        let xs = 0..p.stations.len();
+        // Along the path by vertical stress: a growth at one stress is a
+        // vertical run of markers at that stress.
+        let at = |f: &dyn Fn(&Station) -> f64| -> Vec<(f64, f64)> {
+            p.stations
+                .iter()
+                .map(|s| (s.walls.sv / 1e3, f(s)))
+                .collect()
+        };
+        let tilt = at(&|s| s.angle_from_vertical.abs());
         angle.push(Series::line(
             p.branch.name(),
-            xs.clone()
-                .zip(&p.stations)
-                .map(|(i, s)| (i as f64, s.angle_from_vertical.abs()))
-                .collect(),
+            tilt.clone(),
             p.branch.colour(),
         ));
-        angle.push(Series::markers(
-            "",
-            xs.clone()
-                .zip(&p.stations)
-                .map(|(i, s)| (i as f64, s.angle_from_vertical.abs()))
-                .collect(),
-            p.branch.colour(),
-        ));
-        aniso.push(Series::line(
-            p.branch.name(),
-            xs.clone()
-                .zip(&p.stations)
-                .map(|(i, s)| (i as f64, s.anisotropy))
-                .collect(),
-            p.branch.colour(),
-        ));
+        angle.push(Series::markers("", tilt, p.branch.colour()));
+        let an = at(&|s| s.anisotropy);
+        aniso.push(Series::line(p.branch.name(), an.clone(), p.branch.colour()));
+        aniso.push(Series::markers("", an, p.branch.colour()));
         for (i, s) in p.stations.iter().enumerate() {
             rows.push(vec![
                 k as f64,
@@ -611,7 +613,14 @@ pub fn principal_direction(ctx: &FigureContext, id: &str) -> Result<()> {
             ]);
         }
     }
-    let n = ps.iter().map(|p| p.stations.len()).max().unwrap_or(1) as f64;
+    let sv: Vec<f64> = ps
+        .iter()
+        .flat_map(|p| p.stations.iter().map(|s| s.walls.sv / 1e3))
+        .collect();
+    let x_range = (
+        0.7 * sv.iter().cloned().fold(f64::INFINITY, f64::min).max(1.0),
+        1.4 * sv.iter().cloned().fold(1.0, f64::max),
+    );
     let a = Panel {
         title: format!(
             "(a) tilt of the major principal stress from vertical: final early {:.0}°, late {:.0}°, reference {:.0}°",
@@ -619,28 +628,32 @@ pub fn principal_direction(ctx: &FigureContext, id: &str) -> Result<()> {
             c.angle_final_late.abs(),
             c.angle_final_reference.abs()
         ),
-        x_label: "checkpoint (0 settled, 1 nucleated; early: 2–5 growth, 6 relaxed, 7–10 loads; late: 2–5 loads, 6–9 growth, 10 relaxed)".into(),
+        x_label: "vertical stress σv at the checkpoint (kPa, walls; a growth is a run at one stress)".into(),
         y_label: "tilt from vertical (°; 0 vertical, 90 horizontal)".into(),
-        x_range: (-0.3, n - 0.7),
+        x_range,
         y_range: (0.0, 95.0),
         series: angle,
+        log_x: true,
         ..Panel::default()
     };
     let mut b = Panel {
         title: "(b) stress anisotropy of the contact tensor".into(),
-        x_label: "checkpoint along the path (as in a)".into(),
+        x_label: "vertical stress σv at the checkpoint (kPa, walls)".into(),
         y_label: "(σ1 − σ3)/(σ1 + σ3) (–)".into(),
-        x_range: (-0.3, n - 0.7),
+        x_range,
         series: aniso,
+        log_x: true,
         ..Panel::default()
     };
     b.fit_y(0.1);
+    // Headroom for the legend above the data.
+    b.y_range.1 += 0.5 * (b.y_range.1 - b.y_range.0);
     line_figure(&ctx.out, id, &[a, b])?;
     write_csv(
         &ctx.out,
         id,
         &[
-            "branch (0 early, 1 late, 2 reference)",
+            "branch (0 early; 1 late; 2 reference)",
             "checkpoint",
             "sigma_v_Pa",
             "sigma_h_Pa",
