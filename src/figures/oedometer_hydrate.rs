@@ -15,7 +15,7 @@
 //! and spread.
 
 use super::plot::{line_figure, write_csv, write_table, Panel, Series};
-use super::scene_plot::{box_bounds, disks_of, force_segments, scene_figure, ScenePlot};
+use super::scene_plot::{box_bounds, disks_of, force_segments_where, scene_figure, ScenePlot};
 use super::shells::HYDRATE;
 use super::FigureContext;
 use crate::analysis::statistics::{mean_sd, moving_average, t_quantile};
@@ -430,13 +430,18 @@ pub fn sample(ctx: &FigureContext, id: &str) -> Result<()> {
     let ps = paths(ctx)?;
     let s = &ps[1].final_scene;
     let p = &s.particles;
+    let grain = RGBColor(200, 195, 185);
     let disks = disks_of(p, |i| {
         if s.role_of(i) == Role::Hydrate {
             HYDRATE
         } else {
-            RGBColor(200, 195, 185)
+            grain
         }
     });
+    // Only the grains' own contacts: the hydrate's many small contacts
+    // drew fans that hid it.
+    let is_grain = |i: u32| s.role_of(i as usize) != Role::Hydrate;
+    let (segments, fmax) = force_segments_where(s, 0.5, |i, j| is_grain(i) && is_grain(j));
     let last = ps[1].stations.last().expect("station");
     let plot = ScenePlot {
         title: format!(
@@ -449,8 +454,18 @@ pub fn sample(ctx: &FigureContext, id: &str) -> Result<()> {
         bounds: box_bounds(s),
         disks,
         dashed: vec![],
-        segments: force_segments(s, 0.5),
-        key: Vec::new(),
+        segments,
+        key: vec![
+            (grain, "grain".into()),
+            (HYDRATE, "hydrate".into()),
+            (
+                RGBColor(0, 0, 0),
+                format!(
+                    "grain–grain contact force: line width ∝ force, widest {:.2} N/m",
+                    fmax
+                ),
+            ),
+        ],
     };
     scene_figure(&ctx.out, id, 900, &plot)?;
     write_csv(

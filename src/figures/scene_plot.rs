@@ -60,13 +60,29 @@ pub struct Segment {
 /// (in mean-radius pixels, see [`Segment`]). Unbonded contacts carry
 /// compression only; bonds either sign.
 pub fn force_segments(s: &crate::model::Scene, max_width: f64) -> Vec<Segment> {
+    force_segments_where(s, max_width, |_, _| true).0
+}
+
+/// [`force_segments`] of the contacts and bonds between particles `keep`
+/// accepts, with the largest force among them (N/m: the widest line).
+pub fn force_segments_where(
+    s: &crate::model::Scene,
+    max_width: f64,
+    keep: impl Fn(u32, u32) -> bool,
+) -> (Vec<Segment>, f64) {
     let p = &s.particles;
     let fmax = s
         .contacts
         .pairs
         .iter()
+        .filter(|k| keep(k.i, k.j))
         .map(|k| k.fn_.abs())
-        .chain(s.bonds.iter().map(|b| b.fn_.abs()))
+        .chain(
+            s.bonds
+                .iter()
+                .filter(|b| keep(b.i, b.j))
+                .map(|b| b.fn_.abs()),
+        )
         .fold(0.0, f64::max)
         .max(1e-300);
     let line = |i: u32, j: u32, f: f64| {
@@ -86,11 +102,16 @@ pub fn force_segments(s: &crate::model::Scene, max_width: f64) -> Vec<Segment> {
         .contacts
         .pairs
         .iter()
-        .filter(|k| k.fn_ > 0.0)
+        .filter(|k| k.fn_ > 0.0 && keep(k.i, k.j))
         .map(|k| line(k.i, k.j, k.fn_))
         .collect();
-    segments.extend(s.bonds.iter().map(|b| line(b.i, b.j, b.fn_)));
-    segments
+    segments.extend(
+        s.bonds
+            .iter()
+            .filter(|b| keep(b.i, b.j))
+            .map(|b| line(b.i, b.j, b.fn_)),
+    );
+    (segments, fmax)
 }
 
 /// (x0, x1, y0, y1) of the box of `s`: its left, right, bottom and top
