@@ -646,7 +646,8 @@ pub fn principal_direction(ctx: &FigureContext, id: &str) -> Result<()> {
         x_label: "vertical stress σv at the checkpoint (kPa, walls; a growth is a run at one stress)".into(),
         y_label: "tilt from vertical (°; 0 vertical, 90 horizontal)".into(),
         x_range,
-        y_range: (0.0, 95.0),
+        // Headroom above 90° for the legend (the tilt reaches 90 at both ends).
+        y_range: (0.0, 135.0),
         series: angle,
         log_x: true,
         ..Panel::default()
