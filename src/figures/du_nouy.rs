@@ -411,6 +411,8 @@ pub fn statistics(ctx: &FigureContext, id: &str) -> Result<()> {
         ..Default::default()
     };
     c.fit_y(0.1);
+    // Headroom for the legend above the scattered runs.
+    c.y_range.1 += 0.45 * (c.y_range.1 - c.y_range.0);
     line_figure(&ctx.out, id, &[a, b, c])?;
     let mut rows: Vec<Vec<f64>> = density.iter().map(|&(x, d)| vec![0.0, x, d]).collect();
     rows.extend(ac_pts.iter().map(|&(k, v)| vec![1.0, k, v]));
@@ -422,7 +424,7 @@ pub fn statistics(ctx: &FigureContext, id: &str) -> Result<()> {
         &ctx.out,
         id,
         &[
-            "part(0=hist,1=acf,2=mean_sd,3=tau_half,4=seed_mean,5=ensemble_mean_se)",
+            "part (0 hist; 1 acf; 2 mean_sd; 3 tau_half; 4 seed_mean; 5 ensemble_mean_se)",
             "x",
             "y",
         ],
