@@ -34,13 +34,6 @@ fn pause_now() -> SnapshotPolicy {
     }
 }
 
-fn never() -> SnapshotPolicy {
-    SnapshotPolicy {
-        every: None,
-        stop_at: None,
-    }
-}
-
 fn grow_id(results: &[StageResult]) -> String {
     results
         .iter()
@@ -59,7 +52,12 @@ fn snapshots(cache: &Path) -> Vec<PathBuf> {
 
 fn uninterrupted(dir: &Path) -> (String, Vec<u8>) {
     let cache = dir.join("whole");
-    let r = run_pipeline(&pipeline(), &opts(&cache, 1, never()), |_| {}).unwrap();
+    let r = run_pipeline(
+        &pipeline(),
+        &opts(&cache, 1, SnapshotPolicy::never()),
+        |_| {},
+    )
+    .unwrap();
     let id = grow_id(&r);
     let tel = Cache::new(&cache).telemetry(&id).unwrap();
     (id, tel)
@@ -125,7 +123,12 @@ fn a_damaged_or_foreign_snapshot_is_ignored_and_the_stage_starts_over() {
     let at = bad.len() / 2;
     bad[at] ^= 0x10;
     std::fs::write(&snap, &bad).unwrap();
-    let r = run_pipeline(&pipeline(), &opts(&cache, 2, never()), |_| {}).unwrap();
+    let r = run_pipeline(
+        &pipeline(),
+        &opts(&cache, 2, SnapshotPolicy::never()),
+        |_| {},
+    )
+    .unwrap();
     assert_eq!(grow_id(&r), whole_id);
     assert_eq!(Cache::new(&cache).telemetry(&whole_id).unwrap(), whole_tel);
 
@@ -146,7 +149,12 @@ fn a_damaged_or_foreign_snapshot_is_ignored_and_the_stage_starts_over() {
         fresh.join("partial").join(snap.file_name().unwrap()),
     )
     .unwrap();
-    let r = run_pipeline(&pipeline(), &opts(&fresh, 1, never()), |_| {}).unwrap();
+    let r = run_pipeline(
+        &pipeline(),
+        &opts(&fresh, 1, SnapshotPolicy::never()),
+        |_| {},
+    )
+    .unwrap();
     assert_eq!(grow_id(&r), whole_id);
     assert_eq!(Cache::new(&fresh).telemetry(&whole_id).unwrap(), whole_tel);
 
@@ -156,7 +164,12 @@ fn a_damaged_or_foreign_snapshot_is_ignored_and_the_stage_starts_over() {
         b"short",
     )
     .unwrap();
-    let r = run_pipeline(&pipeline(), &opts(&fresh, 1, never()), |_| {}).unwrap();
+    let r = run_pipeline(
+        &pipeline(),
+        &opts(&fresh, 1, SnapshotPolicy::never()),
+        |_| {},
+    )
+    .unwrap();
     assert_eq!(
         grow_id(&r),
         whole_id,

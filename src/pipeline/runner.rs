@@ -215,6 +215,15 @@ pub fn run_pipeline(
     })
 }
 
+/// Where the stage run with cache key `key` keeps its in-stage snapshot.
+pub(crate) fn snapshot_file(cache: &Cache, key: &str) -> SnapshotFile {
+    SnapshotFile {
+        path: cache.snapshot_path(key),
+        key: key.to_string(),
+        code_fingerprint: CODE_FINGERPRINT.to_string(),
+    }
+}
+
 /// One stage run that missed the cache.
 struct StageRun<'a> {
     path: &'a Path,
@@ -242,15 +251,9 @@ impl StageRun<'_> {
                 .with_context(|| format!("{}", path.display()))?;
         }
         let mut tel = TelemetryWriter::new(stage.params.kind())?;
-        let snapshot = cache.snapshot_path(key);
-        let mut snapshots = InStage::new(
-            Some(SnapshotFile {
-                path: snapshot.clone(),
-                key: key.to_string(),
-                code_fingerprint: CODE_FINGERPRINT.to_string(),
-            }),
-            self.snapshots.clone(),
-        );
+        let file = snapshot_file(cache, key);
+        let snapshot = file.path.clone();
+        let mut snapshots = InStage::new(Some(file), self.snapshots.clone());
         crate::observe::begin(&stage.label, need.steps);
         let ran = stage
             .params

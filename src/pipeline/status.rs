@@ -5,8 +5,8 @@
 
 use super::cache::Cache;
 use super::checkpoint::{Checkpoint, Provenance};
-use super::runner::{cache_key, load_spec, provenance_of, RunOptions};
-use crate::stages::resume::{saved_at, SnapshotFile};
+use super::runner::{cache_key, load_spec, provenance_of, snapshot_file, RunOptions};
+use crate::stages::resume::saved_at;
 use anyhow::Result;
 use std::path::Path;
 
@@ -147,11 +147,7 @@ fn cached_provenance(cache: &Cache) -> Vec<(String, Provenance)> {
 
 /// What a miss's run would continue from: its in-stage snapshot, if any.
 fn snapshot_note(cache: &Cache, key: &str) -> String {
-    let f = SnapshotFile {
-        path: cache.snapshot_path(key),
-        key: key.to_string(),
-        code_fingerprint: super::CODE_FINGERPRINT.to_string(),
-    };
+    let f = snapshot_file(cache, key);
     if !f.path.exists() {
         return String::new();
     }

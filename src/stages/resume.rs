@@ -47,6 +47,16 @@ pub struct SnapshotPolicy {
     pub stop_at: Option<Instant>,
 }
 
+impl SnapshotPolicy {
+    /// No snapshots and no stop.
+    pub fn never() -> Self {
+        SnapshotPolicy {
+            every: None,
+            stop_at: None,
+        }
+    }
+}
+
 impl Default for SnapshotPolicy {
     fn default() -> Self {
         SnapshotPolicy {
@@ -105,13 +115,7 @@ pub struct InStage {
 impl InStage {
     /// No snapshots, no stop: the stage runs through.
     pub fn none() -> Self {
-        InStage::new(
-            None,
-            SnapshotPolicy {
-                every: None,
-                stop_at: None,
-            },
-        )
+        InStage::new(None, SnapshotPolicy::never())
     }
 
     pub fn new(file: Option<SnapshotFile>, policy: SnapshotPolicy) -> Self {
