@@ -244,8 +244,10 @@ enum Command {
         #[arg(long, default_value_t = 200)]
         steps: u64,
         /// Which groups: granular, features, skin, mie, growth (default all),
-        /// and growth-resolution (not in the default: it grows hydrate in
-        /// the oedometer cell at several disk sizes, tens of minutes).
+        /// growth-resolution (not in the default: it grows hydrate in the
+        /// oedometer cell at several disk sizes, tens of minutes) and skins
+        /// (not in the default: a cached scene, `--checkpoint`, stepped at
+        /// each of `--skins` for `--steps` steps, interleaved `--rounds`).
         #[arg(
             long,
             value_delimiter = ',',
@@ -272,6 +274,19 @@ enum Command {
         /// growth-resolution: the pipeline's scale (smoke for a quick look).
         #[arg(long, value_enum, default_value = "full")]
         resolution_scale: Scale,
+        /// skins: the cached scene to step (path or id prefix in `--cache`).
+        #[arg(long, value_name = "ID")]
+        checkpoint: Option<String>,
+        /// skins: `mie:contact` Verlet skins in smallest radii, e.g. `2:2`.
+        #[arg(
+            long,
+            value_delimiter = ',',
+            default_value = "2:2,1:2,0.5:2,0.25:2,1:1,0.5:0.5"
+        )]
+        skins: Vec<String>,
+        /// skins: the cache holding `--checkpoint`.
+        #[arg(long, default_value = "data/cache")]
+        cache: PathBuf,
         /// Also print the Mie cutoff and time-step error tables.
         #[arg(long)]
         errors: bool,
@@ -456,6 +471,9 @@ fn main() -> ExitCode {
             rounds,
             resolutions,
             resolution_scale,
+            checkpoint,
+            skins,
+            cache,
         } => bench(
             sizes,
             threads,
@@ -463,12 +481,19 @@ fn main() -> ExitCode {
             only,
             errors,
             tsv,
-            ResolutionArgs {
-                baseline,
-                rounds,
-                resolutions,
-                scale: resolution_scale,
-            },
+            (
+                ResolutionArgs {
+                    baseline,
+                    rounds,
+                    resolutions,
+                    scale: resolution_scale,
+                },
+                SkinArgs {
+                    checkpoint,
+                    skins,
+                    cache,
+                },
+            ),
         ),
     })();
     match result {
@@ -486,6 +511,67 @@ struct ResolutionArgs {
     rounds: usize,
     resolutions: Vec<String>,
     scale: Scale,
+}
+
+/// The options of `bench --only skins`.
+struct SkinArgs {
+    checkpoint: Option<String>,
+    skins: Vec<String>,
+    cache: PathBuf,
+}
+
+/// `bench --only skins`: a cached scene stepped at each skin setting.
+fn bench_skins(threads: &[usize], steps: u64, rounds: usize, a: SkinArgs) -> Result<()> {
+    use clathrate::bench::scene_skins;
+    let id = a.checkpoint.ok_or_else(|| {
+        bad_input("bench --only skins needs --checkpoint ID (a cached scene to step)")
+    })?;
+    if rounds == 0 {
+        return Err(bad_input("--rounds 0: at least one round"));
+    }
+    let settings = a
+        .skins
+        .iter()
+        .map(|s| scene_skins::parse_skins(s))
+        .collect::<Result<Vec<_>>>()
+        .map_err(|e| bad_input(format!("--skins: {e:#}")))?;
+    let cache = Cache::new(a.cache);
+    let (bytes, id) = cache.resolve(&id)?;
+    let c = Checkpoint::decode(&bytes).with_context(|| format!("checkpoint {id}"))?;
+    clathrate::say!(
+        "skins (checkpoint {}, stage {}: {steps} steps per block, best of {rounds} interleaved rounds)",
+        &id[..12.min(id.len())],
+        c.provenance.stage
+    );
+    clathrate::say!(
+        "{:>6} {:>8} {:>9} {:>4} {:>12} {:>11} {:>11} {:>12} {:>18}",
+        "Mie",
+        "contact",
+        "particles",
+        "thr",
+        "p-s/s",
+        "Mie bld/st",
+        "cont bld/st",
+        "Mie pairs/d",
+        "state"
+    );
+    for &t in threads {
+        for r in scene_skins::measure(&c.scene, &settings, steps, rounds, t)? {
+            clathrate::say!(
+                "{:>6} {:>8} {:>9} {:>4} {:>12.3e} {:>11.3} {:>11.3} {:>12.1} {:>18x}",
+                r.skins.mie,
+                r.skins.contact,
+                r.particles,
+                r.threads,
+                r.particle_steps_per_s,
+                r.mie_builds_per_step,
+                r.contact_builds_per_step,
+                r.mie_pairs_per_disk,
+                r.state_bits
+            );
+        }
+    }
+    Ok(())
 }
 
 /// `bench --only growth-resolution`: the oedometer cell grown at each
@@ -558,7 +644,7 @@ fn bench(
     only: Vec<String>,
     errors: bool,
     tsv: bool,
-    resolution_args: ResolutionArgs,
+    (resolution_args, skin_args): (ResolutionArgs, SkinArgs),
 ) -> Result<ExitCode> {
     use clathrate::bench::harness;
     if steps == 0 {
@@ -578,17 +664,19 @@ fn bench(
     let mut cases = Vec::new();
     let mut growth = false;
     let mut resolution = false;
+    let mut scene = false;
     for group in &only {
         match group.as_str() {
             "growth" => growth = true,
             "growth-resolution" => resolution = true,
+            "skins" => scene = true,
             "granular" => cases.extend(harness::granular_cases(&sizes, &threads)),
             "features" => cases.extend(harness::feature_cases()),
             "mie" => cases.extend(harness::mie_cases(&threads)),
             "skin" => cases.extend(harness::skin_cases()),
             other => {
                 return Err(bad_input(format!(
-                    "unknown benchmark group `{other}` (granular, features, skin, mie, growth, growth-resolution)"
+                    "unknown benchmark group `{other}` (granular, features, skin, mie, growth, growth-resolution, skins)"
                 )))
             }
         }
@@ -650,9 +738,14 @@ fn bench(
             }
         }
     }
+    let rounds = resolution_args.rounds;
     if resolution {
         clathrate::say!();
         bench_resolution(&threads, resolution_args)?;
+    }
+    if scene {
+        clathrate::say!();
+        bench_skins(&threads, steps, rounds, skin_args)?;
     }
     if errors {
         clathrate::say!();

@@ -89,6 +89,26 @@ fn exit_codes_name_the_kind() {
         Some(2),
         "bench --threads 0"
     );
+    let o = cli(&["bench", "--only", "skins"]);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "bench --only skins without a checkpoint"
+    );
+    assert!(stderr(&o).contains("--checkpoint"), "{}", stderr(&o));
+    let o = cli(&[
+        "bench",
+        "--only",
+        "skins",
+        "--checkpoint",
+        "0",
+        "--skins",
+        "1",
+        "--cache",
+        c,
+    ]);
+    assert_eq!(o.status.code(), Some(2), "bench --skins 1");
+    assert!(stderr(&o).contains("skins `1`"), "{}", stderr(&o));
     assert_eq!(run(&["--max-steps", "10"]), Some(3), "over budget");
     assert_eq!(run(&["--set", "prepare.dt_safety=8"]), Some(5), "unstable");
     let o = cli(&["inspect", "/etc/passwd"]);

@@ -115,3 +115,53 @@ fn vector_and_portable_kernels_agree_bit_for_bit_also_when_recording() {
     };
     assert_eq!(run(true), run(false));
 }
+
+#[test]
+fn vector_and_portable_kernels_agree_bit_for_bit_on_a_compressed_liquid() {
+    // Compressed hydrate overlaps in many pairs at once: the spring branch
+    // runs in the vector kernel's lanes and must give the portable bits.
+    let mut scene = liquid(600, Some(3.0), 60);
+    let p = &mut scene.particles;
+    let n = p.len() as f64;
+    let centre = p.pos.iter().fold(Vector2::zeros(), |s, x| s + x) / n;
+    for x in p.pos.iter_mut() {
+        *x = centre + 0.9 * (*x - centre);
+    }
+    let (mut overlapping, mut pairs) = (0usize, 0usize);
+    for i in 0..p.len() {
+        for j in i + 1..p.len() {
+            let (r, sigma) = ((p.pos[j] - p.pos[i]).norm(), p.radius[i] + p.radius[j]);
+            if r < 3.0 * sigma {
+                pairs += 1;
+                overlapping += usize::from(r < sigma);
+            }
+        }
+    }
+    assert!(
+        overlapping * 20 > pairs,
+        "the test needs many overlapping pairs: {overlapping} of {pairs}"
+    );
+    let st = scene.surface_tensions()[0].clone();
+    let (exact, _) = brute_force(&scene);
+    let scale = exact.iter().map(|f| f.norm()).fold(0.0, f64::max);
+    let run = |portable: bool| {
+        let mut ws = Workspace::default();
+        ws.mie.portable_kernel = portable;
+        let mut f = vec![Vector2::zeros(); scene.particles.len()];
+        mie_pass::accumulate(&scene, &st, &mut ws.mie, &mut f);
+        f
+    };
+    let (fast, portable) = (run(false), run(true));
+    let bits = |v: &[Vector2<f64>]| {
+        v.iter()
+            .map(|v| (v.x.to_bits(), v.y.to_bits()))
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(bits(&fast), bits(&portable));
+    let worst = fast
+        .iter()
+        .zip(&exact)
+        .map(|(a, b)| (a - b).norm())
+        .fold(0.0, f64::max);
+    assert!(worst <= 1e-12 * scale, "worst {worst:e} of {scale:e}");
+}

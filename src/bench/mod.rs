@@ -10,6 +10,7 @@ pub mod growth;
 pub mod harness;
 pub mod memory;
 pub mod resolution;
+pub mod scene_skins;
 
 use crate::engine::{step, time_step, Workspace};
 use crate::model::{Kind, KindId, Material, Particles, RngState, Role, Scene, Settings, WallSet};

@@ -137,13 +137,10 @@ pub fn cycle(
 ) -> Result<(u64, bool)> {
     let solid = scene.particles.solid_area();
     let mut hooks = CycleHooks { tel, done, solid };
-    // A scene with hydrate steps with the grow stage's skins: its smallest
-    // disks are agitated and move far between builds (speed only: forces
-    // do not depend on the lists).
     let mut ws = if scene.surface_tensions().is_empty() {
         Workspace::default()
     } else {
-        super::grow::workspace()
+        hydrate_workspace()
     };
     stepping::run(
         scene,
@@ -153,6 +150,26 @@ pub fn cycle(
         max_steps,
         every,
     )
+}
+
+/// Verlet skins (in smallest radii) of the stages that step hydrate in
+/// sediment without growing it (compress, cycle): speed only, the forces
+/// do not depend on the lists. Without growth only motion spends the Mie
+/// list's budget, so a thinner skin than the grow stage's 2 pays: on the
+/// oedometer study's relaxed and loaded samples at r_min/15 (17 754
+/// particles, `clathrate bench --only skins`) 0.5 and 1 listed 16 Mie
+/// pairs per disk against 26 at 2 and 2, rebuilt the Mie list every ≈ 100
+/// steps, and stepped 1.2–1.3× faster on one and two threads; 0.25 rebuilt
+/// every 30 steps and lost again.
+pub const HYDRATE_MIE_SKIN: f64 = 0.5;
+pub const HYDRATE_CONTACT_SKIN: f64 = 1.0;
+
+/// The workspace of [`cycle`] for a scene with hydrate.
+pub fn hydrate_workspace() -> Workspace {
+    let mut ws = Workspace::default();
+    ws.mie.skin_factor = Some(HYDRATE_MIE_SKIN);
+    ws.set_contact_skin(HYDRATE_CONTACT_SKIN);
+    ws
 }
 
 /// The slots of [`cycle`].

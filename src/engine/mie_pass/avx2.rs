@@ -6,8 +6,8 @@
 //! integer sums, so both give the same bits;
 //! `tests/thread_count_determinism.rs` and `tests/mie_half_list.rs` check it.
 
-use super::{overlap_force_over_r, Acc, Columns, LawConsts, RowSums, LANES, MAGIC};
-use crate::engine::mie_7_6::pair_potential;
+use super::{Acc, Columns, LawConsts, RowSums, LANES, MAGIC};
+use crate::engine::mie_7_6::{pair_potential, OVERLAP_STIFFNESS_FACTOR};
 use std::arch::x86_64::*;
 
 const _: () = assert!(LANES == 4, "the AVX2 kernel holds four f64 lanes");
@@ -62,6 +62,11 @@ pub(super) unsafe fn row_sums<const RECORD: bool, const PERIODIC: bool>(
     let mut en = _mm256_setzero_pd();
     let (six, seven) = (_mm256_set1_pd(6.0), _mm256_set1_pd(7.0));
     let minus_gamma = _mm256_set1_pd(-gamma);
+    // The overlap spring 4·42γ/σ, evaluated as `pair_force` does.
+    let spring = _mm256_set1_pd(OVERLAP_STIFFNESS_FACTOR * 42.0 * gamma);
+    let inv_q = _mm256_set1_pd(inv_quantum);
+    let abs_mask = _mm256_castsi256_pd(_mm256_set1_epi64x(i64::MAX));
+    let infinity = _mm256_set1_pd(f64::INFINITY);
     for block in row.chunks_exact(LANES) {
         // Indices clamped to the padding disk, as the portable kernel does.
         let idx = _mm_min_epu32(_mm_loadu_si128(block.as_ptr().cast()), last_idx);
@@ -117,21 +122,21 @@ pub(super) unsafe fn row_sums<const RECORD: bool, const PERIODIC: bool>(
         let overlap = _mm256_cmp_pd::<_CMP_LT_OQ>(r2, _mm256_mul_pd(sigma, sigma));
         let overlapping = _mm256_movemask_pd(overlap) != 0;
         if overlapping {
-            // The rare spring branch, scalar, exactly as the portable kernel.
-            let (mut fo, mut sg, mut rr) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
-            // SAFETY: four f64 each, unaligned stores.
-            unsafe {
-                _mm256_storeu_pd(fo.as_mut_ptr(), f_over_r);
-                _mm256_storeu_pd(sg.as_mut_ptr(), sigma);
-                _mm256_storeu_pd(rr.as_mut_ptr(), r2);
+            // The spring branch in lanes, the IEEE operations of
+            // `overlap_force_over_r` in its order (square root and divisions
+            // are correctly rounded in both), so the bits are the portable
+            // kernel's. Compressed hydrate overlaps often enough that the
+            // scalar loop this replaces cost ≈ 8 % of a loaded sample's step.
+            let r = _mm256_sqrt_pd(r2);
+            let f = _mm256_div_pd(
+                _mm256_mul_pd(_mm256_div_pd(spring, sigma), _mm256_sub_pd(sigma, r)),
+                r,
+            );
+            let finite = _mm256_cmp_pd::<_CMP_LT_OQ>(_mm256_and_pd(f, abs_mask), infinity);
+            if _mm256_movemask_pd(_mm256_andnot_pd(finite, overlap)) != 0 {
+                poison = f64::NAN;
             }
-            for l in 0..LANES {
-                if rr[l] < sg[l] * sg[l] {
-                    fo[l] = overlap_force_over_r(gamma, sg[l], rr[l], &mut poison) * inv_quantum;
-                }
-            }
-            // SAFETY: as above.
-            f_over_r = unsafe { _mm256_loadu_pd(fo.as_ptr()) };
+            f_over_r = _mm256_blendv_pd(f_over_r, _mm256_mul_pd(f, inv_q), overlap);
         }
         // Rounded to the quantum as `to_fixed`: + 1.5·2⁵², then the bits
         // minus those of 1.5·2⁵².
