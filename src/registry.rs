@@ -159,11 +159,11 @@ macro_rules! registry {
 registry! {
     Prepare(PrepareParams) = "prepare", input: false, run: |p, _, _, t, _| prepare::run(p, t);
     Plates(PlatesParams) = "plates", input: true, run: |p, s, _, t, _| plates::run(input(s, "plates")?, p, t);
-    Compress(CompressParams) = "compress", input: true, run: |p, s, base, t, _| compress::run(input(s, "compress")?, input(base, "compress")?, p, t);
+    Compress(CompressParams) = "compress", input: true, run: |p, s, base, t, snap| compress::run(input(s, "compress")?, input(base, "compress")?, p, t, snap);
     Scale(ScaleParams) = "scale", input: true, run: |p, s, _, t, _| scale::run(input(s, "scale")?, p, t);
     Bond(BondParams) = "bond", input: true, run: |p, s, _, t, _| bond::run(input(s, "bond")?, p, t);
     Grow(GrowParams) = "grow", input: true, run: |p, s, _, t, snap| grow::run(input(s, "grow")?, p, t, snap);
-    Cycle(CycleParams) = "cycle", input: true, run: |p, s, _, t, _| cycle::run(input(s, "cycle")?, p, t);
+    Cycle(CycleParams) = "cycle", input: true, run: |p, s, _, t, snap| cycle::run(input(s, "cycle")?, p, t, snap);
     Shear(ShearParams) = "shear", input: true, run: |p, s, _, t, _| shear::run(input(s, "shear")?, p, t);
     Shells(ShellsParams) = "shells", input: false, run: |p, _, _, t, _| shells::run(p, t);
     RandomEnsemble(RandomEnsembleParams) = "random_ensemble", input: false, run: |p, _, _, t, _| random_ensemble::run(p, t);

@@ -1,7 +1,7 @@
-//! A long grow stage saves in-stage snapshots at its safe points and
-//! continues from the last one (`stages::resume`): a run paused again and
-//! again, on alternating thread counts, ends with the checkpoint and the
-//! telemetry bytes of the run that was never interrupted; a damaged or
+//! A long grow or compress stage saves in-stage snapshots at its safe
+//! points and continues from the last one (`stages::resume`): a run paused
+//! again and again, on alternating thread counts, ends with the checkpoint
+//! and the telemetry bytes of the run that was never interrupted; a damaged or
 //! foreign snapshot is ignored (the stage starts over, same result); the
 //! CLI pauses with exit 7 and names the stage and the step.
 
@@ -24,6 +24,15 @@ fn opts(cache: &Path, threads: usize, policy: SnapshotPolicy) -> RunOptions {
     o.threads = Some(threads);
     o.snapshots = policy;
     o
+}
+
+/// Run `pipeline` up to `stage` with no snapshots (the stages before the
+/// one a test pauses: compress stages have safe points too).
+fn run_until(pipeline: &Path, cache: &Path, sets: &[String], stage: &str) {
+    let mut o = opts(cache, 1, SnapshotPolicy::never());
+    o.until = Some(stage.into());
+    o.sets = sets.to_vec();
+    run_pipeline(pipeline, &o, |_| {}).unwrap();
 }
 
 /// Save at every safe point and stop at the first one.
@@ -69,6 +78,7 @@ fn a_grow_stage_paused_again_and_again_ends_as_the_uninterrupted_run() {
     let (whole_id, whole_tel) = uninterrupted(dir.path());
 
     let cache = dir.path().join("paused");
+    run_until(&pipeline(), &cache, &[], "settle");
     let mut pauses = 0;
     let result = loop {
         let threads = 1 + pauses % 2;
@@ -113,6 +123,7 @@ fn a_damaged_or_foreign_snapshot_is_ignored_and_the_stage_starts_over() {
     let dir = tempfile::tempdir().unwrap();
     let (whole_id, whole_tel) = uninterrupted(dir.path());
     let cache = dir.path().join("damaged");
+    run_until(&pipeline(), &cache, &[], "settle");
     let paused = run_pipeline(&pipeline(), &opts(&cache, 1, pause_now()), |_| {});
     assert_eq!(kind(&paused.unwrap_err()), Some(Kind::Paused));
     let snap = snapshots(&cache).pop().unwrap();
@@ -135,6 +146,7 @@ fn a_damaged_or_foreign_snapshot_is_ignored_and_the_stage_starts_over() {
     // A valid snapshot of another stage run (another growth seed) under
     // this run's name: refused by its key, the stage starts over.
     let other = dir.path().join("other");
+    run_until(&pipeline(), &other, &["grow.seed=2".into()], "settle");
     let seed2 = {
         let mut o = opts(&other, 1, pause_now());
         o.sets = vec!["grow.seed=2".into()];
@@ -184,6 +196,8 @@ fn the_cli_pauses_with_exit_7_and_refuses_a_negative_wall_time() {
     let c = cache.to_str().unwrap();
     let p = pipeline();
     let p = p.to_str().unwrap();
+    let o = common::cli(&["run", p, "--cache", c, "--quiet", "--until", "settle"]);
+    assert_eq!(o.status.code(), Some(0), "{}", common::stderr(&o));
     let o = common::cli(&["run", p, "--cache", c, "--quiet", "--stop-after", "0"]);
     assert_eq!(o.status.code(), Some(7), "{}", common::stderr(&o));
     let err = common::stderr(&o);
@@ -192,9 +206,9 @@ fn the_cli_pauses_with_exit_7_and_refuses_a_negative_wall_time() {
         "{err}"
     );
     assert!(err.contains("run the same command again"), "{err}");
-    // The stages before it are stored and listed.
+    // The stages before it are listed.
     assert!(
-        common::stdout(&o).contains("settle miss"),
+        common::stdout(&o).contains("settle hit"),
         "{}",
         common::stdout(&o)
     );
@@ -218,4 +232,72 @@ fn the_cli_pauses_with_exit_7_and_refuses_a_negative_wall_time() {
             common::stderr(&o)
         );
     }
+}
+
+/// Pause `stage` of `pipeline` (with `sets`) at every safe point,
+/// alternating 1 and 2 threads, after running the stages before it
+/// (`before`) in one go; its checkpoint and telemetry must be those of the
+/// uninterrupted run. Returns the number of pauses.
+fn paused_again_and_again(pipeline: &Path, sets: &[String], before: &str, stage: &str) -> usize {
+    let dir = tempfile::tempdir().unwrap();
+    let whole = dir.path().join("whole");
+    let mut o = opts(&whole, 1, SnapshotPolicy::never());
+    o.sets = sets.to_vec();
+    o.until = Some(stage.into());
+    let r = run_pipeline(pipeline, &o, |_| {}).unwrap();
+    let id_of = |r: &[StageResult]| r.iter().find(|r| r.label == stage).unwrap().id.clone();
+    let whole_id = id_of(&r);
+    let whole_tel = Cache::new(&whole).telemetry(&whole_id).unwrap();
+
+    let cache = dir.path().join("paused");
+    run_until(pipeline, &cache, sets, before);
+    let mut pauses = 0;
+    let result = loop {
+        let mut o = opts(&cache, 1 + pauses % 2, pause_now());
+        o.sets = sets.to_vec();
+        o.until = Some(stage.into());
+        match run_pipeline(pipeline, &o, |_| {}) {
+            Ok(r) => break r,
+            Err(e) => {
+                assert_eq!(kind(&e), Some(Kind::Paused), "{e:#}");
+                let msg = format!("{e:#}");
+                assert!(msg.contains(&format!("stage `{stage}` paused")), "{msg}");
+                pauses += 1;
+                assert!(pauses < 200, "the stage never finished");
+            }
+        }
+    };
+    assert_eq!(id_of(&result), whole_id, "checkpoint after {pauses} pauses");
+    assert_eq!(
+        Cache::new(&cache).telemetry(&whole_id).unwrap(),
+        whole_tel,
+        "telemetry bytes after {pauses} pauses"
+    );
+    assert!(
+        snapshots(&cache).is_empty(),
+        "the spent snapshot is removed"
+    );
+    pauses
+}
+
+#[test]
+fn a_compress_stage_paused_across_its_load_levels_ends_as_the_uninterrupted_run() {
+    // Six load levels; a safe point every 3000 steps: the pauses fall inside
+    // levels and while the converged steps are being held.
+    let p = common::root().join("pipeline/oedometer.toml");
+    let sets = ["compress.telemetry_every=3000".to_string()];
+    let pauses = paused_again_and_again(&p, &sets, "prepare", "compress");
+    assert!(pauses >= 6, "only {pauses} pauses for six levels");
+}
+
+#[test]
+fn a_compress_stage_with_agitated_hydrate_paused_ends_as_the_uninterrupted_run() {
+    // The Mie list, the agitation's counter-based kicks and the servo all
+    // continue exactly from a snapshot; a safe point every 100 steps, inside
+    // the 200 converged steps the stage must hold, so a resumed run that
+    // forgot how many it held would never finish.
+    let p = common::root().join("pipeline/oedometer_hydrate.toml");
+    let sets = ["early_relax.telemetry_every=100".to_string()];
+    let pauses = paused_again_and_again(&p, &sets, "early_grow_4", "early_relax");
+    assert!(pauses >= 3, "only {pauses} pauses");
 }

@@ -7,7 +7,8 @@
 //! The servo stays installed in the output scene, so a later stage (growth,
 //! shear) keeps holding the stress.
 
-use super::cycle::cycle;
+use super::cycle::{check_resumed, cycle_resumable, Resumable};
+use super::resume::InStage;
 use crate::budget::{Budgeted, Need};
 use crate::check;
 use crate::engine::time_step;
@@ -16,6 +17,7 @@ use crate::model::{walls, Scene, Servo};
 use crate::telemetry::TelemetryWriter;
 use anyhow::{bail, Context, Result};
 use serde::{Deserialize, Serialize};
+use std::cell::Cell;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -192,15 +194,28 @@ impl CompressParams {
 
 /// Compress `input` (with this stage's knobs pushed by the runner);
 /// `base` is the input as it came, without them.
+/// A long run saves in-stage snapshots at its safe points — the scene, the
+/// load level, the steps taken in it and the converged steps held so far —
+/// and continues from the last one (`stages::resume`).
 pub fn run(
     input: &Scene,
     base: &Scene,
     p: &CompressParams,
     tel: &mut TelemetryWriter,
+    snapshots: &mut InStage,
 ) -> Result<Scene> {
     let mut scene = input.clone();
-    let dt = time_step(&scene).context("compress: no free particle to integrate")?;
-    let r_min = scene
+    // (level, loop steps in it, converged steps held) to continue from.
+    let mut resumed = None;
+    if let Some(r) = snapshots.resume() {
+        check_resumed(&r, &scene, 2)?;
+        resumed = Some((r.counters[0] as usize, r.loop_steps, r.counters[1]));
+        scene = r.scene;
+        *tel = TelemetryWriter::replay(r.telemetry);
+    }
+    // From the input, so a resumed run steps and caps the walls alike.
+    let dt = time_step(input).context("compress: no free particle to integrate")?;
+    let r_min = input
         .particles
         .radius
         .iter()
@@ -216,6 +231,11 @@ pub fn run(
     let final_targets = p.servo_walls();
     let (tol, ufr_tol) = (p.tolerance, p.ufr_tolerance);
     for (level, factor) in p.levels().into_iter().enumerate() {
+        let (from, held0) = match resumed {
+            Some((l, _, _)) if level < l => continue,
+            Some((l, k, h)) if level == l => (k, h),
+            _ => (0, 0),
+        };
         let servos: Vec<(usize, f64)> = final_targets
             .iter()
             .map(|&(w, t)| (w, t * factor))
@@ -230,10 +250,16 @@ pub fn run(
                 }),
             );
         }
-        let mut held = 0u64;
-        let (steps, ok) = cycle(
+        let held = Cell::new(held0);
+        let resumable = Resumable {
+            from,
+            snapshots: &mut *snapshots,
+            counters: || vec![level as u64, held.get()],
+        };
+        let (steps, ok) = cycle_resumable(
             &mut scene,
             dt,
+            resumable,
             p.max_steps,
             p.telemetry_every,
             tel,
@@ -251,12 +277,12 @@ pub fn run(
                         ((s.wall_stress[w] - s.wall_stress[opposite]) / t).abs() < b
                     })
                 });
-                held = if at_target && balanced && s.unbalanced_ratio() < ufr_tol {
-                    held + 1
+                held.set(if at_target && balanced && s.unbalanced_ratio() < ufr_tol {
+                    held.get() + 1
                 } else {
                     0
-                };
-                held >= p.hold_steps
+                });
+                held.get() >= p.hold_steps
             },
         )?;
         if !ok {

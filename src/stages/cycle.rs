@@ -11,6 +11,7 @@ use crate::engine::stepping::{self, Flow, Hooks, TimeStep};
 use crate::engine::{time_step, StepStats, Workspace};
 use crate::model::integration::{Integration, StageKnobs};
 use crate::model::Scene;
+use crate::stages::resume::{InStage, Resumed};
 use crate::telemetry::{ScalarRecord, TelemetryWriter};
 use anyhow::{bail, Context, Result};
 use serde::{Deserialize, Serialize};
@@ -59,14 +60,38 @@ impl CycleParams {
     }
 }
 
-/// The `cycle` stage: step the input scene as it is.
-pub fn run(input: &Scene, p: &CycleParams, tel: &mut TelemetryWriter) -> Result<Scene> {
+/// The `cycle` stage: step the input scene as it is. A long run saves
+/// in-stage snapshots at its safe points and continues from the last one
+/// (`stages::resume`).
+pub fn run(
+    input: &Scene,
+    p: &CycleParams,
+    tel: &mut TelemetryWriter,
+    snapshots: &mut InStage,
+) -> Result<Scene> {
     let mut scene = input.clone();
     let dt = time_step(&scene).context("cycle: no free particle to integrate")?;
+    let mut from = 0;
+    if let Some(r) = snapshots.resume() {
+        check_resumed(&r, &scene, 0)?;
+        from = r.loop_steps;
+        scene = r.scene;
+        *tel = TelemetryWriter::replay(r.telemetry);
+    }
     let tol = p.ufr_tolerance;
-    let (steps, met) = cycle(&mut scene, dt, p.steps, p.telemetry_every, tel, |_, s| {
-        tol.is_some_and(|t| s.unbalanced_ratio() < t)
-    })?;
+    let (steps, met) = cycle_resumable(
+        &mut scene,
+        dt,
+        Resumable {
+            from,
+            snapshots,
+            counters: Vec::new,
+        },
+        p.steps,
+        p.telemetry_every,
+        tel,
+        |_, s| tol.is_some_and(|t| s.unbalanced_ratio() < t),
+    )?;
     if let (Some(t), false) = (tol, met) {
         bail!(
             "cycle did not reach equilibrium: unbalanced-force ratio still ≥ `ufr_tolerance` = {t} after `steps` = {} steps",
@@ -79,6 +104,21 @@ pub fn run(input: &Scene, p: &CycleParams, tel: &mut TelemetryWriter) -> Result<
         serde_json::json!({"steps": steps, "equilibrium": met, "dt": dt}),
     )?;
     Ok(scene)
+}
+
+/// A snapshot a stage continues from must be of its own scene (same kinds)
+/// and carry the `counters` number of loop counters the stage saves.
+pub fn check_resumed(r: &Resumed, scene: &Scene, counters: usize) -> Result<()> {
+    if r.scene.kinds != scene.kinds {
+        bail!("the in-stage snapshot's scene is not this stage's (its kinds differ)");
+    }
+    if r.counters.len() != counters {
+        bail!(
+            "the in-stage snapshot holds {} loop counters, this stage saves {counters}",
+            r.counters.len()
+        );
+    }
+    Ok(())
 }
 
 impl StageKnobs for CycleParams {
@@ -135,14 +175,50 @@ pub fn cycle(
     tel: &mut TelemetryWriter,
     done: impl FnMut(&Scene, &StepStats) -> bool,
 ) -> Result<(u64, bool)> {
+    let mut none = InStage::none();
+    let plain = Resumable {
+        from: 0,
+        snapshots: &mut none,
+        counters: Vec::new,
+    };
+    cycle_resumable(scene, dt, plain, max_steps, every, tel, done)
+}
+
+/// Where a resumable [`cycle`] starts and what its safe points save.
+pub struct Resumable<'a, C> {
+    /// Loop steps already taken (from a snapshot; 0 for a fresh start).
+    pub from: u64,
+    pub snapshots: &'a mut InStage,
+    /// The caller's loop counters at a safe point (saved with the scene).
+    pub counters: C,
+}
+
+/// [`cycle`] continued after `r.from` steps, saving in-stage snapshots at
+/// its safe points (after each output record) through `r.snapshots`.
+pub fn cycle_resumable<C: Fn() -> Vec<u64>>(
+    scene: &mut Scene,
+    dt: f64,
+    r: Resumable<'_, C>,
+    max_steps: u64,
+    every: u64,
+    tel: &mut TelemetryWriter,
+    done: impl FnMut(&Scene, &StepStats) -> bool,
+) -> Result<(u64, bool)> {
     let solid = scene.particles.solid_area();
-    let mut hooks = CycleHooks { tel, done, solid };
+    let mut hooks = CycleHooks {
+        tel,
+        done,
+        solid,
+        snapshots: r.snapshots,
+        counters: r.counters,
+    };
     let mut ws = if scene.surface_tensions().is_empty() {
         Workspace::default()
     } else {
         hydrate_workspace()
     };
-    stepping::run(
+    stepping::run_from(
+        r.from,
         scene,
         &mut ws,
         &mut hooks,
@@ -173,13 +249,15 @@ pub fn hydrate_workspace() -> Workspace {
 }
 
 /// The slots of [`cycle`].
-struct CycleHooks<'a, F> {
+struct CycleHooks<'a, F, C> {
     tel: &'a mut TelemetryWriter,
     done: F,
     solid: f64,
+    snapshots: &'a mut InStage,
+    counters: C,
 }
 
-impl<F: FnMut(&Scene, &StepStats) -> bool> Hooks for CycleHooks<'_, F> {
+impl<F: FnMut(&Scene, &StepStats) -> bool, C: Fn() -> Vec<u64>> Hooks for CycleHooks<'_, F, C> {
     fn end_of_step(
         &mut self,
         scene: &mut Scene,
@@ -198,6 +276,11 @@ impl<F: FnMut(&Scene, &StepStats) -> bool> Hooks for CycleHooks<'_, F> {
 
     fn output(&mut self, scene: &Scene, stats: &StepStats, _k: u64, _dt: f64) -> Result<()> {
         self.tel.scalars(&record(scene, self.solid, stats))
+    }
+
+    fn safe_point(&mut self, scene: &Scene, k: u64) -> Result<()> {
+        self.snapshots
+            .safe_point(k, &(self.counters)(), scene, self.tel)
     }
 }
 

@@ -7,7 +7,9 @@
 //! A safe point follows an output record, where the stage's own counters
 //! are reset: the snapshot is the scene as it is in memory (not
 //! canonicalised, so every bit of it survives), the steps the loop has
-//! taken, and the journal of the telemetry written so far. The forces are
+//! taken, the stage's own loop counters (the compress stage's load level
+//! and converged-step count), and the journal of the telemetry written so
+//! far. The forces are
 //! a pure function of the scene (fixed-point Mie sums, contact history in
 //! the scene), and a fresh workspace builds its lists afresh, so the resumed
 //! run ends with the same checkpoint and the same telemetry bytes as the
@@ -34,7 +36,7 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 /// Bumped when the snapshot layout changes (an older one is then ignored).
-const FORMAT: u32 = 1;
+const FORMAT: u32 = 2;
 
 /// When a run saves in-stage snapshots and when it stops.
 #[derive(Clone, Debug, PartialEq)]
@@ -79,6 +81,8 @@ pub struct SnapshotFile {
 pub struct Resumed {
     /// Loop steps already taken.
     pub loop_steps: u64,
+    /// The stage's own counters at the safe point (stage-defined).
+    pub counters: Vec<u64>,
     pub scene: Scene,
     pub telemetry: TelemetryJournal,
 }
@@ -89,6 +93,7 @@ struct PayloadRef<'a> {
     key: &'a str,
     code_fingerprint: &'a str,
     loop_steps: u64,
+    counters: &'a [u64],
     scene: &'a Scene,
     telemetry: &'a TelemetryJournal,
 }
@@ -99,6 +104,7 @@ struct Payload {
     key: String,
     code_fingerprint: String,
     loop_steps: u64,
+    counters: Vec<u64>,
     scene: Scene,
     telemetry: TelemetryJournal,
 }
@@ -153,12 +159,13 @@ impl InStage {
         }
     }
 
-    /// A safe point of the stage's loop after `loop_steps` steps: save a
-    /// snapshot when one is due, and stop (a [`Error::Paused`] error) when
-    /// the run's wall time is up.
+    /// A safe point of the stage's loop after `loop_steps` steps, with the
+    /// stage's `counters`: save a snapshot when one is due, and stop (a
+    /// [`Error::Paused`] error) when the run's wall time is up.
     pub fn safe_point(
         &mut self,
         loop_steps: u64,
+        counters: &[u64],
         scene: &Scene,
         tel: &TelemetryWriter,
     ) -> Result<()> {
@@ -179,6 +186,7 @@ impl InStage {
             key: &f.key,
             code_fingerprint: &f.code_fingerprint,
             loop_steps,
+            counters,
             scene,
             telemetry: tel.journal(),
         };
@@ -231,6 +239,7 @@ fn decode(bytes: &[u8], f: &SnapshotFile) -> Result<Resumed> {
     }
     Ok(Resumed {
         loop_steps: p.loop_steps,
+        counters: p.counters,
         scene: p.scene,
         telemetry: p.telemetry,
     })

@@ -191,7 +191,7 @@ impl Hooks for StageHooks<'_> {
     /// Right after an output the counters are reset and `area` is
     /// recomputed every step: the scene and the telemetry are all there is.
     fn safe_point(&mut self, scene: &Scene, k: u64) -> Result<()> {
-        self.snapshots.safe_point(k, scene, self.tel)
+        self.snapshots.safe_point(k, &[], scene, self.tel)
     }
 }
 
