@@ -102,20 +102,19 @@ fn a_grow_stage_paused_again_and_again_ends_as_the_uninterrupted_run() {
         pauses >= 5,
         "only {pauses} pauses: the test no longer interrupts the stage"
     );
+    same_as_uninterrupted(&cache, &grow_id(&result), &whole_id, &whole_tel, pauses);
+}
+
+/// The paused run's checkpoint and telemetry are the uninterrupted run's,
+/// and its spent snapshot is gone.
+fn same_as_uninterrupted(cache: &Path, id: &str, whole_id: &str, whole_tel: &[u8], pauses: usize) {
+    assert_eq!(id, whole_id, "checkpoint after {pauses} pauses");
     assert_eq!(
-        grow_id(&result),
-        whole_id,
-        "checkpoint after {pauses} pauses"
-    );
-    assert_eq!(
-        Cache::new(&cache).telemetry(&whole_id).unwrap(),
+        Cache::new(cache).telemetry(whole_id).unwrap(),
         whole_tel,
         "telemetry bytes after {pauses} pauses"
     );
-    assert!(
-        snapshots(&cache).is_empty(),
-        "the spent snapshot is removed"
-    );
+    assert!(snapshots(cache).is_empty(), "the spent snapshot is removed");
 }
 
 #[test]
@@ -267,16 +266,7 @@ fn paused_again_and_again(pipeline: &Path, sets: &[String], before: &str, stage:
             }
         }
     };
-    assert_eq!(id_of(&result), whole_id, "checkpoint after {pauses} pauses");
-    assert_eq!(
-        Cache::new(&cache).telemetry(&whole_id).unwrap(),
-        whole_tel,
-        "telemetry bytes after {pauses} pauses"
-    );
-    assert!(
-        snapshots(&cache).is_empty(),
-        "the spent snapshot is removed"
-    );
+    same_as_uninterrupted(&cache, &id_of(&result), &whole_id, &whole_tel, pauses);
     pauses
 }
 
