@@ -558,7 +558,7 @@ fn bench_skins(threads: &[usize], steps: u64, rounds: usize, a: SkinArgs) -> Res
     for &t in threads {
         for r in scene_skins::measure(&c.scene, &settings, steps, rounds, t)? {
             clathrate::say!(
-                "{:>6} {:>8} {:>9} {:>4} {:>12.3e} {:>11.3} {:>11.3} {:>12.1} {:>18x}",
+                "{:>6} {:>8} {:>9} {:>4} {:>12.3e} {:>11.3} {:>11.3} {:>12.1} {:>18}",
                 r.skins.mie,
                 r.skins.contact,
                 r.particles,
@@ -567,7 +567,7 @@ fn bench_skins(threads: &[usize], steps: u64, rounds: usize, a: SkinArgs) -> Res
                 r.mie_builds_per_step,
                 r.contact_builds_per_step,
                 r.mie_pairs_per_disk,
-                r.state_bits
+                &r.state_digest[..16]
             );
         }
     }

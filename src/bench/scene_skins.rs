@@ -6,6 +6,7 @@
 //! so the fastest setting for a scene can be read off directly — this is
 //! how the skins of stages that step hydrate in sediment were chosen.
 
+use crate::analysis::state_digest::state_digest;
 use crate::engine::stepping::{self, Hooks, TimeStep};
 use crate::engine::{time_step, Workspace};
 use crate::model::Scene;
@@ -52,25 +53,13 @@ pub struct SkinRow {
     pub contact_builds_per_step: f64,
     /// Mie list entries per member disk at the end of the block.
     pub mie_pairs_per_disk: f64,
-    /// A fingerprint of the final positions and velocities: equal for
-    /// every setting, since the skins do not change results.
-    pub state_bits: u64,
+    /// The simulated state's digest at the end (`analysis::state_digest`):
+    /// equal for every setting, since the skins do not change results.
+    pub state_digest: String,
 }
 
 struct NoHooks;
 impl Hooks for NoHooks {}
-
-/// A cheap fingerprint of positions and velocities (bit patterns), to
-/// show that the settings gave the same state.
-fn state_bits(scene: &Scene) -> u64 {
-    let p = &scene.particles;
-    (0..p.len()).fold(0u64, |h, i| {
-        let v = [p.pos[i].x, p.pos[i].y, p.vel[i].x, p.vel[i].y];
-        v.iter().fold(h, |h, x| {
-            h.rotate_left(5) ^ x.to_bits().wrapping_mul(0x9E37_79B9_7F4A_7C15)
-        })
-    })
-}
 
 /// Time `steps` steps of `scene` at each setting, `rounds` interleaved
 /// rounds (the order alternates), on `threads` threads.
@@ -105,9 +94,7 @@ pub fn measure(
         for k in order {
             let s = settings[k];
             let mut a = scene.clone();
-            let mut ws = Workspace::default();
-            ws.mie.skin_factor = Some(s.mie);
-            ws.set_contact_skin(s.contact);
+            let mut ws = Workspace::with_skins(s.mie, s.contact);
             let t0 = Instant::now();
             pool.install(|| {
                 stepping::run(
@@ -130,7 +117,7 @@ pub fn measure(
                 mie_builds_per_step: ws.mie.rebuilds as f64 / steps as f64,
                 contact_builds_per_step: ws.list_rebuilds() as f64 / steps as f64,
                 mie_pairs_per_disk: ws.mie.list_len() as f64 / members as f64,
-                state_bits: state_bits(&a),
+                state_digest: state_digest(&a),
             };
             let better = rows[k]
                 .as_ref()
@@ -182,13 +169,13 @@ mod tests {
         ];
         let rows = measure(&scene, &settings, 30, 1, 1).unwrap();
         assert_eq!(rows.len(), 2);
-        assert_eq!(rows[0].state_bits, rows[1].state_bits);
+        assert_eq!(rows[0].state_digest, rows[1].state_digest);
         // A thinner skin lists fewer pairs and rebuilds at least as often.
         assert!(rows[1].mie_pairs_per_disk < rows[0].mie_pairs_per_disk);
         assert!(rows[1].mie_builds_per_step >= rows[0].mie_builds_per_step);
         // A different number of steps gives a different state: the
         // fingerprint can tell states apart.
         let other = measure(&scene, &settings[..1], 31, 1, 1).unwrap();
-        assert_ne!(other[0].state_bits, rows[0].state_bits);
+        assert_ne!(other[0].state_digest, rows[0].state_digest);
     }
 }

@@ -96,6 +96,15 @@ impl Workspace {
     pub fn set_contact_skin(&mut self, factor: f64) {
         self.neighbours.skin_factor = Some(factor);
     }
+
+    /// A fresh workspace whose Mie and contact lists have these Verlet
+    /// skins, in smallest radii of their members (speed only).
+    pub fn with_skins(mie: f64, contact: f64) -> Self {
+        let mut ws = Workspace::default();
+        ws.mie.skin_factor = Some(mie);
+        ws.set_contact_skin(contact);
+        ws
+    }
 }
 
 /// Scalars of one step (what telemetry records).

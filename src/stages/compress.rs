@@ -7,7 +7,7 @@
 //! The servo stays installed in the output scene, so a later stage (growth,
 //! shear) keeps holding the stress.
 
-use super::cycle::{check_resumed, cycle_resumable, Resumable};
+use super::cycle::{cycle_resumable, Resumable};
 use super::resume::InStage;
 use crate::budget::{Budgeted, Need};
 use crate::check;
@@ -208,7 +208,7 @@ pub fn run(
     // (level, loop steps in it, converged steps held) to continue from.
     let mut resumed = None;
     if let Some(r) = snapshots.resume() {
-        check_resumed(&r, &scene, 2)?;
+        r.check(&scene, 2)?;
         resumed = Some((r.counters[0] as usize, r.loop_steps, r.counters[1]));
         scene = r.scene;
         *tel = TelemetryWriter::replay(r.telemetry);

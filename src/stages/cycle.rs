@@ -11,7 +11,7 @@ use crate::engine::stepping::{self, Flow, Hooks, TimeStep};
 use crate::engine::{time_step, StepStats, Workspace};
 use crate::model::integration::{Integration, StageKnobs};
 use crate::model::Scene;
-use crate::stages::resume::{InStage, Resumed};
+use crate::stages::resume::InStage;
 use crate::telemetry::{ScalarRecord, TelemetryWriter};
 use anyhow::{bail, Context, Result};
 use serde::{Deserialize, Serialize};
@@ -73,7 +73,7 @@ pub fn run(
     let dt = time_step(&scene).context("cycle: no free particle to integrate")?;
     let mut from = 0;
     if let Some(r) = snapshots.resume() {
-        check_resumed(&r, &scene, 0)?;
+        r.check(&scene, 0)?;
         from = r.loop_steps;
         scene = r.scene;
         *tel = TelemetryWriter::replay(r.telemetry);
@@ -104,21 +104,6 @@ pub fn run(
         serde_json::json!({"steps": steps, "equilibrium": met, "dt": dt}),
     )?;
     Ok(scene)
-}
-
-/// A snapshot a stage continues from must be of its own scene (same kinds)
-/// and carry the `counters` number of loop counters the stage saves.
-pub fn check_resumed(r: &Resumed, scene: &Scene, counters: usize) -> Result<()> {
-    if r.scene.kinds != scene.kinds {
-        bail!("the in-stage snapshot's scene is not this stage's (its kinds differ)");
-    }
-    if r.counters.len() != counters {
-        bail!(
-            "the in-stage snapshot holds {} loop counters, this stage saves {counters}",
-            r.counters.len()
-        );
-    }
-    Ok(())
 }
 
 impl StageKnobs for CycleParams {
@@ -242,10 +227,7 @@ pub const HYDRATE_CONTACT_SKIN: f64 = 1.0;
 
 /// The workspace of [`cycle`] for a scene with hydrate.
 pub fn hydrate_workspace() -> Workspace {
-    let mut ws = Workspace::default();
-    ws.mie.skin_factor = Some(HYDRATE_MIE_SKIN);
-    ws.set_contact_skin(HYDRATE_CONTACT_SKIN);
-    ws
+    Workspace::with_skins(HYDRATE_MIE_SKIN, HYDRATE_CONTACT_SKIN)
 }
 
 /// The slots of [`cycle`].
@@ -280,7 +262,7 @@ impl<F: FnMut(&Scene, &StepStats) -> bool, C: Fn() -> Vec<u64>> Hooks for CycleH
 
     fn safe_point(&mut self, scene: &Scene, k: u64) -> Result<()> {
         self.snapshots
-            .safe_point(k, &(self.counters)(), scene, self.tel)
+            .safe_point(k, &self.counters, scene, self.tel)
     }
 }
 

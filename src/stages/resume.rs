@@ -87,6 +87,23 @@ pub struct Resumed {
     pub telemetry: TelemetryJournal,
 }
 
+impl Resumed {
+    /// A snapshot a stage continues from must be of its own scene (same
+    /// kinds) and carry the `counters` loop counters the stage saves.
+    pub fn check(&self, scene: &Scene, counters: usize) -> Result<()> {
+        if self.scene.kinds != scene.kinds {
+            bail!("the in-stage snapshot's scene is not this stage's (its kinds differ)");
+        }
+        if self.counters.len() != counters {
+            bail!(
+                "the in-stage snapshot holds {} loop counters, this stage saves {counters}",
+                self.counters.len()
+            );
+        }
+        Ok(())
+    }
+}
+
 #[derive(Serialize)]
 struct PayloadRef<'a> {
     format: u32,
@@ -159,13 +176,14 @@ impl InStage {
         }
     }
 
-    /// A safe point of the stage's loop after `loop_steps` steps, with the
-    /// stage's `counters`: save a snapshot when one is due, and stop (a
-    /// [`Error::Paused`] error) when the run's wall time is up.
+    /// A safe point of the stage's loop after `loop_steps` steps: save a
+    /// snapshot with the stage's `counters` (asked for only then) when one
+    /// is due, and stop (a [`Error::Paused`] error) when the run's wall
+    /// time is up.
     pub fn safe_point(
         &mut self,
         loop_steps: u64,
-        counters: &[u64],
+        counters: impl FnOnce() -> Vec<u64>,
         scene: &Scene,
         tel: &TelemetryWriter,
     ) -> Result<()> {
@@ -181,12 +199,13 @@ impl InStage {
         if !(stop || due) {
             return Ok(());
         }
+        let counters = counters();
         let payload = PayloadRef {
             format: FORMAT,
             key: &f.key,
             code_fingerprint: &f.code_fingerprint,
             loop_steps,
-            counters,
+            counters: &counters,
             scene,
             telemetry: tel.journal(),
         };

@@ -79,10 +79,7 @@ pub const CONTACT_SKIN: f64 = 2.0;
 
 /// The workspace the grow stage steps with (its lists' skins set).
 pub fn workspace() -> Workspace {
-    let mut ws = Workspace::default();
-    ws.mie.skin_factor = Some(MIE_SKIN);
-    ws.set_contact_skin(CONTACT_SKIN);
-    ws
+    Workspace::with_skins(MIE_SKIN, CONTACT_SKIN)
 }
 
 /// One step of the grow stage through its slots (the benchmark times
@@ -191,7 +188,7 @@ impl Hooks for StageHooks<'_> {
     /// Right after an output the counters are reset and `area` is
     /// recomputed every step: the scene and the telemetry are all there is.
     fn safe_point(&mut self, scene: &Scene, k: u64) -> Result<()> {
-        self.snapshots.safe_point(k, &[], scene, self.tel)
+        self.snapshots.safe_point(k, Vec::new, scene, self.tel)
     }
 }
 
@@ -367,9 +364,7 @@ pub fn run(
     control_walls(&mut scene, p)?;
     let mut done = 0;
     if let Some(r) = snapshots.resume() {
-        if r.scene.kinds != scene.kinds {
-            bail!("the in-stage snapshot's scene is not this stage's (its kinds differ)");
-        }
+        r.check(&scene, 0)?;
         done = r.loop_steps;
         scene = r.scene;
         *tel = TelemetryWriter::replay(r.telemetry);
