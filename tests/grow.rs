@@ -10,7 +10,7 @@ use clathrate::analysis::state_digest::state_digest;
 use clathrate::engine::growth::{self, Growth};
 use clathrate::engine::mie_7_6::pair_potential;
 use clathrate::engine::{step, time_step, Workspace};
-use clathrate::model::{Kind, Role, Scene};
+use clathrate::model::{Kind, Role, Scene, Thermostat};
 use clathrate::registry::StageParams;
 use clathrate::stages::grow::empty_box;
 use clathrate::stages::GrowParams;
@@ -340,19 +340,17 @@ fn a_free_cluster_grows_polydisperse_with_its_splits_spread_over_time() {
 }
 
 /// Issue 18's large cluster: grown free from one nucleus to ≥ 2000 disks
-/// at the grow defaults (0.4 well depths, rate dispersion 0.5), then held
-/// 20 000 steps. Full scale (≈ 10–17 min on one core; measured 2155 disks,
-/// radius CV 0.22, 0.97 in the body, |ψ₆| 0.51, aspect 1.39):
-/// `cargo test --release --test grow -- --ignored --nocapture`.
-#[test]
-#[ignore]
-fn a_grown_free_cluster_of_2000_disks_is_a_polydisperse_round_liquid() {
+/// at the grow defaults (0.4 well depths, rate dispersion 0.5) and the
+/// given thermostat, then held 20 000 steps: (disks, radius CV, share in
+/// the body, mean aspect ratio and mean |ψ₆| over the hold's second half).
+fn large_cluster(thermostat: Thermostat) -> (usize, f64, f64, f64, f64) {
     let (r_max, side) = (1e-6, 200e-6);
-    let mut s = run(&empty_box(side), &free_growth(r_max, side, 35.0, true)).unwrap();
+    let mut p = free_growth(r_max, side, 35.0, true);
+    p.thermostat = thermostat;
+    let mut s = run(&empty_box(side), &p).unwrap();
     let grown = (
         s.has_role(Role::Hydrate).iter().filter(|h| **h).count(),
         radius_cv(&s),
-        body_shape(&s),
     );
     let mut ws = Workspace::default();
     let kind = s.kind_with_role(Role::Hydrate).unwrap();
@@ -366,22 +364,50 @@ fn a_grown_free_cluster_of_2000_disks_is_a_polydisperse_round_liquid() {
             n += 1;
         }
     }
-    let (psi6, aspect) = (psi6 / n as f64, aspect / n as f64);
     let (condensed, _) = body_shape(&s);
-    eprintln!(
-        "grown: (disks, radius CV, (share in the body, aspect)) {grown:?}; after the hold: share {condensed:.3}, mean aspect {aspect:.3}, mean |psi6| {psi6:.3}"
+    let r = (
+        grown.0,
+        grown.1,
+        condensed,
+        aspect / n as f64,
+        psi6 / n as f64,
     );
-    assert!(grown.0 >= 2000, "{grown:?}");
+    eprintln!(
+        "{thermostat:?}: disks {}, radius CV {:.3}; after the hold: share in the body {:.3}, mean aspect {:.3}, mean |psi6| {:.3}",
+        r.0, r.1, r.2, r.3, r.4
+    );
+    r
+}
+
+/// Under the thesis' agitation (measured: 2155 disks, radius CV 0.22, 0.97
+/// in the body, |ψ₆| 0.51, aspect 1.39). Full scale, ≈ 10–17 min on one
+/// core: `cargo test --release --test grow -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn a_grown_free_cluster_of_2000_disks_is_a_polydisperse_liquid() {
+    let (disks, cv, condensed, aspect, psi6) = large_cluster(Thermostat::Kicks);
+    assert!(disks >= 2000, "{disks} disks");
     // Radius spread of the per-disk growth (the smoke cluster: ≥ 0.1).
-    assert!(grown.1 >= 0.1, "radius CV {grown:?}");
+    assert!(cv >= 0.1, "radius CV {cv}");
     // Below the order of the lock-step crystal (0.79 at this state) and
     // at the melting runs' liquid drops (≈ 0.5).
     assert!(psi6 < 0.65, "mean |psi6| {psi6}");
     assert!(condensed > 0.65, "share in the body {condensed}");
-    // The issue asks for ≤ 1.15; not reached: the smoke drops read
-    // 1.15–1.24, and the body grown from one nucleus still read 1.37 at
-    // R = 32 r_max (1773 disks) and 1.39 at 35 (2155) after the hold (it
-    // relaxes by viscous flow, slower the larger it is). A bound around
-    // what is measured.
+    // Not round: the kicks and local damping brake every collective flow
+    // (a stretched drop never rounds, tests/thermostat.rs), so the body
+    // keeps the shape it grew in. A bound around what is measured.
     assert!(aspect < 1.5, "mean aspect ratio {aspect}");
+}
+
+/// The same growth under stochastic velocity rescaling, which keeps the
+/// fluid's flow: the body relaxes round (issue 18: aspect ≤ 1.15).
+#[test]
+#[ignore]
+fn a_grown_free_cluster_of_2000_disks_relaxes_round_under_rescaling() {
+    let (disks, cv, condensed, aspect, psi6) = large_cluster(Thermostat::Rescale);
+    assert!(disks >= 2000, "{disks} disks");
+    assert!(cv >= 0.1, "radius CV {cv}");
+    assert!(psi6 < 0.65, "mean |psi6| {psi6}");
+    assert!(condensed > 0.65, "share in the body {condensed}");
+    assert!(aspect <= 1.15, "mean aspect ratio {aspect}");
 }

@@ -25,6 +25,8 @@ fn law() -> HydrateLaw {
         kick_probability: 0.02,
         damping: 0.02,
         density: 900.0,
+        thermostat: Default::default(),
+        rescale_steps: 100.0,
     }
 }
 

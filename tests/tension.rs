@@ -66,6 +66,29 @@ fn a_smoke_drop_stays_one_round_body() {
 }
 
 #[test]
+fn the_smoke_slab_under_rescaling_is_balanced_at_the_target_temperature() {
+    let mut p = smoke();
+    p.thermostat = clathrate::model::Thermostat::Rescale;
+    let (slab, _) = measure_slab(&p, 1).unwrap();
+    assert!(
+        slab.p_normal_interface_minus_bulk.abs() < 3.0 * slab.p_normal_interface_minus_bulk_se,
+        "P_N not flat: {} ± {} Pa",
+        slab.p_normal_interface_minus_bulk,
+        slab.p_normal_interface_minus_bulk_se
+    );
+    // k_B T per disk of the band at the target (0.4 well depths) within
+    // 5 %; the kicks' band reads ≈ 0.90 of it.
+    let target = p.agitation * p.law().well_depth();
+    let t = slab.kinetic_temperature / target;
+    assert!((t - 1.0).abs() < 0.05, "band temperature {t} of the target");
+    // The capillary-wave tension is finite and positive, its modes fall
+    // with q (⟨|h_k|²⟩ ∝ 1/k² for a free interface).
+    assert!(slab.gamma_capillary > 0.0 && slab.gamma_capillary.is_finite());
+    let h = &slab.capillary_spectrum;
+    assert!(h[0] > h[1] && h[1] > h[2], "spectrum {h:?}");
+}
+
+#[test]
 #[ignore = "full scale, about 12 minutes; fails today: the Laplace slope is 1.8 × the Kirkwood–Buff γ (README, Hydrate surface tension)"]
 fn mechanical_tensions_agree_with_each_other_and_the_input_after_calibration() {
     let spec = PipelineSpec::load(

@@ -82,6 +82,7 @@ fn slots_of(f: &Fix) -> &dyn FixSlots {
         Fix::Growth(g) => g,
         Fix::Split(s) => s,
         Fix::Periodic(p) => p,
+        Fix::Rescale(r) => r,
     }
 }
 

@@ -20,6 +20,7 @@ pub mod servo;
 pub mod splitting;
 pub mod step;
 pub mod stepping;
+pub mod stochastic_rescale;
 pub mod timestep;
 
 pub use step::{step, step_with, Instability, StepStats, Workspace};

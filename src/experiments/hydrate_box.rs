@@ -3,8 +3,12 @@
 //! measure that material's state (`melting`, `tension`).
 
 use crate::model::{
-    Agitation, Kind, KindId, Material, Particles, Role, Scene, Settings, SurfaceTension, WallSet,
+    Agitation, Fix, Kind, KindId, Material, Particles, Role, Scene, Settings, StochasticRescale,
+    SurfaceTension, WallSet,
 };
+
+pub use crate::model::{d_rescale_steps, Thermostat};
+
 use crate::stages::grow::MEAN_RADIUS_RATIO;
 use anyhow::Result;
 
@@ -19,6 +23,9 @@ pub struct HydrateLaw {
     pub kick_probability: f64,
     pub damping: f64,
     pub density: f64,
+    pub thermostat: Thermostat,
+    /// Relaxation time of the rescaling thermostat, steps.
+    pub rescale_steps: f64,
 }
 
 impl HydrateLaw {
@@ -71,18 +78,26 @@ impl HydrateLaw {
             correction: self.correction,
             cutoff: self.cutoff,
         })?;
-        s.set_agitation(Agitation {
-            kind: KindId(0),
-            target_energy: a * self.well_depth(),
-            kick_probability: self.kick_probability,
-            damping: self.damping,
-            seed,
-        });
+        match self.thermostat {
+            Thermostat::Kicks => s.set_agitation(Agitation {
+                kind: KindId(0),
+                target_energy: a * self.well_depth(),
+                kick_probability: self.kick_probability,
+                damping: self.damping,
+                seed,
+            }),
+            Thermostat::Rescale => s.fixes.push(Fix::Rescale(StochasticRescale {
+                kind: KindId(0),
+                target_energy: a * self.well_depth(),
+                relaxation_steps: self.rescale_steps,
+                seed,
+            })),
+        }
         Ok(s)
     }
 }
 
-/// `law()` for a parameter struct with the hydrate's seven fields (the
+/// `law()` for a parameter struct with the hydrate's nine fields (the
 /// experiments' params keep them flat, as the grow stage's do).
 macro_rules! hydrate_law_of {
     ($params:ty) => {
@@ -97,6 +112,8 @@ macro_rules! hydrate_law_of {
                     kick_probability: self.kick_probability,
                     damping: self.damping,
                     density: self.density,
+                    thermostat: self.thermostat,
+                    rescale_steps: self.rescale_steps,
                 }
             }
         }

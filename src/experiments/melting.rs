@@ -18,7 +18,7 @@
 //! rattle) and stay condensed (condensed fraction ≥ 0.9): the window the
 //! figure `x-hydrate-melting` marks.
 
-use super::hydrate_box::hydrate_law_of;
+use super::hydrate_box::{d_rescale_steps, hydrate_law_of, Thermostat};
 use super::phase::{msd, sample, slope};
 use crate::budget::{Budgeted, Need};
 use crate::check;
@@ -91,6 +91,13 @@ pub struct MeltingParams {
     pub samples: u32,
     #[serde(default = "d_kick")]
     pub kick_probability: f64,
+    /// How the temperature is held: `kicks` (the thesis' agitation) or
+    /// `rescale` (stochastic velocity rescaling, no local damping).
+    #[serde(default)]
+    pub thermostat: Thermostat,
+    /// Relaxation time of `rescale`, steps.
+    #[serde(default = "d_rescale_steps")]
+    pub rescale_steps: f64,
     /// Local damping of the agitated disks.
     #[serde(default = "d_damping")]
     pub damping: f64,
@@ -148,7 +155,8 @@ impl MeltingParams {
         if !(0.0..1.0).contains(&self.damping) {
             bail!("`damping` = {} is out of range [0, 1)", self.damping);
         }
-        check::positive("density", self.density)
+        check::positive("density", self.density)?;
+        check::in_range("rescale_steps", self.rescale_steps, 1.0, 1e9)
     }
 }
 

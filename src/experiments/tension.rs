@@ -26,7 +26,7 @@
 //!   over a ring in the vapour, R the equimolar radius √(N / π ρ_in);
 //!   ΔP = γ / R, so the slope of ΔP against 1/R over the radii is γ.
 
-use super::hydrate_box::hydrate_law_of;
+use super::hydrate_box::{d_rescale_steps, hydrate_law_of, Thermostat};
 use super::phase::sample;
 use super::pressure_tensor::{in_ring, mean_velocity, mie_pairs, pressure, profile_y};
 use crate::budget::{Budgeted, Need};
@@ -109,6 +109,13 @@ pub struct TensionParams {
     pub damping: f64,
     #[serde(default = "d_density")]
     pub density: f64,
+    /// How the temperature is held: `kicks` (the thesis' agitation) or
+    /// `rescale` (stochastic velocity rescaling, no local damping).
+    #[serde(default)]
+    pub thermostat: Thermostat,
+    /// Relaxation time of `rescale`, steps.
+    #[serde(default = "d_rescale_steps")]
+    pub rescale_steps: f64,
     /// Period of the slab's strip and the band's thickness, r_max
     /// (`slab_thickness` = 0: no slab).
     #[serde(default = "d_slab_width")]
@@ -150,6 +157,7 @@ impl TensionParams {
             bail!("`damping` = {} is out of range [0, 1)", self.damping);
         }
         check::positive("density", self.density)?;
+        check::in_range("rescale_steps", self.rescale_steps, 1.0, 1e9)?;
         check::non_negative("slab_thickness", self.slab_thickness)?;
         if self.slab_thickness > 0.0 {
             // Three list cells across the period (`PeriodicX`).
@@ -218,7 +226,23 @@ pub struct SlabResult {
     pub thickness: f64,
     /// Mean over the hold: [y, P_N, P_T, number density] per bin.
     pub profile: Vec<[f64; 4]>,
+    /// Mean kinetic energy per disk of the band about its drift, J per
+    /// unit depth (k_B T of the 2D ensemble).
+    pub kinetic_temperature: f64,
+    /// The interfaces' capillary waves: per mode k = 1 … [`CAPILLARY_MODES`]
+    /// (q = 2πk / width), ⟨|h_k|²⟩ over both interfaces, m², with h(x) the
+    /// outermost band disk's height in columns 2 r_max wide.
+    pub capillary_spectrum: Vec<f64>,
+    /// Capillary-wave tension k_B T / (width · ⟨q² |h_q|²⟩) over those
+    /// modes (equipartition of γ ∫ h'² dx / 2), N/m, and its error.
+    pub gamma_capillary: f64,
+    pub gamma_capillary_se: f64,
 }
+
+/// Modes of the slab's interfaces the capillary-wave tension is read
+/// from: the longest waves, where the columns' roughness (white noise
+/// spread evenly over the modes) is smallest against kT / γ L q².
+pub const CAPILLARY_MODES: usize = 3;
 
 /// What one drop measured.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -242,6 +266,21 @@ pub struct DropResult {
     /// (1 for a round body), at the end of the hold.
     pub aspect_ratio: f64,
     pub rho_in: f64,
+    /// Mean kinetic energy per body disk about the body's drift, J per
+    /// unit depth (k_B T of the 2D ensemble).
+    pub kinetic_temperature: f64,
+    /// ⟨c²⟩ of the body's n = 2 shape mode, c = (λ₁ − λ₂) / 2(λ₁ + λ₂)
+    /// from its second moments (r(θ) = R (1 + c cos 2(θ − φ))), and its
+    /// standard error.
+    pub shape_mode2: f64,
+    pub shape_mode2_se: f64,
+    /// Capillary-wave tension 2 k_B T / (3π R ⟨c²⟩), N/m, and its error
+    /// (from ⟨c²⟩'s): equipartition of the perimeter's n = 2 mode.
+    pub gamma_capillary: f64,
+    pub gamma_capillary_se: f64,
+    /// Steps for the n = 2 mode's autocorrelation to fall below 1/e
+    /// (the shape's relaxation time; NaN if it never does in the hold).
+    pub shape_relaxation_steps: f64,
 }
 
 /// Block means' mean and standard error of a sampled series (the spread
@@ -361,7 +400,22 @@ pub fn measure_slab(p: &TensionParams, seed: u64) -> Result<(SlabResult, Scene)>
     let (mut rho_l, mut rho_v) = (vec![], vec![]);
     let mut mean_profile = vec![[0.0; 4]; bins];
     let all: Vec<usize> = (0..s.particles.len()).collect();
+    let columns = ((width / (2.0 * p.r_max)).round() as usize).max(2 * CAPILLARY_MODES + 2);
+    let (mut kt, mut waves, mut spectrum) = (vec![], vec![], vec![0.0; CAPILLARY_MODES]);
     hold(p, &mut s, |s| {
+        let body = sample(&s.particles, KindId(0)).body;
+        let ub = mean_velocity(s, &body);
+        kt.push(kinetic_energy_about(s, &body, ub) / body.len() as f64);
+        let band: Vec<Vector2<f64>> = body.iter().map(|&i| s.particles.pos[i]).collect();
+        if let Some(h2) = interface_modes(&band, width, columns) {
+            let mut x = 0.0;
+            for (k, v) in h2.iter().enumerate() {
+                let q = std::f64::consts::TAU * (k + 1) as f64 / width;
+                spectrum[k] += v;
+                x += q * q * v / CAPILLARY_MODES as f64;
+            }
+            waves.push(x);
+        }
         let pairs = mie_pairs(s, KindId(0)).context("the slab's Mie law")?;
         let u = mean_velocity(s, &all);
         let yc = s.particles.pos.iter().map(|q| q.y).sum::<f64>() / all.len() as f64;
@@ -419,6 +473,9 @@ pub fn measure_slab(p: &TensionParams, seed: u64) -> Result<(SlabResult, Scene)>
         .map(|k| gamma[k * per..(k + 1) * per].iter().sum::<f64>() / per as f64)
         .collect();
     let (rho_liquid, _) = block_mean_se(&rho_l, b);
+    let kt_m = block_mean_se(&kt, b).0;
+    let (w_m, w_se) = block_mean_se(&waves, b);
+    let gamma_cw = kt_m / (width * w_m);
     let (rho_vapour, _) = block_mean_se(&rho_v, b);
     let n = s.particles.len() as f64;
     let result = SlabResult {
@@ -441,8 +498,83 @@ pub fn measure_slab(p: &TensionParams, seed: u64) -> Result<(SlabResult, Scene)>
         rho_vapour,
         thickness: (n - rho_vapour * width * height) / ((rho_liquid - rho_vapour) * width),
         profile: mean_profile,
+        kinetic_temperature: kt_m,
+        capillary_spectrum: spectrum
+            .iter()
+            .map(|v| v / waves.len().max(1) as f64)
+            .collect(),
+        gamma_capillary: gamma_cw,
+        gamma_capillary_se: gamma_cw * w_se / w_m,
     };
     Ok((result, s))
+}
+
+/// ⟨|h_k|²⟩ of the band's two interfaces (mean of the two), k = 1 …
+/// [`CAPILLARY_MODES`]: h in each of `columns` columns across the period
+/// is the highest (lowest) band disk's height, about the interface's mean
+/// (k = 0 left out). `None` if a column holds no band disk.
+fn interface_modes(band: &[Vector2<f64>], width: f64, columns: usize) -> Option<Vec<f64>> {
+    let (mut top, mut bottom) = (
+        vec![f64::NEG_INFINITY; columns],
+        vec![f64::INFINITY; columns],
+    );
+    for q in band {
+        let j = ((q.x.rem_euclid(width) / width * columns as f64) as usize).min(columns - 1);
+        top[j] = top[j].max(q.y);
+        bottom[j] = bottom[j].min(q.y);
+    }
+    if top.iter().any(|t| !t.is_finite()) {
+        return None;
+    }
+    let power = |h: &[f64], k: usize| {
+        let (mut re, mut im) = (0.0, 0.0);
+        for (j, y) in h.iter().enumerate() {
+            let phase = std::f64::consts::TAU * k as f64 * (j as f64 + 0.5) / columns as f64;
+            re += y * phase.cos();
+            im -= y * phase.sin();
+        }
+        (re * re + im * im) / (columns * columns) as f64
+    };
+    Some(
+        (1..=CAPILLARY_MODES)
+            .map(|k| 0.5 * (power(&top, k) + power(&bottom, k)))
+            .collect(),
+    )
+}
+
+/// Σ ½ m |v − u|² over the disks `of`.
+fn kinetic_energy_about(s: &Scene, of: &[usize], u: Vector2<f64>) -> f64 {
+    of.iter()
+        .map(|&i| 0.5 * s.particles.mass(i) * (s.particles.vel[i] - u).norm_squared())
+        .sum()
+}
+
+/// The n = 2 shape mode (a₂, b₂) of a body from its second-moment tensor:
+/// for r(θ) = R (1 + a₂ cos 2θ + b₂ sin 2θ), to first order,
+/// M_xx − M_yy = π R⁴ a₂ and 2 M_xy = π R⁴ b₂ against tr M = π R⁴ / 2.
+pub fn shape_mode2(m2: &Matrix2<f64>) -> Vector2<f64> {
+    let tr = m2.trace();
+    Vector2::new(m2[(0, 0)] - m2[(1, 1)], 2.0 * m2[(0, 1)]) / (2.0 * tr)
+}
+
+/// The first lag (in samples) at which the normalised autocorrelation of
+/// a 2-vector series about its mean falls below 1/e; `None` within half
+/// the series.
+pub fn relaxation_lag(v: &[Vector2<f64>]) -> Option<usize> {
+    let n = v.len();
+    if n < 4 {
+        return None;
+    }
+    let m = v.iter().sum::<Vector2<f64>>() / n as f64;
+    let d: Vec<Vector2<f64>> = v.iter().map(|x| x - m).collect();
+    let c0 = d.iter().map(|x| x.norm_squared()).sum::<f64>() / n as f64;
+    if c0 <= 0.0 {
+        return None;
+    }
+    (1..n / 2).find(|&k| {
+        let ck = (0..n - k).map(|i| d[i].dot(&d[i + k])).sum::<f64>() / (n - k) as f64;
+        ck < c0 / std::f64::consts::E
+    })
 }
 
 /// Run one drop and measure it.
@@ -451,6 +583,7 @@ pub fn measure_drop(p: &TensionParams, radius_set: f64, seed: u64) -> Result<(Dr
     let side = s.walls.width();
     let (mut p_in, mut p_out, mut dp, mut radius, mut body, mut rho) =
         (vec![], vec![], vec![], vec![], vec![], vec![]);
+    let (mut kt, mut mode) = (vec![], vec![]);
     let mut aspect = 1.0;
     hold(p, &mut s, |s| {
         let phase = sample(&s.particles, KindId(0));
@@ -462,6 +595,8 @@ pub fn measure_drop(p: &TensionParams, radius_set: f64, seed: u64) -> Result<(Dr
         let eig = m2.symmetric_eigenvalues();
         aspect = (eig.max() / eig.min()).sqrt();
         let u = mean_velocity(s, of);
+        kt.push(kinetic_energy_about(s, of, u) / nb);
+        mode.push(shape_mode2(&m2));
         let pairs = mie_pairs(s, KindId(0)).context("the drop's Mie law")?;
         // The bulk: the body's middle half, or all but an outer 8 r_max
         // (two interface widths beyond the 3σ reach) where that is more.
@@ -482,6 +617,11 @@ pub fn measure_drop(p: &TensionParams, radius_set: f64, seed: u64) -> Result<(Dr
     let (p_in_m, p_in_se) = block_mean_se(&p_in, b);
     let (p_out_m, p_out_se) = block_mean_se(&p_out, b);
     let (dp_m, dp_se) = block_mean_se(&dp, b);
+    let c2: Vec<f64> = mode.iter().map(|m| m.norm_squared()).collect();
+    let (c2_m, c2_se) = block_mean_se(&c2, b);
+    let kt_m = block_mean_se(&kt, b).0;
+    let r_eq = block_mean_se(&radius, b).0;
+    let gamma_cw = 2.0 * kt_m / (3.0 * std::f64::consts::PI * r_eq * c2_m);
     let result = DropResult {
         seed,
         radius_set,
@@ -496,6 +636,13 @@ pub fn measure_drop(p: &TensionParams, radius_set: f64, seed: u64) -> Result<(Dr
         dp_se,
         aspect_ratio: aspect,
         rho_in: block_mean_se(&rho, b).0,
+        kinetic_temperature: kt_m,
+        shape_mode2: c2_m,
+        shape_mode2_se: c2_se,
+        gamma_capillary: gamma_cw,
+        gamma_capillary_se: gamma_cw * c2_se / c2_m,
+        shape_relaxation_steps: relaxation_lag(&mode)
+            .map_or(f64::NAN, |k| (k as u64 * p.every) as f64),
     };
     Ok((result, s))
 }
@@ -547,3 +694,74 @@ impl Budgeted for TensionParams {
 hydrate_law_of!(TensionParams);
 
 impl crate::model::integration::StageKnobs for TensionParams {}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Points on a fine grid filling r(θ) = R (1 + c cos 2(θ − φ)).
+    fn lobed(c: f64, phi: f64) -> Matrix2<f64> {
+        let (r0, h) = (1.0, 0.005);
+        let mut m2 = Matrix2::zeros();
+        let n = (1.5 / h) as i32;
+        for i in -n..=n {
+            for j in -n..=n {
+                let e = Vector2::new(i as f64 * h, j as f64 * h);
+                let th = e.y.atan2(e.x);
+                if e.norm() <= r0 * (1.0 + c * (2.0 * (th - phi)).cos()) {
+                    m2 += e * e.transpose();
+                }
+            }
+        }
+        m2
+    }
+
+    #[test]
+    fn the_second_moments_give_the_n2_shape_mode() {
+        for (c, phi) in [(0.05, 0.0), (0.1, 0.4), (0.02, 1.3)] {
+            let m = shape_mode2(&lobed(c, phi));
+            // First order in c: within 2 % of c (and its angle) at c ≤ 0.1.
+            assert!((m.norm() - c).abs() < 0.02 * c + 1e-4, "c {c}: {m}");
+            let angle = 0.5 * m.y.atan2(m.x);
+            assert!((angle - phi).abs() < 0.01, "φ {phi}: {angle}");
+        }
+    }
+
+    #[test]
+    fn a_sine_wave_on_the_interface_is_its_mode() {
+        // A band 10 wide whose top is 5 + A sin(2π x / L) and bottom flat.
+        let (width, amp) = (10.0, 0.3);
+        let mut band = Vec::new();
+        let cols = 200;
+        for j in 0..cols {
+            let x = (j as f64 + 0.5) * width / cols as f64;
+            let top = 5.0 + amp * (std::f64::consts::TAU * x / width).sin();
+            for y in [0.0, 2.5, top] {
+                // Some shifted by a period: the columns wrap.
+                band.push(Vector2::new(x + if j % 3 == 0 { width } else { 0.0 }, y));
+            }
+        }
+        let h2 = interface_modes(&band, width, 20).unwrap();
+        // |h_1|² = A² / 4 on the top, 0 on the bottom: their mean A² / 8,
+        // less the columns' maxima taken off the crest (measured −2 %).
+        let want = amp * amp / 8.0;
+        assert!((h2[0] - want).abs() < 0.03 * want, "{h2:?}");
+        assert!(h2[1] < 0.005 * want && h2[2] < 0.005 * want, "{h2:?}");
+    }
+
+    #[test]
+    fn the_relaxation_lag_of_a_decaying_series() {
+        // An AR(1) series with ρ = 0.9 per sample: 1/e after ≈ 10 samples.
+        let mut rng = RngState::from_seed_u64(3).generator();
+        let mut x = Vector2::zeros();
+        let v: Vec<Vector2<f64>> = (0..20_000)
+            .map(|_| {
+                let kick = Vector2::new(rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5);
+                x = x * 0.9 + kick;
+                x
+            })
+            .collect();
+        let lag = relaxation_lag(&v).unwrap();
+        assert!((8..=12).contains(&lag), "lag {lag}");
+    }
+}

@@ -4,7 +4,11 @@
 //! Noüy ring — and the correction that makes the mechanical tension the
 //! input γ against agitation and cutoff (issue 18, items 3 and 4;
 //! pipelines `tension.toml`, `du_nouy_growth_state.toml`,
-//! `tension_calibration.toml`).
+//! `tension_calibration.toml`). The slab and drops are run under both
+//! thermostats: the thesis' kicks with local damping (`tension.toml`) and
+//! stochastic velocity rescaling (`tension_rescale.toml`), which lets the
+//! fluid flow; beside the mechanical measures, the slab's capillary-wave
+//! tension.
 
 use super::plot::{line_figure, write_table, Panel, Series};
 use super::FigureContext;
@@ -17,6 +21,7 @@ use anyhow::{bail, Context, Result};
 use plotters::style::RGBColor;
 
 const TENSION: &str = "tension.toml";
+const TENSION_RESCALE: &str = "tension_rescale.toml";
 const DU_NOUY: &str = "du_nouy_growth_state.toml";
 const CALIBRATION: &str = "tension_calibration.toml";
 
@@ -46,15 +51,23 @@ fn param(ctx: &FigureContext, id: &str, kind: &str, key: &str) -> Result<f64> {
         .with_context(|| format!("stage {id}: no `{key}` in its {kind} params"))
 }
 
-/// The three measures and the drops' fit at the growth state.
+/// One tension pipeline: its slabs, drops and the drops' Laplace fit.
+pub struct TensionRun {
+    /// "kicks" or "rescale".
+    pub thermostat: String,
+    pub slabs: Vec<SlabResult>,
+    pub drops: Vec<DropResult>,
+    pub fit: LineFit,
+}
+
+/// The measures at the growth state: the tension runs under the two
+/// thermostats (kicks first) and the du Noüy ring.
 pub struct Measures {
     pub gamma_input: f64,
     pub correction: f64,
     pub agitation: f64,
-    pub slabs: Vec<SlabResult>,
-    pub drops: Vec<DropResult>,
+    pub runs: Vec<TensionRun>,
     pub du_nouy: Vec<(f64, f64)>,
-    pub fit: LineFit,
 }
 
 /// Per seed: the ring's γ from the attractive force (the thesis' and the
@@ -82,25 +95,50 @@ fn du_nouy_seeds(ctx: &FigureContext, stages: &[StageResult]) -> Result<Vec<(f64
     Ok(out)
 }
 
-pub fn measures(ctx: &FigureContext) -> Result<Measures> {
-    let id = FigureContext::stage_id(&ctx.pipeline(TENSION)?, "tension")?;
+/// The tension stage of pipeline `file`, and its stage id.
+fn tension_run(ctx: &FigureContext, file: &str) -> Result<(TensionRun, String)> {
+    let id = FigureContext::stage_id(&ctx.pipeline(file)?, "tension")?;
     let tel = ctx.cache().telemetry(&id)?;
     let slabs: Vec<SlabResult> = read_records(&tel, SLAB_TOPIC)?;
     let drops: Vec<DropResult> = read_records(&tel, DROP_TOPIC)?;
     if slabs.is_empty() || drops.is_empty() {
-        bail!("the tension stage recorded no slab or no drop");
+        bail!("{file}: the tension stage recorded no slab or no drop");
     }
     let pts: Vec<(f64, f64)> = drops.iter().map(|d| (1.0 / d.radius, d.dp)).collect();
-    let fit = line_fit(&pts).context("Laplace fit: fewer than three drops")?;
+    let fit =
+        line_fit(&pts).with_context(|| format!("{file}: Laplace fit: fewer than three drops"))?;
+    let c = ctx.cache().load(&id)?;
+    let v: serde_json::Value = serde_json::from_str(&c.provenance.params_json)?;
+    let thermostat = v["Tension"]["thermostat"]
+        .as_str()
+        .unwrap_or("kicks")
+        .to_string();
+    Ok((
+        TensionRun {
+            thermostat,
+            slabs,
+            drops,
+            fit,
+        },
+        id,
+    ))
+}
+
+pub fn measures(ctx: &FigureContext) -> Result<Measures> {
+    let (kicks, id) = tension_run(ctx, TENSION)?;
+    let (rescale, id_r) = tension_run(ctx, TENSION_RESCALE)?;
+    for key in ["correction", "agitation"] {
+        if param(ctx, &id, "Tension", key)? != param(ctx, &id_r, "Tension", key)? {
+            bail!("{TENSION} and {TENSION_RESCALE} differ in `{key}`: not one state");
+        }
+    }
     let du_nouy = du_nouy_seeds(ctx, &ctx.pipeline(DU_NOUY)?)?;
     Ok(Measures {
-        gamma_input: slabs[0].gamma_input,
+        gamma_input: kicks.slabs[0].gamma_input,
         correction: param(ctx, &id, "Tension", "correction")?,
         agitation: param(ctx, &id, "Tension", "agitation")?,
-        slabs,
-        drops,
+        runs: vec![kicks, rescale],
         du_nouy,
-        fit,
     })
 }
 
@@ -127,46 +165,51 @@ fn bar(x: f64, y: f64, half: f64, color: RGBColor) -> Series {
     Series::line("", vec![(x, y - half), (x, y + half)], color)
 }
 
+/// Per run: (KB mean, 95 %), (capillary mean, 95 %) over its slabs.
+fn slab_means(r: &TensionRun) -> ((f64, f64), (f64, f64)) {
+    let kb: Vec<f64> = r.slabs.iter().map(|s| s.gamma_kb).collect();
+    let cw: Vec<f64> = r.slabs.iter().map(|s| s.gamma_capillary).collect();
+    (mean_ci95(&kb), mean_ci95(&cw))
+}
+
 pub fn gamma(ctx: &FigureContext, id: &str) -> Result<()> {
     let m = measures(ctx)?;
     let g = m.gamma_input;
-    let kb: Vec<f64> = m.slabs.iter().map(|s| s.gamma_kb).collect();
-    let (kb_m, kb_ci) = mean_ci95(&kb);
     let dn_attr: Vec<f64> = m.du_nouy.iter().map(|d| d.0).collect();
     let dn_total: Vec<f64> = m.du_nouy.iter().map(|d| d.1).collect();
     let (dn_m, dn_ci) = mean_ci95(&dn_attr);
     let (dt_m, dt_ci) = mean_ci95(&dn_total);
-    let fit = &m.fit;
-    // (a) Laplace: ΔP against 1/R, x in 1/µm.
+    let colours = [BLUE, RED];
+    // (a) Laplace: ΔP against 1/R, x in 1/µm, both thermostats.
     let inv_um = |r: f64| 1e-6 / r;
     let x_max = m
-        .drops
+        .runs
         .iter()
+        .flat_map(|r| r.drops.iter())
         .map(|d| inv_um(d.radius))
         .fold(0.0_f64, f64::max)
         * 1.15;
-    let mut a_series = vec![Series::markers(
-        "one drop (seed, radius): P_in - P_out, bar = 2 se",
-        m.drops.iter().map(|d| (inv_um(d.radius), d.dp)).collect(),
-        BLUE,
-    )];
-    for d in &m.drops {
-        a_series.push(bar(inv_um(d.radius), d.dp, 2.0 * d.dp_se, BLUE));
-    }
     let line = |k: f64, c: f64| vec![(0.0, c), (x_max, c + k * x_max * 1e6)];
-    a_series.push(Series::line(
-        format!(
-            "fit: slope {:.4} +- {:.4} N/m, intercept {:.0} +- {:.0} Pa (95 %)",
-            fit.slope, fit.slope_ci95, fit.intercept, fit.intercept_ci95
-        ),
-        line(fit.slope, fit.intercept),
-        RED,
-    ));
-    a_series.push(Series::line(
-        format!("Kirkwood-Buff gamma / R ({kb_m:.4} N/m)"),
-        line(kb_m, 0.0),
-        GREEN,
-    ));
+    let mut a_series = Vec::new();
+    for (r, &colour) in m.runs.iter().zip(&colours) {
+        let (kb, _) = slab_means(r).0;
+        a_series.push(Series::markers(
+            format!("{}: one drop, P_in - P_out, bar = 2 se", r.thermostat),
+            r.drops.iter().map(|d| (inv_um(d.radius), d.dp)).collect(),
+            colour,
+        ));
+        for d in &r.drops {
+            a_series.push(bar(inv_um(d.radius), d.dp, 2.0 * d.dp_se, colour));
+        }
+        a_series.push(Series::line(
+            format!(
+                "{}: fit slope {:.4} +- {:.4} N/m, intercept {:.0} +- {:.0} Pa (95 %); Kirkwood-Buff {kb:.4} N/m",
+                r.thermostat, r.fit.slope, r.fit.slope_ci95, r.fit.intercept, r.fit.intercept_ci95
+            ),
+            line(r.fit.slope, r.fit.intercept),
+            colour,
+        ));
+    }
     a_series.push(Series::line(
         format!("input gamma / R ({g} N/m)"),
         line(g, 0.0),
@@ -174,7 +217,7 @@ pub fn gamma(ctx: &FigureContext, id: &str) -> Result<()> {
     ));
     let mut a = Panel {
         title: format!(
-            "(a) Laplace: free drops at {} well depths, correction {:.4}",
+            "(a) Laplace: free drops at {} well depths, correction {:.4}, two thermostats",
             m.agitation, m.correction
         ),
         x_label: "1 / R, equimolar radius (1/um)".into(),
@@ -184,13 +227,23 @@ pub fn gamma(ctx: &FigureContext, id: &str) -> Result<()> {
         ..Default::default()
     };
     a.fit_y(0.1);
-    // (b) The three measures side by side, with 95 % intervals.
-    let b_points = [
-        (1.0, kb_m, kb_ci),
-        (2.0, fit.slope, fit.slope_ci95),
-        (3.0, dn_m, dn_ci),
-        (4.0, dt_m, dt_ci),
-    ];
+    // (b) The measures side by side, with 95 % intervals: per thermostat
+    // Kirkwood-Buff, Laplace, capillary waves; then the du Noüy ring.
+    let mut b_points = Vec::new();
+    let mut b_seeds = Vec::new();
+    for (k, r) in m.runs.iter().enumerate() {
+        let x0 = 3.0 * k as f64;
+        let ((kb_m, kb_ci), (cw_m, cw_ci)) = slab_means(r);
+        b_points.push((x0 + 1.0, kb_m, kb_ci));
+        b_points.push((x0 + 2.0, r.fit.slope, r.fit.slope_ci95));
+        b_points.push((x0 + 3.0, cw_m, cw_ci));
+        b_seeds.extend(r.slabs.iter().map(|s| (x0 + 1.15, s.gamma_kb)));
+        b_seeds.extend(r.slabs.iter().map(|s| (x0 + 3.15, s.gamma_capillary)));
+    }
+    b_points.push((7.0, dn_m, dn_ci));
+    b_points.push((8.0, dt_m, dt_ci));
+    b_seeds.extend(dn_attr.iter().map(|&v| (7.15, v)));
+    b_seeds.extend(dn_total.iter().map(|&v| (8.15, v)));
     let mut b_series = vec![Series::markers(
         "mean, bar = 95 % interval (seeds; the fit's for Laplace)",
         b_points.iter().map(|p| (p.0, p.1)).collect(),
@@ -199,25 +252,20 @@ pub fn gamma(ctx: &FigureContext, id: &str) -> Result<()> {
     for p in &b_points {
         b_series.push(bar(p.0, p.1, p.2, BLUE));
     }
-    b_series.push(Series::markers(
-        "one seed",
-        kb.iter()
-            .map(|&v| (1.15, v))
-            .chain(dn_attr.iter().map(|&v| (3.15, v)))
-            .chain(dn_total.iter().map(|&v| (4.15, v)))
-            .collect(),
-        ORANGE,
-    ));
+    b_series.push(Series::markers("one seed", b_seeds, ORANGE));
     b_series.push(Series::line(
         format!("input gamma {g} N/m"),
-        vec![(0.5, g), (4.5, g)],
+        vec![(0.5, g), (8.5, g)],
         GREY,
     ));
     let mut b = Panel {
-        title: "(b) gamma by three measures at the growth state".into(),
-        x_label: "measure (1 Kirkwood-Buff, 2 Laplace, 3 du Nouy attractive force, 4 du Nouy total force)".into(),
+        title: format!(
+            "(b) gamma by measure: 1-3 {}, 4-6 {} thermostat, 7-8 du Nouy ring (kicks)",
+            m.runs[0].thermostat, m.runs[1].thermostat
+        ),
+        x_label: "measure (1, 4 Kirkwood-Buff; 2, 5 Laplace slope; 3, 6 capillary waves; 7 du Nouy attractive, 8 total force)".into(),
         y_label: "surface tension gamma (N/m)".into(),
-        x_range: (0.5, 4.5),
+        x_range: (0.5, 8.5),
         series: b_series,
         ..Default::default()
     };
@@ -274,22 +322,26 @@ pub fn gamma(ctx: &FigureContext, id: &str) -> Result<()> {
     };
     c.fit_y(0.15);
     c.y_range.0 = 0.0;
-    // (d) The slab's pressure profile (mean over seeds).
-    let bins = m.slabs[0].profile.len();
+    // (d) The slab's pressure profile (mean over seeds), rescaling run.
+    let flow = &m.runs[1];
+    let bins = flow.slabs[0].profile.len();
     let mean_col = |k: usize, col: usize| {
-        m.slabs.iter().map(|s| s.profile[k][col]).sum::<f64>() / m.slabs.len() as f64
+        flow.slabs.iter().map(|s| s.profile[k][col]).sum::<f64>() / flow.slabs.len() as f64
     };
     let prof: Vec<[f64; 3]> = (0..bins)
         .map(|k| {
             [
-                m.slabs[0].profile[k][0] * 1e6,
+                flow.slabs[0].profile[k][0] * 1e6,
                 mean_col(k, 1),
                 mean_col(k, 2),
             ]
         })
         .collect();
     let mut d = Panel {
-        title: "(d) pressure across the slab, mean of seeds (balance: P_N flat)".into(),
+        title: format!(
+            "(d) pressure across the slab, mean of seeds, {} thermostat (balance: P_N flat)",
+            flow.thermostat
+        ),
         x_label: "height from the band's centre y (um)".into(),
         y_label: "pressure (Pa)".into(),
         x_range: (prof[0][0], prof[bins - 1][0]),
@@ -317,44 +369,70 @@ pub fn gamma(ctx: &FigureContext, id: &str) -> Result<()> {
             String::new()
         }
     };
-    let row =
-        |what: &str, seed: Option<u64>, a: f64, cut: f64, corr: f64, r: f64, v: f64, e: f64| {
-            vec![
-                what.to_string(),
-                seed.map_or(String::new(), |s| s.to_string()),
-                f(a),
-                f(cut),
-                f(corr),
-                f(r),
-                f(v),
-                f(e),
-            ]
-        };
+    // One row: measure, thermostat, seed, then the numbers.
     let (ag, cr) = (m.agitation, m.correction);
+    let row = |what: &str, th: &str, seed: Option<u64>, nums: [f64; 6]| {
+        let mut v = vec![
+            what.to_string(),
+            th.to_string(),
+            seed.map_or(String::new(), |s| s.to_string()),
+        ];
+        v.extend(nums.iter().map(|&x| f(x)));
+        v
+    };
+    let nan = f64::NAN;
     let mut rows = Vec::new();
-    for s in &m.slabs {
-        rows.push(row(
-            "kirkwood_buff_gamma_N_per_m",
-            Some(s.seed),
-            ag,
-            3.0,
-            cr,
-            f64::NAN,
-            s.gamma_kb,
-            s.gamma_kb_se,
-        ));
-    }
-    for dr in &m.drops {
-        rows.push(row(
-            "laplace_dp_Pa",
-            Some(dr.seed),
-            ag,
-            3.0,
-            cr,
-            dr.radius,
-            dr.dp,
-            dr.dp_se,
-        ));
+    for r in &m.runs {
+        let th = r.thermostat.as_str();
+        for s in &r.slabs {
+            rows.push(row(
+                "kirkwood_buff_gamma_N_per_m",
+                th,
+                Some(s.seed),
+                [ag, 3.0, cr, nan, s.gamma_kb, s.gamma_kb_se],
+            ));
+            rows.push(row(
+                "capillary_wave_gamma_N_per_m",
+                th,
+                Some(s.seed),
+                [ag, 3.0, cr, nan, s.gamma_capillary, s.gamma_capillary_se],
+            ));
+        }
+        for dr in &r.drops {
+            rows.push(row(
+                "laplace_dp_Pa",
+                th,
+                Some(dr.seed),
+                [ag, 3.0, cr, dr.radius, dr.dp, dr.dp_se],
+            ));
+            rows.push(row(
+                "drop_shape_capillary_gamma_N_per_m",
+                th,
+                Some(dr.seed),
+                [
+                    ag,
+                    3.0,
+                    cr,
+                    dr.radius,
+                    dr.gamma_capillary,
+                    dr.gamma_capillary_se,
+                ],
+            ));
+        }
+        let ((kb_m, kb_ci), (cw_m, cw_ci)) = slab_means(r);
+        for (what, v, e) in [
+            ("kirkwood_buff_mean_and_95pct", kb_m, kb_ci),
+            ("capillary_wave_mean_and_95pct", cw_m, cw_ci),
+            ("laplace_slope_and_95pct", r.fit.slope, r.fit.slope_ci95),
+            (
+                "laplace_intercept_Pa_and_95pct",
+                r.fit.intercept,
+                r.fit.intercept_ci95,
+            ),
+            ("laplace_slope_over_kirkwood_buff", r.fit.slope / kb_m, nan),
+        ] {
+            rows.push(row(what, th, None, [ag, 3.0, cr, nan, v, e]));
+        }
     }
     for (k, v) in m.du_nouy.iter().enumerate() {
         for (what, value) in [
@@ -362,82 +440,30 @@ pub fn gamma(ctx: &FigureContext, id: &str) -> Result<()> {
             ("du_nouy_total_gamma_N_per_m", v.1),
         ] {
             let seed = Some(k as u64 + 1);
-            rows.push(row(what, seed, ag, 3.0, cr, f64::NAN, value, f64::NAN));
+            rows.push(row(what, "kicks", seed, [ag, 3.0, cr, nan, value, nan]));
         }
     }
-    rows.push(row(
-        "kirkwood_buff_mean_and_95pct",
-        None,
-        ag,
-        3.0,
-        cr,
-        f64::NAN,
-        kb_m,
-        kb_ci,
-    ));
-    rows.push(row(
-        "laplace_slope_and_95pct",
-        None,
-        ag,
-        3.0,
-        cr,
-        f64::NAN,
-        fit.slope,
-        fit.slope_ci95,
-    ));
-    rows.push(row(
-        "laplace_intercept_Pa_and_95pct",
-        None,
-        ag,
-        3.0,
-        cr,
-        f64::NAN,
-        fit.intercept,
-        fit.intercept_ci95,
-    ));
-    rows.push(row(
-        "du_nouy_attractive_mean_and_95pct",
-        None,
-        ag,
-        3.0,
-        cr,
-        f64::NAN,
-        dn_m,
-        dn_ci,
-    ));
-    rows.push(row(
-        "du_nouy_total_mean_and_95pct",
-        None,
-        ag,
-        3.0,
-        cr,
-        f64::NAN,
-        dt_m,
-        dt_ci,
-    ));
+    for (what, v, e) in [
+        ("du_nouy_attractive_mean_and_95pct", dn_m, dn_ci),
+        ("du_nouy_total_mean_and_95pct", dt_m, dt_ci),
+    ] {
+        rows.push(row(what, "kicks", None, [ag, 3.0, cr, nan, v, e]));
+    }
     for r in &cal {
         for (k, v) in r.3.iter().enumerate() {
             rows.push(row(
                 "calibration_kirkwood_buff_gamma_N_per_m",
+                "kicks",
                 Some(k as u64 + 1),
-                r.0,
-                r.1,
-                r.2,
-                f64::NAN,
-                *v,
-                f64::NAN,
+                [r.0, r.1, r.2, nan, *v, nan],
             ));
         }
         let (mean, ci) = corr_of(r.2, &r.3);
         rows.push(row(
             "calibration_correction_for_input_gamma_and_95pct",
+            "kicks",
             None,
-            r.0,
-            r.1,
-            r.2,
-            f64::NAN,
-            mean,
-            ci,
+            [r.0, r.1, r.2, nan, mean, ci],
         ));
     }
     write_table(
@@ -445,6 +471,7 @@ pub fn gamma(ctx: &FigureContext, id: &str) -> Result<()> {
         id,
         &[
             "measure",
+            "thermostat",
             "seed",
             "agitation_well_depths",
             "cutoff_sigma",

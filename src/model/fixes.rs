@@ -96,6 +96,31 @@ impl PeriodicX {
     }
 }
 
+/// Canonical stochastic velocity rescaling (Bussi, Donadio & Parrinello,
+/// J. Chem. Phys. 126, 014101, 2007; LAMMPS `fix temp/csvr`) of one kind's
+/// free disks, a thermostat that keeps the fluid's flow: each step after
+/// motion, the disks' velocities about their common mean velocity are
+/// scaled by one factor, drawn so that their kinetic energy relaxes to the
+/// target over `relaxation_steps` with the canonical fluctuations.
+/// Momentum is kept, and a velocity field is scaled as a whole — where the
+/// agitation's kicks (lab-frame velocity resets) and local damping
+/// (−α |F| sign v) act on every disk's own velocity and so brake any
+/// collective flow (`engine::stochastic_rescale`). Its disks have no local
+/// damping. A cold kind (kinetic energy below 1e-6 of the target) is first
+/// given velocities of random direction and the target energy, as one
+/// round of kicks.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StochasticRescale {
+    pub kind: KindId,
+    /// Target mean kinetic energy per disk about the mean velocity, J/m
+    /// (k_B T of the 2D ensemble; the agitation's `target_energy`).
+    pub target_energy: f64,
+    /// Relaxation time τ of the kinetic energy, steps (≥ 1).
+    pub relaxation_steps: f64,
+    /// Seed of the draws (one stream per step).
+    pub seed: u64,
+}
+
 /// A fix as it is stored: tag, payload version, payload bytes.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct FixEntry {
@@ -181,6 +206,7 @@ fixes! {
     Growth(GrowthFix) = "growth", version 2;
     Split(SplitFix) = "split", version 1;
     Periodic(PeriodicX) = "periodic_x", version 1;
+    Rescale(StochasticRescale) = "stochastic_rescale", version 1;
 }
 
 impl Fix {
@@ -192,6 +218,7 @@ impl Fix {
             Fix::Growth(g) => Some(&mut g.kind),
             Fix::Split(s) => Some(&mut s.kind),
             Fix::Periodic(_) => None,
+            Fix::Rescale(r) => Some(&mut r.kind),
         }
     }
 
@@ -234,6 +261,12 @@ impl Fix {
                 "periodic along x over [{:.4e}, {:.4e}) m",
                 p.lo,
                 p.lo + p.length
+            ),
+            Fix::Rescale(r) => format!(
+                "stochastic velocity rescaling of {} ({:.3e} J/m, τ = {} steps)",
+                scene.kind_name(r.kind),
+                r.target_energy,
+                r.relaxation_steps
             ),
         }
     }

@@ -21,11 +21,11 @@ pub mod walls;
 pub use bonds::{Bond, BondFailure};
 pub use clumps::Clump;
 pub use contacts::{ContactStore, PairContact, WallContact};
-pub use fixes::{Fix, GrowthFix, PeriodicX, SplitFix, WallServo};
+pub use fixes::{Fix, GrowthFix, PeriodicX, SplitFix, StochasticRescale, WallServo};
 pub use interactions::{InteractionTable, PairLaw};
 pub use kinds::{Kind, KindId, Role};
 pub use particles::Particles;
-pub use surface::{Agitation, SurfaceTension};
+pub use surface::{d_rescale_steps, Agitation, SurfaceTension, Thermostat};
 pub use walls::{Axis, Servo, Side, Wall, WallSet};
 
 use nalgebra::Vector2;

@@ -44,3 +44,21 @@ pub struct Agitation {
     pub damping: f64,
     pub seed: u64,
 }
+
+/// How the hydrate's temperature is held.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Thermostat {
+    /// The thesis' agitation (p2 §3.3): lab-frame kicks while the mean
+    /// energy is below the target, and local damping.
+    #[default]
+    Kicks,
+    /// Stochastic velocity rescaling about the mean velocity
+    /// (`model::StochasticRescale`), no local damping: keeps collective flow.
+    Rescale,
+}
+
+/// Kinetic-energy relaxation time of [`Thermostat::Rescale`], steps.
+pub fn d_rescale_steps() -> f64 {
+    100.0
+}

@@ -4,7 +4,7 @@
 use crate::budget::{Budgeted, Need};
 use crate::check;
 use crate::model::integration::{Integration, StageKnobs};
-use crate::model::{Fix, GrowthFix, KindId, Scene, SplitFix};
+use crate::model::{d_rescale_steps, Fix, GrowthFix, KindId, Scene, SplitFix, Thermostat};
 use anyhow::{bail, Result};
 use serde::{Deserialize, Serialize};
 
@@ -222,6 +222,15 @@ pub struct GrowParams {
     /// Local damping of the hydrate disks. Default 0.02 (du Noüy).
     #[serde(default = "d_ag_damping")]
     pub hydrate_damping: f64,
+    /// How the hydrate's temperature is held: "kicks" (default: the
+    /// thesis' agitation with `kick_probability` and `hydrate_damping`)
+    /// or "rescale" (stochastic velocity rescaling about the hydrate's
+    /// mean velocity over `rescale_steps`, no local damping: the fluid
+    /// keeps its collective flow, README "Hydrate surface tension").
+    #[serde(default)]
+    pub thermostat: Thermostat,
+    #[serde(default = "d_rescale_steps")]
+    pub rescale_steps: f64,
     /// Wall control: "keep" (default), "rigid" or "servo" (with `stress`).
     #[serde(default = "d_walls")]
     pub walls: WallControl,
@@ -312,6 +321,7 @@ impl GrowParams {
             1.0 + f64::EPSILON,
         )?;
         check::in_range("hydrate_damping", self.hydrate_damping, 0.0, 1.0)?;
+        check::in_range("rescale_steps", self.rescale_steps, 1.0, 1e9)?;
         match (self.walls, self.stress) {
             (WallControl::Servo, Some(s)) => check::positive("stress", s)?,
             (WallControl::Servo, None) => bail!("`walls` = \"servo\" needs `stress` (Pa)"),
