@@ -56,20 +56,35 @@ fn sand_growth(target: f64, nuclei: i64) -> GrowParams {
     ])
 }
 
-#[test]
-fn grow_restarted_from_a_mid_growth_checkpoint_equals_the_one_go_run() {
+fn restarted_equals_one_go(thermostat: Thermostat) {
     let sand = compressed_sand();
-    let whole = run(&sand, &sand_growth(1.6e-3, 1)).unwrap();
-    let half = run(&sand, &sand_growth(0.8e-3, 1)).unwrap();
+    let with = |target: f64, nuclei: i64| {
+        let mut p = sand_growth(target, nuclei);
+        p.thermostat = thermostat;
+        p
+    };
+    let whole = run(&sand, &with(1.6e-3, 1)).unwrap();
+    let half = run(&sand, &with(0.8e-3, 1)).unwrap();
     // The checkpoint the cache would write: canonical floats.
     let mut half = half;
     half.canonicalize();
-    let rest = run(&half, &sand_growth(1.6e-3, 0)).unwrap();
+    let rest = run(&half, &with(1.6e-3, 0)).unwrap();
     assert!(half.step < whole.step && rest.step == whole.step);
     assert_eq!(state_digest(&rest), state_digest(&whole));
     // And the hydrate did grow and split on the way.
     let hydrate = |s: &Scene| s.has_role(Role::Hydrate).iter().filter(|h| **h).count();
     assert!(hydrate(&whole) > 30, "{} hydrate disks", hydrate(&whole));
+}
+
+#[test]
+fn grow_restarted_from_a_mid_growth_checkpoint_equals_the_one_go_run() {
+    restarted_equals_one_go(Thermostat::Kicks);
+}
+
+#[test]
+fn grow_under_rescaling_restarted_mid_growth_equals_the_one_go_run() {
+    // The rescaling's draws are keyed by (seed, step): no state to carry.
+    restarted_equals_one_go(Thermostat::Rescale);
 }
 
 fn free_growth(r_max: f64, side: f64, radius: f64, first: bool) -> GrowParams {
@@ -400,9 +415,12 @@ fn a_grown_free_cluster_of_2000_disks_is_a_polydisperse_liquid() {
 }
 
 /// The same growth under stochastic velocity rescaling, which keeps the
-/// fluid's flow: the body relaxes round (issue 18: aspect ≤ 1.15).
+/// fluid's flow: the body should relax round (issue 18: aspect ≤ 1.15).
+/// Fails today (measured: 2155 disks, CV 0.216, share in the body 0.54,
+/// aspect 1.34, |ψ₆| 0.51): at the target temperature the growing
+/// cluster's surface evaporates. ≈ 3 min on one core.
 #[test]
-#[ignore]
+#[ignore = "fails today: share in the body 0.54, aspect 1.34 (README, Known limitations)"]
 fn a_grown_free_cluster_of_2000_disks_relaxes_round_under_rescaling() {
     let (disks, cv, condensed, aspect, psi6) = large_cluster(Thermostat::Rescale);
     assert!(disks >= 2000, "{disks} disks");

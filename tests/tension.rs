@@ -7,10 +7,11 @@
 //! a two-thread run give the same records bit for bit.
 //!
 //! Full scale (`cargo test --release --test tension -- --ignored`, about
-//! 12 minutes): the pipeline's state and seeds (`pipeline/tension.toml`),
-//! the Kirkwood–Buff γ within 10 % of the input γ after calibration (it
-//! is: 1.04), and the Laplace slope within 10 % of the Kirkwood–Buff γ —
-//! which fails today (1.8 ×; the README says what was ruled out).
+//! 30 minutes on one core): the state and seeds of
+//! `pipeline/tension_rescale.toml` (the flow-keeping thermostat; under the
+//! thesis' kicks the drops keep the pressure they were cut with, README),
+//! the Kirkwood–Buff γ within 10 % of the input γ after calibration, and
+//! the Laplace slope within 10 % of the Kirkwood–Buff γ.
 
 use clathrate::analysis::statistics::line_fit;
 use clathrate::experiments::tension::{measure_drop, measure_slab, TensionParams};
@@ -89,16 +90,16 @@ fn the_smoke_slab_under_rescaling_is_balanced_at_the_target_temperature() {
 }
 
 #[test]
-#[ignore = "full scale, about 12 minutes; fails today: the Laplace slope is 1.8 × the Kirkwood–Buff γ (README, Hydrate surface tension)"]
+#[ignore = "full scale, about 30 minutes on one core: the rescaling thermostat's pipeline (README, Hydrate surface tension)"]
 fn mechanical_tensions_agree_with_each_other_and_the_input_after_calibration() {
     let spec = PipelineSpec::load(
-        std::path::Path::new("pipeline/tension.toml"),
+        std::path::Path::new("pipeline/tension_rescale.toml"),
         Scale::Full,
         &[],
     )
     .unwrap();
     let StageParams::Tension(p) = &spec.stages[0].params else {
-        panic!("tension.toml's first stage is not a tension stage");
+        panic!("tension_rescale.toml's first stage is not a tension stage");
     };
     let mut kb = Vec::new();
     let mut pts = Vec::new();
