@@ -300,7 +300,7 @@ pub const FIGURES: &[Figure] = &[
     },
     Figure {
         id: "x-hydrate-gamma",
-        caption: "Hydrate fluid's surface tension at the growth state: Kirkwood-Buff, Laplace (P against 1/R with the fit), du Noüy; the correction against agitation and cutoff",
+        caption: "Hydrate fluid's surface tension at the growth state under two thermostats: Kirkwood-Buff, Laplace (P against 1/R with the fit), capillary waves, du Noüy; the correction against agitation and cutoff",
         make: tension::gamma,
     },
     Figure {
