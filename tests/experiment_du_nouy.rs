@@ -69,3 +69,35 @@ fn measured_surface_energy_is_proportional_to_the_correction() {
         );
     }
 }
+
+#[test]
+fn the_ring_under_rescaling_holds_the_liquid_at_its_target_without_kicks() {
+    let p: DuNouyParams = toml::from_str(
+        "disks = 300\nprobe_rows = 16\nbottom_layers = 4\nequilibrate_steps = 1500\npull_steps = 1600\nhold_steps = 1500\nthermostat = \"rescale\"",
+    )
+    .unwrap();
+    p.validate().unwrap();
+    let (s, _) = clathrate::experiments::du_nouy::build(&p).unwrap();
+    assert!(s.agitations().next().is_none(), "no kicks under rescaling");
+    assert!(s
+        .fixes
+        .iter()
+        .any(|f| matches!(f, clathrate::model::Fix::Rescale(_))));
+    let mut tel = TelemetryWriter::new("du_nouy").unwrap();
+    run(&p, &mut tel).unwrap();
+    let recs: Vec<ProbeLayers> = read_records(&tel.finish().unwrap(), TOPIC).unwrap();
+    let hold: Vec<&ProbeLayers> = recs.iter().filter(|r| r.phase == "hold").collect();
+    // The rescaling holds the free disks at the target (the kicks' test
+    // above allows 20 %: their damping runs between kicks).
+    let rm = 0.5 * p.r_min * (1.0 + p.size_ratio);
+    let target = p.kinetic_energy * p.gamma * p.correction * 2.0 * rm;
+    let ke = hold.iter().map(|r| r.kinetic_energy).sum::<f64>() / hold.len() as f64;
+    assert!(
+        ((ke - target) / target).abs() < 0.05,
+        "kinetic energy {ke:e} vs target {target:e}"
+    );
+    let bad: DuNouyParams =
+        toml::from_str("thermostat = \"rescale\"\nrescale_steps = 0.5").unwrap();
+    let msg = format!("{:#}", bad.validate().unwrap_err());
+    assert!(msg.contains("rescale_steps"), "{msg}");
+}

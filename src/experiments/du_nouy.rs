@@ -20,8 +20,8 @@ use crate::check;
 use crate::engine::stepping::{self, Flow, Hooks, TimeStep};
 use crate::engine::{agitation::mean_energy, time_step, StepStats, Workspace};
 use crate::model::{
-    Agitation, Kind, KindId, Material, Particles, RngState, Role, Scene, Settings, SurfaceTension,
-    WallSet,
+    d_rescale_steps, Agitation, Fix, Kind, KindId, Material, Particles, RngState, Role, Scene,
+    Settings, StochasticRescale, SurfaceTension, Thermostat, WallSet,
 };
 use crate::telemetry::TelemetryWriter;
 use anyhow::{bail, Context, Result};
@@ -125,6 +125,14 @@ pub struct DuNouyParams {
     /// Slight local damping of the free disks.
     #[serde(default = "d_damping")]
     pub damping: f64,
+    /// How the liquid's temperature is held: `kicks` (the thesis'
+    /// agitation, with `kick_probability` and `damping`) or `rescale`
+    /// (stochastic velocity rescaling over `rescale_steps`, no local
+    /// damping of the liquid).
+    #[serde(default)]
+    pub thermostat: Thermostat,
+    #[serde(default = "d_rescale_steps")]
+    pub rescale_steps: f64,
     #[serde(default = "d_dt")]
     pub dt_safety: f64,
     #[serde(default = "d_eq")]
@@ -192,6 +200,7 @@ impl DuNouyParams {
             );
         }
         check::positive("kinetic_energy", self.kinetic_energy)?;
+        check::in_range("rescale_steps", self.rescale_steps, 1.0, 1e9)?;
         check::in_range(
             "kick_probability",
             self.kick_probability,
@@ -323,14 +332,28 @@ pub fn build(p: &DuNouyParams) -> Result<(Scene, usize)> {
         correction: p.correction,
         cutoff: p.cutoff,
     })?;
-    s.set_agitation(Agitation {
+    match p.thermostat {
+        Thermostat::Kicks => s.set_agitation(agitation(p)),
+        Thermostat::Rescale => s.fixes.push(Fix::Rescale(StochasticRescale {
+            kind: KindId(0),
+            target_energy: agitation(p).target_energy,
+            relaxation_steps: p.rescale_steps,
+            seed: p.seed,
+        })),
+    }
+    Ok((s, first_probe))
+}
+
+/// The liquid's agitation: its target energy and kind, whichever
+/// thermostat holds it (the probe speed and telemetry read it).
+fn agitation(p: &DuNouyParams) -> Agitation {
+    Agitation {
         kind: KindId(0),
-        target_energy: p.kinetic_energy * g_eff * 2.0 * rm,
+        target_energy: p.kinetic_energy * p.gamma * p.correction * 2.0 * p.mean_radius(),
         kick_probability: p.kick_probability,
         damping: p.damping,
         seed: p.seed,
-    });
-    Ok((s, first_probe))
+    }
 }
 
 /// Layer (row) of each probe disk, bottom row 0.
@@ -417,11 +440,7 @@ pub fn run(p: &DuNouyParams, tel: &mut TelemetryWriter) -> Result<Scene> {
     let dt = time_step(&s).context("no free disk")?;
     let probe_h = s.particles.pos[s.particles.len() - 1].y - s.particles.pos[first].y;
     let v_pull = p.pull_distance * probe_h / (p.pull_steps as f64 * dt);
-    let ag = s
-        .agitations()
-        .next()
-        .expect("the liquid is agitated")
-        .clone();
+    let ag = agitation(p);
     // A rigid probe faster than the liquid's own disks throws them off at
     // up to twice its speed (seen: a disk at 5× the thermal speed hitting
     // the lid beyond its radius at dt_safety 0.1). The phases are counted
