@@ -167,3 +167,23 @@ fn the_rescaled_drop_is_the_same_on_one_and_two_threads() {
     };
     assert!(run(1) == run(2), "state differs between 1 and 2 threads");
 }
+
+#[test]
+fn a_kind_has_one_thermostat_and_each_replaces_the_other_in_place() {
+    let mut s = drop(&params(Thermostat::Kicks), 6.0, 1).unwrap();
+    let ag = s.agitation_of(KindId(0)).unwrap().clone();
+    let r = clathrate::model::StochasticRescale {
+        kind: KindId(0),
+        target_energy: ag.target_energy,
+        relaxation_steps: 100.0,
+        seed: 1,
+    };
+    s.set_rescale(r.clone());
+    s.set_rescale(r.clone());
+    assert!(s.agitation_of(KindId(0)).is_none());
+    assert_eq!(rescale_of(&s), r);
+    assert_eq!(s.fixes.len(), 1);
+    s.set_agitation(ag.clone());
+    assert!(!s.fixes.iter().any(|f| matches!(f, Fix::Rescale(_))));
+    assert_eq!(s.agitation_of(KindId(0)), Some(&ag));
+}

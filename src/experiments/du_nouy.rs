@@ -20,8 +20,8 @@ use crate::check;
 use crate::engine::stepping::{self, Flow, Hooks, TimeStep};
 use crate::engine::{agitation::mean_energy, time_step, StepStats, Workspace};
 use crate::model::{
-    d_rescale_steps, Agitation, Fix, Kind, KindId, Material, Particles, RngState, Role, Scene,
-    Settings, StochasticRescale, SurfaceTension, Thermostat, WallSet,
+    d_rescale_steps, Agitation, Kind, KindId, Material, Particles, RngState, Role, Scene, Settings,
+    StochasticRescale, SurfaceTension, Thermostat, WallSet,
 };
 use crate::telemetry::TelemetryWriter;
 use anyhow::{bail, Context, Result};
@@ -334,12 +334,12 @@ pub fn build(p: &DuNouyParams) -> Result<(Scene, usize)> {
     })?;
     match p.thermostat {
         Thermostat::Kicks => s.set_agitation(agitation(p)),
-        Thermostat::Rescale => s.fixes.push(Fix::Rescale(StochasticRescale {
+        Thermostat::Rescale => s.set_rescale(StochasticRescale {
             kind: KindId(0),
             target_energy: agitation(p).target_energy,
             relaxation_steps: p.rescale_steps,
             seed: p.seed,
-        })),
+        }),
     }
     Ok((s, first_probe))
 }

@@ -3,7 +3,7 @@
 //! measure that material's state (`melting`, `tension`).
 
 use crate::model::{
-    Agitation, Fix, Kind, KindId, Material, Particles, Role, Scene, Settings, StochasticRescale,
+    Agitation, Kind, KindId, Material, Particles, Role, Scene, Settings, StochasticRescale,
     SurfaceTension, WallSet,
 };
 
@@ -86,12 +86,12 @@ impl HydrateLaw {
                 damping: self.damping,
                 seed,
             }),
-            Thermostat::Rescale => s.fixes.push(Fix::Rescale(StochasticRescale {
+            Thermostat::Rescale => s.set_rescale(StochasticRescale {
                 kind: KindId(0),
                 target_energy: a * self.well_depth(),
                 relaxation_steps: self.rescale_steps,
                 seed,
-            })),
+            }),
         }
         Ok(s)
     }

@@ -42,19 +42,30 @@ pub fn mean_ci95(v: &[f64]) -> (f64, f64) {
     (m, t_quantile(0.95, n - 1.0) * sd / n.sqrt())
 }
 
-/// A stage's parameter from its provenance (`Tension` params).
-fn param(ctx: &FigureContext, id: &str, kind: &str, key: &str) -> Result<f64> {
+/// A stage's parameters from its provenance.
+fn stage_params(ctx: &FigureContext, id: &str) -> Result<serde_json::Value> {
     let c = ctx.cache().load(id)?;
-    let v: serde_json::Value = serde_json::from_str(&c.provenance.params_json)?;
+    Ok(serde_json::from_str(&c.provenance.params_json)?)
+}
+
+/// One number of a stage's `kind` params (`Tension`, `DuNouy`).
+fn number(v: &serde_json::Value, id: &str, kind: &str, key: &str) -> Result<f64> {
     v[kind][key]
         .as_f64()
         .with_context(|| format!("stage {id}: no `{key}` in its {kind} params"))
 }
 
-/// One tension pipeline: its slabs, drops and the drops' Laplace fit.
+/// One number of a stage's params, read from its provenance.
+fn param(ctx: &FigureContext, id: &str, kind: &str, key: &str) -> Result<f64> {
+    number(&stage_params(ctx, id)?, id, kind, key)
+}
+
+/// One tension pipeline: its state, slabs, drops and the drops' Laplace fit.
 pub struct TensionRun {
     /// "kicks" or "rescale".
     pub thermostat: String,
+    pub correction: f64,
+    pub agitation: f64,
     pub slabs: Vec<SlabResult>,
     pub drops: Vec<DropResult>,
     pub fit: LineFit,
@@ -95,8 +106,8 @@ fn du_nouy_seeds(ctx: &FigureContext, stages: &[StageResult]) -> Result<Vec<(f64
     Ok(out)
 }
 
-/// The tension stage of pipeline `file`, and its stage id.
-fn tension_run(ctx: &FigureContext, file: &str) -> Result<(TensionRun, String)> {
+/// The tension stage of pipeline `file`.
+fn tension_run(ctx: &FigureContext, file: &str) -> Result<TensionRun> {
     let id = FigureContext::stage_id(&ctx.pipeline(file)?, "tension")?;
     let tel = ctx.cache().telemetry(&id)?;
     let slabs: Vec<SlabResult> = read_records(&tel, SLAB_TOPIC)?;
@@ -107,36 +118,34 @@ fn tension_run(ctx: &FigureContext, file: &str) -> Result<(TensionRun, String)> 
     let pts: Vec<(f64, f64)> = drops.iter().map(|d| (1.0 / d.radius, d.dp)).collect();
     let fit =
         line_fit(&pts).with_context(|| format!("{file}: Laplace fit: fewer than three drops"))?;
-    let c = ctx.cache().load(&id)?;
-    let v: serde_json::Value = serde_json::from_str(&c.provenance.params_json)?;
+    let v = stage_params(ctx, &id)?;
     let thermostat = v["Tension"]["thermostat"]
         .as_str()
         .unwrap_or("kicks")
         .to_string();
-    Ok((
-        TensionRun {
-            thermostat,
-            slabs,
-            drops,
-            fit,
-        },
-        id,
-    ))
+    Ok(TensionRun {
+        thermostat,
+        correction: number(&v, &id, "Tension", "correction")?,
+        agitation: number(&v, &id, "Tension", "agitation")?,
+        slabs,
+        drops,
+        fit,
+    })
 }
 
 pub fn measures(ctx: &FigureContext) -> Result<Measures> {
-    let (kicks, id) = tension_run(ctx, TENSION)?;
-    let (rescale, id_r) = tension_run(ctx, TENSION_RESCALE)?;
-    for key in ["correction", "agitation"] {
-        if param(ctx, &id, "Tension", key)? != param(ctx, &id_r, "Tension", key)? {
-            bail!("{TENSION} and {TENSION_RESCALE} differ in `{key}`: not one state");
-        }
+    let kicks = tension_run(ctx, TENSION)?;
+    let rescale = tension_run(ctx, TENSION_RESCALE)?;
+    if (kicks.correction, kicks.agitation) != (rescale.correction, rescale.agitation) {
+        bail!(
+            "{TENSION} and {TENSION_RESCALE} differ in `correction` or `agitation`: not one state"
+        );
     }
     let du_nouy = du_nouy_seeds(ctx, &ctx.pipeline(DU_NOUY)?)?;
     Ok(Measures {
         gamma_input: kicks.slabs[0].gamma_input,
-        correction: param(ctx, &id, "Tension", "correction")?,
-        agitation: param(ctx, &id, "Tension", "agitation")?,
+        correction: kicks.correction,
+        agitation: kicks.agitation,
         runs: vec![kicks, rescale],
         du_nouy,
     })

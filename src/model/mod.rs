@@ -398,15 +398,35 @@ impl Scene {
         self.agitations().find(|a| a.kind == kind)
     }
 
-    /// Set (or replace, in its place in the list) the agitation of its kind.
+    /// Set (or replace, in its place in the list) the agitation of its
+    /// kind; a kind has one thermostat, so its rescaling goes.
     pub fn set_agitation(&mut self, ag: Agitation) {
-        let at = self
-            .fixes
-            .iter()
-            .position(|f| matches!(f, Fix::Agitation(a) if a.kind == ag.kind));
-        match at {
-            Some(k) => self.fixes[k] = Fix::Agitation(ag),
-            None => self.fixes.push(Fix::Agitation(ag)),
+        let kind = ag.kind;
+        self.fixes
+            .retain(|f| !matches!(f, Fix::Rescale(r) if r.kind == kind));
+        self.place_fix(
+            Fix::Agitation(ag),
+            |f| matches!(f, Fix::Agitation(a) if a.kind == kind),
+        );
+    }
+
+    /// Set (or replace, in its place in the list) the velocity rescaling
+    /// of its kind; its agitation, if any, goes.
+    pub fn set_rescale(&mut self, r: StochasticRescale) {
+        let kind = r.kind;
+        self.fixes
+            .retain(|f| !matches!(f, Fix::Agitation(a) if a.kind == kind));
+        self.place_fix(
+            Fix::Rescale(r),
+            |f| matches!(f, Fix::Rescale(r) if r.kind == kind),
+        );
+    }
+
+    /// Put `fix` in the place of the first fix `same` matches, or last.
+    fn place_fix(&mut self, fix: Fix, same: impl Fn(&Fix) -> bool) {
+        match self.fixes.iter().position(same) {
+            Some(k) => self.fixes[k] = fix,
+            None => self.fixes.push(fix),
         }
     }
 

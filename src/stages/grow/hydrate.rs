@@ -4,8 +4,8 @@
 use super::GrowParams;
 use crate::engine::mie_7_6::OVERLAP_STIFFNESS_FACTOR;
 use crate::model::{
-    Agitation, Fix, Kind, KindId, Material, PairLaw, Role, Scene, StochasticRescale,
-    SurfaceTension, Thermostat,
+    Agitation, Kind, KindId, Material, PairLaw, Role, Scene, StochasticRescale, SurfaceTension,
+    Thermostat,
 };
 use anyhow::{bail, Result};
 use std::f64::consts::PI;
@@ -131,37 +131,19 @@ pub fn install_hydrate(scene: &mut Scene, p: &GrowParams) -> Result<(KindId, f64
     }
     let target_energy = p.kinetic_energy * g_eff * 2.0 * MEAN_RADIUS_RATIO * r_max;
     match p.thermostat {
-        Thermostat::Kicks => {
-            scene
-                .fixes
-                .retain(|f| !matches!(f, Fix::Rescale(r) if r.kind == kind));
-            scene.set_agitation(Agitation {
-                kind,
-                target_energy,
-                kick_probability: p.kick_probability,
-                damping: p.hydrate_damping,
-                seed: p.seed,
-            });
-        }
-        Thermostat::Rescale => {
-            scene
-                .fixes
-                .retain(|f| !matches!(f, Fix::Agitation(a) if a.kind == kind));
-            let fix = Fix::Rescale(StochasticRescale {
-                kind,
-                target_energy,
-                relaxation_steps: p.rescale_steps,
-                seed: p.seed,
-            });
-            match scene
-                .fixes
-                .iter()
-                .position(|f| matches!(f, Fix::Rescale(r) if r.kind == kind))
-            {
-                Some(k) => scene.fixes[k] = fix,
-                None => scene.fixes.push(fix),
-            }
-        }
+        Thermostat::Kicks => scene.set_agitation(Agitation {
+            kind,
+            target_energy,
+            kick_probability: p.kick_probability,
+            damping: p.hydrate_damping,
+            seed: p.seed,
+        }),
+        Thermostat::Rescale => scene.set_rescale(StochasticRescale {
+            kind,
+            target_energy,
+            relaxation_steps: p.rescale_steps,
+            seed: p.seed,
+        }),
     }
     Ok((kind, r_max))
 }
