@@ -236,6 +236,8 @@ pub fn gamma(ctx: &FigureContext, id: &str) -> Result<()> {
         ..Default::default()
     };
     a.fit_y(0.1);
+    // Headroom above the data for the legend (five long lines).
+    a.y_range.1 += 0.8 * (a.y_range.1 - a.y_range.0);
     // (b) The measures side by side, with 95 % intervals: per thermostat
     // Kirkwood-Buff, Laplace, capillary waves; then the du Noüy ring.
     let mut b_points = Vec::new();
