@@ -1,7 +1,8 @@
-//! The `melting` experiment (issue 18): the smoke pipeline records one run
-//! per agitation and seed, the phase measures order the states as a
-//! crystal-like, a fluid and an evaporating drop, the bytes do not depend on
-//! the thread count, and bad parameters are refused with the key named.
+//! The `melting` experiment (issue 18): the smoke pipelines (the kicks and
+//! the rescaling thermostat) record one run per agitation and seed, the
+//! phase measures order the states as a crystal-like, a fluid and an
+//! evaporating drop, the bytes do not depend on the thread count, and bad
+//! parameters are refused with the key named.
 
 mod common;
 
@@ -10,9 +11,9 @@ use clathrate::pipeline::Cache;
 use clathrate::registry::StageParams;
 use clathrate::telemetry::read_records;
 
-fn results(threads: usize) -> (Vec<MeltingResult>, Vec<(String, Vec<u8>)>) {
+fn results(file: &str, threads: usize) -> (Vec<MeltingResult>, Vec<(String, Vec<u8>)>) {
     let dir = tempfile::tempdir().unwrap();
-    let path = common::root().join("pipeline/melting.toml");
+    let path = common::root().join("pipeline").join(file);
     let r = common::run(&path, dir.path(), Some(threads), &[], None);
     let tel = Cache::new(dir.path()).telemetry(&r[0].id).unwrap();
     let recs = read_records(&tel, TOPIC).unwrap();
@@ -21,7 +22,19 @@ fn results(threads: usize) -> (Vec<MeltingResult>, Vec<(String, Vec<u8>)>) {
 
 #[test]
 fn melting_orders_the_states_and_is_thread_count_independent() {
-    let (recs, one) = results(1);
+    orders_the_states("melting.toml");
+}
+
+/// Without local damping, vapour disks reach the box's walls with the
+/// whole Maxwell tail; the walls must hold them (before they were as stiff
+/// as a disk, a small disk at 0.5 well depths ran a radius into one).
+#[test]
+fn melting_under_rescaling_orders_the_states_and_is_thread_count_independent() {
+    orders_the_states("melting_rescale.toml");
+}
+
+fn orders_the_states(file: &str) {
+    let (recs, one) = results(file, 1);
     // Smoke: agitations 0.05, 0.4, 0.8 with one seed.
     let a: Vec<f64> = recs.iter().map(|r| r.agitation).collect();
     assert_eq!(a, [0.05, 0.4, 0.8]);
@@ -36,7 +49,7 @@ fn melting_orders_the_states_and_is_thread_count_independent() {
     assert!(warm.condensed_fraction >= 0.9);
     assert!(hot.condensed_fraction < warm.condensed_fraction);
     assert!(recs.iter().all(|r| (0.0..=1.0).contains(&r.psi6)));
-    let (_, two) = results(2);
+    let (_, two) = results(file, 2);
     assert_eq!(one, two, "cache bytes on 1 and 2 threads");
 }
 

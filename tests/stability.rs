@@ -256,6 +256,16 @@ fn initial_overlaps_up_to_half_a_radius_resolve_beyond_it_are_refused() {
         "{msg}"
     );
     assert_eq!((e.step, e.particle, e.other), (0, 0, Some(1)));
+    // A disk pushed into a wall names the wall.
+    let mut s = two_disks(0.1);
+    s.particles.pos[0].y = 0.4e-3;
+    let e = step(&mut s, &mut Workspace::default(), dt).unwrap_err();
+    let msg = e.to_string();
+    assert!(
+        msg.contains("overlap of 0.600 × radius with wall `bottom`"),
+        "{msg}"
+    );
+    assert_eq!((e.particle, e.other), (0, None));
 }
 
 /// Grains of radius R with hydrate disks of R/30 in their pore, all

@@ -7,11 +7,12 @@
 //! a two-thread run give the same records bit for bit.
 //!
 //! Full scale (`cargo test --release --test tension -- --ignored`, about
-//! 30 minutes on one core): the state and seeds of
-//! `pipeline/tension_rescale.toml` (the flow-keeping thermostat; under the
-//! thesis' kicks the drops keep the pressure they were cut with, README),
-//! the Kirkwood–Buff γ within 10 % of the input γ after calibration, and
-//! the Laplace slope within 10 % of the Kirkwood–Buff γ.
+//! 30 minutes on one core): the growth state and seeds of
+//! `pipeline/tension_growth_state.toml` (the flow-keeping thermostat at
+//! 0.3 well depths and the correction calibrated there on other seeds;
+//! under the thesis' kicks the drops keep the pressure they were cut
+//! with, README), the Kirkwood–Buff γ within 10 % of the input γ after
+//! calibration, and the Laplace slope within 10 % of the Kirkwood–Buff γ.
 
 use clathrate::analysis::statistics::line_fit;
 use clathrate::experiments::tension::{measure_drop, measure_slab, TensionParams};
@@ -90,16 +91,16 @@ fn the_smoke_slab_under_rescaling_is_balanced_at_the_target_temperature() {
 }
 
 #[test]
-#[ignore = "full scale, about 30 minutes on one core: the rescaling thermostat's pipeline (README, Hydrate surface tension)"]
+#[ignore = "full scale, about 30 minutes on one core: the growth state's pipeline (README, Hydrate surface tension)"]
 fn mechanical_tensions_agree_with_each_other_and_the_input_after_calibration() {
     let spec = PipelineSpec::load(
-        std::path::Path::new("pipeline/tension_rescale.toml"),
+        std::path::Path::new("pipeline/tension_growth_state.toml"),
         Scale::Full,
         &[],
     )
     .unwrap();
     let StageParams::Tension(p) = &spec.stages[0].params else {
-        panic!("tension_rescale.toml's first stage is not a tension stage");
+        panic!("tension_growth_state.toml's first stage is not a tension stage");
     };
     let mut kb = Vec::new();
     let mut pts = Vec::new();

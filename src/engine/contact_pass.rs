@@ -375,7 +375,7 @@ pub(super) fn gather(
                 fn_sum += c.fn_;
                 if o.overlap_ratio > worst_ratio {
                     worst_ratio = o.overlap_ratio;
-                    worst = Some((c.i as usize, Some(c.j as usize)));
+                    worst = Some((c.i as usize, Ok(c.j as usize)));
                 }
                 pairs.push(c);
             }
@@ -417,7 +417,7 @@ pub(super) fn gather(
         let ratio = overlap / p.radius[i];
         if ratio > worst_ratio {
             worst_ratio = ratio;
-            worst = Some((i, None));
+            worst = Some((i, Err(w)));
         }
     }
     let ncontacts = ws.pairs.len() + ws.walls.len();
@@ -438,13 +438,18 @@ pub(super) fn gather(
         *s = stats.wall_force[w] / scene.walls.length(w);
     }
     if worst_ratio > scene.settings.max_overlap_ratio {
-        let (i, j) = worst.expect("a contact set the ratio");
+        let (i, other) = worst.expect("a contact set the ratio");
+        // The other side: a particle (named by id) or a wall (by name).
+        let with_wall = match other {
+            Ok(_) => String::new(),
+            Err(w) => format!(" with wall `{}`", scene.walls.walls[w].name),
+        };
         return Err(Instability {
             step: scene.step,
             particle: p.id[i],
-            other: j.map(|j| p.id[j]),
+            other: other.ok().map(|j| p.id[j]),
             reason: format!(
-                "overlap of {:.3} × radius exceeds the bound {} (max_overlap_ratio)",
+                "overlap of {:.3} × radius{with_wall} exceeds the bound {} (max_overlap_ratio)",
                 worst_ratio, scene.settings.max_overlap_ratio
             ),
         });

@@ -12,6 +12,9 @@ pub use crate::model::{d_rescale_steps, Thermostat};
 use crate::stages::grow::MEAN_RADIUS_RATIO;
 use anyhow::Result;
 
+/// Stiffness of a hydrate box's walls over the disks' overlap spring.
+const RIGID_WALL: f64 = 100.0;
+
 /// The hydrate's law and agitation.
 #[derive(Clone, Debug)]
 pub struct HydrateLaw {
@@ -68,7 +71,12 @@ impl HydrateLaw {
         let mut s = Scene::new(
             parts,
             vec![Kind::of_role(Role::Hydrate, spring)],
-            WallSet::rectangle(width, height, k, 0.0, 0.0),
+            // Containment only: walls 100× the disks' spring, so that a wall
+            // contact is as stiff as the disk itself (in series, 0.99 k). At
+            // the disks' own stiffness (series k/2) a small vapour disk of
+            // ≈ 8 kT at 0.5 well depths ran a radius into a wall under the
+            // rescaling thermostat; no wall sets the time step.
+            WallSet::rectangle(width, height, RIGID_WALL * k, 0.0, 0.0),
             settings,
             seed,
         );

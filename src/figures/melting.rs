@@ -1,14 +1,21 @@
 //! x-hydrate-melting: crystal, liquid or vapour against agitation for the
-//! grown hydrate's disks (pipeline `melting.toml`, issue 18).
+//! grown hydrate's disks under the thesis' kicks (pipeline `melting.toml`)
+//! and the rescaling thermostat growth runs (`melting_rescale.toml`),
+//! issue 18.
 
-use super::plot::{line_figure, write_csv, Panel, Series};
+use super::plot::{line_figure, write_table, Panel, Series};
 use super::FigureContext;
 use crate::experiments::melting::{MeltingResult, TOPIC};
+use crate::model::Thermostat;
+use crate::pipeline::PipelineSpec;
+use crate::registry::StageParams;
 use crate::telemetry::read_records;
-use anyhow::{bail, Result};
+use anyhow::{bail, Context, Result};
 use plotters::style::RGBColor;
 
-const PIPELINE: &str = "melting.toml";
+const KICKS: &str = "melting.toml";
+const RESCALE: &str = "melting_rescale.toml";
+const GROWTH: &str = "pore_growth.toml";
 
 /// The agitations (well depths) whose every seed is fluid, lowest and
 /// highest: the liquid window.
@@ -23,45 +30,99 @@ pub fn window(recs: &[MeltingResult]) -> Option<(f64, f64)> {
     Some((*fluid.first()?, *fluid.last()?))
 }
 
+/// One melting pipeline's runs, named by its thermostat.
+struct Sweep {
+    thermostat: &'static str,
+    colour: RGBColor,
+    recs: Vec<MeltingResult>,
+}
+
 pub fn melting(ctx: &FigureContext, id: &str) -> Result<()> {
-    let cid = FigureContext::stage_id(&ctx.pipeline(PIPELINE)?, "melting")?;
-    let recs: Vec<MeltingResult> = read_records(&ctx.cache().telemetry(&cid)?, TOPIC)?;
-    if recs.is_empty() {
-        bail!("the melting stage recorded no run");
+    let mut sweeps = Vec::new();
+    for (file, thermostat, colour) in [
+        (KICKS, "kicks", RGBColor(40, 70, 150)),
+        (RESCALE, "rescale", RGBColor(220, 120, 20)),
+    ] {
+        let cid = FigureContext::stage_id(&ctx.pipeline(file)?, "melting")?;
+        let recs: Vec<MeltingResult> = read_records(&ctx.cache().telemetry(&cid)?, TOPIC)?;
+        if recs.is_empty() {
+            bail!("{file}: the melting stage recorded no run");
+        }
+        sweeps.push(Sweep {
+            thermostat,
+            colour,
+            recs,
+        });
     }
-    let (lo, hi) = recs.iter().fold((f64::MAX, f64::MIN), |(l, h), r| {
+    // The state the pore-growth pipeline grows its hydrate at.
+    let growth = PipelineSpec::load(&ctx.pipelines.join(GROWTH), ctx.scale, &[])?
+        .stages
+        .iter()
+        .find_map(|s| match &s.params {
+            StageParams::Grow(g) => Some((g.kinetic_energy, g.thermostat)),
+            _ => None,
+        })
+        .with_context(|| format!("{GROWTH}: no grow stage"))?;
+    let growth_mark = (
+        growth.0,
+        format!(
+            "growth: {} {} wd",
+            match growth.1 {
+                Thermostat::Kicks => "kicks",
+                Thermostat::Rescale => "rescale",
+            },
+            growth.0
+        ),
+    );
+    let all = || sweeps.iter().flat_map(|w| w.recs.iter());
+    let (lo, hi) = all().fold((f64::MAX, f64::MIN), |(l, h), r| {
         (l.min(r.agitation), h.max(r.agitation))
     });
     let pad = 0.05 * (hi - lo).max(0.1);
-    let fluid = window(&recs);
-    let title_window = fluid.map_or("no fluid state found".to_string(), |(a, b)| {
-        format!("fluid (moving on, condensed) at {a} … {b} well depths")
-    });
-    let mut agitations: Vec<f64> = recs.iter().map(|r| r.agitation).collect();
-    agitations.sort_by(f64::total_cmp);
-    agitations.dedup();
-    // One panel: every seed's point, the mean over seeds, a threshold.
+    let window_text = |w: &Sweep| {
+        window(&w.recs).map_or(format!("{}: no fluid state", w.thermostat), |(a, b)| {
+            format!("{} {a} … {b}", w.thermostat)
+        })
+    };
+    let title_window = format!(
+        "fluid at {}",
+        sweeps
+            .iter()
+            .map(window_text)
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    // One panel: every seed's point and the mean over seeds per
+    // thermostat, a threshold, each thermostat's window as a bracket.
     let panel = |title: &str,
                  y_label: &str,
                  y: fn(&MeltingResult) -> f64,
                  threshold: Option<(f64, &str)>,
                  range: Option<(f64, f64)>,
                  log_y: bool| {
-        let mean: Vec<(f64, f64)> = agitations
-            .iter()
-            .map(|&a| {
-                let v: Vec<f64> = recs.iter().filter(|r| r.agitation == a).map(y).collect();
-                (a, v.iter().sum::<f64>() / v.len() as f64)
-            })
-            .collect();
-        let mut series = vec![
-            Series::markers(
-                "one seed",
-                recs.iter().map(|r| (r.agitation, y(r))).collect(),
-                RGBColor(40, 70, 150),
-            ),
-            Series::line("mean over seeds", mean, RGBColor(40, 70, 150)),
-        ];
+        let mut series = Vec::new();
+        for w in &sweeps {
+            let mut agitations: Vec<f64> = w.recs.iter().map(|r| r.agitation).collect();
+            agitations.sort_by(f64::total_cmp);
+            agitations.dedup();
+            let mean: Vec<(f64, f64)> = agitations
+                .iter()
+                .map(|&a| {
+                    let v: Vec<f64> = w.recs.iter().filter(|r| r.agitation == a).map(y).collect();
+                    (a, v.iter().sum::<f64>() / v.len() as f64)
+                })
+                .collect();
+            series.push(Series::markers(
+                format!("{}: one seed", w.thermostat),
+                w.recs.iter().map(|r| (r.agitation, y(r))).collect(),
+                w.colour,
+            ));
+            series.push(Series::line(
+                format!("{}: mean over seeds", w.thermostat),
+                mean,
+                w.colour,
+            ));
+        }
         if let Some((t, name)) = threshold {
             series.push(Series::line(
                 name,
@@ -82,18 +143,34 @@ pub fn melting(ctx: &FigureContext, id: &str) -> Result<()> {
         if range.is_none() {
             p.fit_y(0.1);
         }
-        // The window as a bracket over its agitations.
-        if let Some((a, b)) = fluid {
+        let (x, name) = &growth_mark;
+        p.series.push(Series::line(
+            name.clone(),
+            vec![(*x, p.y_range.0), (*x, p.y_range.1)],
+            RGBColor(0, 0, 0),
+        ));
+        // Each window as a bracket over its agitations in the top quarter
+        // (clear of the legends), the second inside the first so that both
+        // show where they coincide.
+        for (k, w) in sweeps.iter().enumerate() {
+            let Some((a, b)) = window(&w.recs) else {
+                continue;
+            };
             let (y0, y1) = p.y_range;
+            let (f_lo, f_hi) = (0.75 + 0.03 * k as f64, 0.97 - 0.03 * k as f64);
             let (bottom, top) = if log_y {
-                (y0 * (y1 / y0).powf(0.02), y0 * (y1 / y0).powf(0.97))
+                (y0 * (y1 / y0).powf(f_lo), y0 * (y1 / y0).powf(f_hi))
             } else {
-                (y0 + 0.02 * (y1 - y0), y0 + 0.97 * (y1 - y0))
+                (y0 + f_lo * (y1 - y0), y0 + f_hi * (y1 - y0))
             };
             p.series.push(Series::line(
-                format!("fluid window {a} … {b}"),
+                format!("{}: fluid window {a} … {b}", w.thermostat),
                 vec![(a, bottom), (a, top), (b, top), (b, bottom)],
-                RGBColor(30, 140, 60),
+                if k == 0 {
+                    RGBColor(30, 140, 60)
+                } else {
+                    RGBColor(120, 60, 160)
+                },
             ));
         }
         p
@@ -103,7 +180,7 @@ pub fn melting(ctx: &FigureContext, id: &str) -> Result<()> {
         id,
         &[
             panel(
-                &format!("(a) hexatic order of the drop's interior; {title_window}"),
+                &format!("(a) hexatic order of the drop's interior; {title_window} wd"),
                 "mean |psi6| (1)",
                 |r| r.psi6,
                 None,
@@ -128,25 +205,34 @@ pub fn melting(ctx: &FigureContext, id: &str) -> Result<()> {
             ),
         ],
     )?;
-    let rows: Vec<Vec<f64>> = recs
+    let rows: Vec<Vec<String>> = sweeps
         .iter()
-        .map(|r| {
-            vec![
-                r.agitation,
-                r.seed as f64,
-                r.disks as f64,
-                r.psi6,
-                r.rms_displacement,
-                r.diffusion,
-                r.condensed_fraction,
-                if r.fluid { 1.0 } else { 0.0 },
-            ]
+        .flat_map(|w| {
+            w.recs.iter().map(|r| {
+                let mut row = vec![w.thermostat.to_string()];
+                row.extend(
+                    [
+                        r.agitation,
+                        r.seed as f64,
+                        r.disks as f64,
+                        r.psi6,
+                        r.rms_displacement,
+                        r.diffusion,
+                        r.condensed_fraction,
+                    ]
+                    .iter()
+                    .map(|v| format!("{v}")),
+                );
+                row.push(if r.fluid { "1" } else { "0" }.to_string());
+                row
+            })
         })
         .collect();
-    write_csv(
+    write_table(
         &ctx.out,
         id,
         &[
+            "thermostat",
             "agitation_well_depths",
             "seed",
             "disks",

@@ -1,14 +1,16 @@
 //! x-hydrate-gamma: the surface tension of the grown hydrate's fluid by
-//! three measures at the growth state — Kirkwood–Buff (periodic slab),
-//! Laplace (slope of P_in − P_out against 1/R over free drops) and the du
-//! Noüy ring — and the correction that makes the mechanical tension the
-//! input γ against agitation and cutoff (issue 18, items 3 and 4;
-//! pipelines `tension.toml`, `du_nouy_growth_state.toml`,
-//! `tension_calibration.toml`). The slab and drops are run under both
-//! thermostats: the thesis' kicks with local damping (`tension.toml`) and
-//! stochastic velocity rescaling (`tension_rescale.toml`), which lets the
-//! fluid flow; beside the mechanical measures, the slab's capillary-wave
-//! tension.
+//! three measures — Kirkwood–Buff (periodic slab), Laplace (slope of
+//! P_in − P_out against 1/R over free drops) and the du Noüy ring — and the
+//! correction that makes the mechanical tension the input γ against
+//! agitation, cutoff and thermostat (issue 18, items 3 and 4). Three
+//! states: the growth state (rescaling thermostat, 0.3 well depths, its
+//! calibrated correction: `tension_growth_state.toml`,
+//! `du_nouy_growth_state.toml`), and for comparison 0.4 well depths at
+//! correction 1.779 under the thesis' kicks with local damping
+//! (`tension.toml`, `du_nouy_kicks.toml`) and under rescaling
+//! (`tension_rescale.toml`); the calibrations `tension_calibration.toml`
+//! (kicks) and `tension_calibration_rescale.toml`. Beside the mechanical
+//! measures, the slab's capillary-wave tension.
 
 use super::plot::{line_figure, write_table, Panel, Series};
 use super::FigureContext;
@@ -22,14 +24,20 @@ use plotters::style::RGBColor;
 
 const TENSION: &str = "tension.toml";
 const TENSION_RESCALE: &str = "tension_rescale.toml";
-const DU_NOUY: &str = "du_nouy_growth_state.toml";
-const CALIBRATION: &str = "tension_calibration.toml";
+const GROWTH_STATE: &str = "tension_growth_state.toml";
+const DU_NOUY_KICKS: &str = "du_nouy_kicks.toml";
+const DU_NOUY_GROWTH: &str = "du_nouy_growth_state.toml";
+const CALIBRATIONS: [&str; 2] = [
+    "tension_calibration.toml",
+    "tension_calibration_rescale.toml",
+];
 
 const BLUE: RGBColor = RGBColor(40, 70, 150);
 const RED: RGBColor = RGBColor(200, 40, 40);
 const GREEN: RGBColor = RGBColor(30, 140, 60);
 const GREY: RGBColor = RGBColor(110, 110, 110);
 const ORANGE: RGBColor = RGBColor(220, 120, 20);
+const PURPLE: RGBColor = RGBColor(120, 60, 160);
 
 /// Mean, and the half-width of its 95 % interval (Student t over the
 /// values' spread).
@@ -71,22 +79,55 @@ pub struct TensionRun {
     pub fit: LineFit,
 }
 
-/// The measures at the growth state: the tension runs under the two
-/// thermostats (kicks first) and the du Noüy ring.
+impl TensionRun {
+    /// The state in a legend: thermostat, agitation, correction.
+    pub fn label(&self) -> String {
+        format!(
+            "{} {} wd, corr. {:.3}",
+            self.thermostat, self.agitation, self.correction
+        )
+    }
+}
+
+/// The du Noüy ring at one state: per seed (attractive, total) γ.
+pub struct RingRun {
+    pub thermostat: String,
+    pub agitation: f64,
+    pub correction: f64,
+    pub seeds: Vec<(f64, f64)>,
+}
+
+/// The measures: the tension runs (kicks at 0.4, rescale at 0.4, the
+/// growth state) and the du Noüy ring (kicks at 0.4, the growth state).
 pub struct Measures {
     pub gamma_input: f64,
-    pub correction: f64,
-    pub agitation: f64,
     pub runs: Vec<TensionRun>,
-    pub du_nouy: Vec<(f64, f64)>,
+    pub rings: Vec<RingRun>,
+}
+
+impl Measures {
+    /// The growth state's tension run.
+    pub fn growth(&self) -> &TensionRun {
+        &self.runs[2]
+    }
 }
 
 /// Per seed: the ring's γ from the attractive force (the thesis' and the
 /// du Noüy calibration's measure) and from the total force (with the
 /// overlap springs), hold-phase means.
-fn du_nouy_seeds(ctx: &FigureContext, stages: &[StageResult]) -> Result<Vec<(f64, f64)>> {
-    let mut out = Vec::new();
-    for s in stages {
+fn du_nouy_seeds(ctx: &FigureContext, file: &str) -> Result<RingRun> {
+    let stages: Vec<StageResult> = ctx.pipeline(file)?;
+    let v = stage_params(ctx, &stages[0].id)?;
+    let mut ring = RingRun {
+        thermostat: v["DuNouy"]["thermostat"]
+            .as_str()
+            .unwrap_or("kicks")
+            .to_string(),
+        agitation: number(&v, &stages[0].id, "DuNouy", "kinetic_energy")?,
+        correction: number(&v, &stages[0].id, "DuNouy", "correction")?,
+        seeds: Vec::new(),
+    };
+    for s in &stages {
         let recs: Vec<ProbeLayers> = read_records(&ctx.cache().telemetry(&s.id)?, DU_NOUY_TOPIC)?;
         let bottom = param(ctx, &s.id, "DuNouy", "bottom_layers").unwrap_or(0.0) as usize;
         let hold: Vec<(f64, f64)> = recs
@@ -98,12 +139,12 @@ fn du_nouy_seeds(ctx: &FigureContext, stages: &[StageResult]) -> Result<Vec<(f64
             bail!("du Noüy stage {}: no hold phase recorded", s.label);
         }
         let n = hold.len() as f64;
-        out.push((
+        ring.seeds.push((
             hold.iter().map(|h| h.0).sum::<f64>() / n,
             hold.iter().map(|h| h.1).sum::<f64>() / n,
         ));
     }
-    Ok(out)
+    Ok(ring)
 }
 
 /// The tension stage of pipeline `file`.
@@ -141,30 +182,69 @@ pub fn measures(ctx: &FigureContext) -> Result<Measures> {
             "{TENSION} and {TENSION_RESCALE} differ in `correction` or `agitation`: not one state"
         );
     }
-    let du_nouy = du_nouy_seeds(ctx, &ctx.pipeline(DU_NOUY)?)?;
+    let growth = tension_run(ctx, GROWTH_STATE)?;
+    if growth.thermostat != "rescale" {
+        bail!("{GROWTH_STATE}: the growth state runs the rescaling thermostat");
+    }
+    let rings = vec![
+        du_nouy_seeds(ctx, DU_NOUY_KICKS)?,
+        du_nouy_seeds(ctx, DU_NOUY_GROWTH)?,
+    ];
+    for (ring, run, file) in [
+        (&rings[0], &kicks, DU_NOUY_KICKS),
+        (&rings[1], &growth, DU_NOUY_GROWTH),
+    ] {
+        if (&ring.thermostat, ring.agitation, ring.correction)
+            != (&run.thermostat, run.agitation, run.correction)
+        {
+            bail!("{file}: not the state of its tension run ({})", run.label());
+        }
+    }
     Ok(Measures {
         gamma_input: kicks.slabs[0].gamma_input,
-        correction: kicks.correction,
-        agitation: kicks.agitation,
-        runs: vec![kicks, rescale],
-        du_nouy,
+        runs: vec![kicks, rescale, growth],
+        rings,
     })
 }
 
-/// One calibration stage: (agitation, cutoff, correction used, γ_KB per seed).
-type CalibrationStage = (f64, f64, f64, Vec<f64>);
+/// One calibration stage.
+pub struct CalibrationStage {
+    pub thermostat: String,
+    pub agitation: f64,
+    pub cutoff: f64,
+    /// The correction it ran at.
+    pub correction: f64,
+    /// γ_KB per seed.
+    pub gamma_kb: Vec<f64>,
+}
 
-/// Every stage of the calibration pipeline.
+/// The correction that makes a calibration stage's mean γ_KB the input
+/// γ: c · γ / ⟨γ_KB⟩ (the tension is proportional to the correction), and
+/// its 95 % interval from the mean's.
+pub fn correction_for_input(r: &CalibrationStage, gamma: f64) -> (f64, f64) {
+    let (m, ci) = mean_ci95(&r.gamma_kb);
+    let c = r.correction * gamma / m;
+    (c, c * ci / m)
+}
+
+/// Every stage of the calibration pipelines.
 fn calibration(ctx: &FigureContext) -> Result<Vec<CalibrationStage>> {
     let mut out = Vec::new();
-    for s in ctx.pipeline(CALIBRATION)? {
-        let slabs: Vec<SlabResult> = read_records(&ctx.cache().telemetry(&s.id)?, SLAB_TOPIC)?;
-        out.push((
-            param(ctx, &s.id, "Tension", "agitation")?,
-            param(ctx, &s.id, "Tension", "cutoff")?,
-            param(ctx, &s.id, "Tension", "correction")?,
-            slabs.iter().map(|r| r.gamma_kb).collect(),
-        ));
+    for file in CALIBRATIONS {
+        for s in ctx.pipeline(file)? {
+            let slabs: Vec<SlabResult> = read_records(&ctx.cache().telemetry(&s.id)?, SLAB_TOPIC)?;
+            let v = stage_params(ctx, &s.id)?;
+            out.push(CalibrationStage {
+                thermostat: v["Tension"]["thermostat"]
+                    .as_str()
+                    .unwrap_or("kicks")
+                    .to_string(),
+                agitation: number(&v, &s.id, "Tension", "agitation")?,
+                cutoff: number(&v, &s.id, "Tension", "cutoff")?,
+                correction: number(&v, &s.id, "Tension", "correction")?,
+                gamma_kb: slabs.iter().map(|r| r.gamma_kb).collect(),
+            });
+        }
     }
     Ok(out)
 }
@@ -184,12 +264,8 @@ fn slab_means(r: &TensionRun) -> ((f64, f64), (f64, f64)) {
 pub fn gamma(ctx: &FigureContext, id: &str) -> Result<()> {
     let m = measures(ctx)?;
     let g = m.gamma_input;
-    let dn_attr: Vec<f64> = m.du_nouy.iter().map(|d| d.0).collect();
-    let dn_total: Vec<f64> = m.du_nouy.iter().map(|d| d.1).collect();
-    let (dn_m, dn_ci) = mean_ci95(&dn_attr);
-    let (dt_m, dt_ci) = mean_ci95(&dn_total);
-    let colours = [BLUE, RED];
-    // (a) Laplace: ΔP against 1/R, x in 1/µm, both thermostats.
+    let colours = [BLUE, RED, GREEN];
+    // (a) Laplace: ΔP against 1/R, x in 1/µm, every state.
     let inv_um = |r: f64| 1e-6 / r;
     let x_max = m
         .runs
@@ -203,7 +279,7 @@ pub fn gamma(ctx: &FigureContext, id: &str) -> Result<()> {
     for (r, &colour) in m.runs.iter().zip(&colours) {
         let (kb, _) = slab_means(r).0;
         a_series.push(Series::markers(
-            format!("{}: one drop, P_in - P_out, bar = 2 se", r.thermostat),
+            format!("{}: one drop, bar = 2 se", r.label()),
             r.drops.iter().map(|d| (inv_um(d.radius), d.dp)).collect(),
             colour,
         ));
@@ -212,8 +288,8 @@ pub fn gamma(ctx: &FigureContext, id: &str) -> Result<()> {
         }
         a_series.push(Series::line(
             format!(
-                "{}: fit slope {:.4} +- {:.4} N/m, intercept {:.0} +- {:.0} Pa (95 %); Kirkwood-Buff {kb:.4} N/m",
-                r.thermostat, r.fit.slope, r.fit.slope_ci95, r.fit.intercept, r.fit.intercept_ci95
+                "fit slope {:.4} +- {:.4} N/m, intercept {:.0} +- {:.0} Pa (95 %); Kirkwood-Buff {kb:.4} N/m",
+                r.fit.slope, r.fit.slope_ci95, r.fit.intercept, r.fit.intercept_ci95
             ),
             line(r.fit.slope, r.fit.intercept),
             colour,
@@ -225,10 +301,7 @@ pub fn gamma(ctx: &FigureContext, id: &str) -> Result<()> {
         GREY,
     ));
     let mut a = Panel {
-        title: format!(
-            "(a) Laplace: free drops at {} well depths, correction {:.4}, two thermostats",
-            m.agitation, m.correction
-        ),
+        title: "(a) Laplace: P_in - P_out of free drops against 1/R, three states".into(),
         x_label: "1 / R, equimolar radius (1/um)".into(),
         y_label: "P_in - P_out (Pa)".into(),
         x_range: (0.0, x_max),
@@ -236,10 +309,10 @@ pub fn gamma(ctx: &FigureContext, id: &str) -> Result<()> {
         ..Default::default()
     };
     a.fit_y(0.1);
-    // Headroom above the data for the legend (five long lines).
-    a.y_range.1 += 0.8 * (a.y_range.1 - a.y_range.0);
-    // (b) The measures side by side, with 95 % intervals: per thermostat
-    // Kirkwood-Buff, Laplace, capillary waves; then the du Noüy ring.
+    // Headroom above the data for the legend (seven long lines).
+    a.y_range.1 += 1.1 * (a.y_range.1 - a.y_range.0);
+    // (b) The measures side by side, with 95 % intervals: per state
+    // Kirkwood-Buff, Laplace, capillary waves; then the du Noüy rings.
     let mut b_points = Vec::new();
     let mut b_seeds = Vec::new();
     for (k, r) in m.runs.iter().enumerate() {
@@ -251,10 +324,17 @@ pub fn gamma(ctx: &FigureContext, id: &str) -> Result<()> {
         b_seeds.extend(r.slabs.iter().map(|s| (x0 + 1.15, s.gamma_kb)));
         b_seeds.extend(r.slabs.iter().map(|s| (x0 + 3.15, s.gamma_capillary)));
     }
-    b_points.push((7.0, dn_m, dn_ci));
-    b_points.push((8.0, dt_m, dt_ci));
-    b_seeds.extend(dn_attr.iter().map(|&v| (7.15, v)));
-    b_seeds.extend(dn_total.iter().map(|&v| (8.15, v)));
+    for (k, ring) in m.rings.iter().enumerate() {
+        let x0 = 10.0 + 2.0 * k as f64;
+        let attr: Vec<f64> = ring.seeds.iter().map(|d| d.0).collect();
+        let total: Vec<f64> = ring.seeds.iter().map(|d| d.1).collect();
+        let ((am, ac), (tm, tc)) = (mean_ci95(&attr), mean_ci95(&total));
+        b_points.push((x0, am, ac));
+        b_points.push((x0 + 1.0, tm, tc));
+        b_seeds.extend(attr.iter().map(|&v| (x0 + 0.15, v)));
+        b_seeds.extend(total.iter().map(|&v| (x0 + 1.15, v)));
+    }
+    let x_end = 9.5 + 2.0 * m.rings.len() as f64;
     let mut b_series = vec![Series::markers(
         "mean, bar = 95 % interval (seeds; the fit's for Laplace)",
         b_points.iter().map(|p| (p.0, p.1)).collect(),
@@ -266,43 +346,45 @@ pub fn gamma(ctx: &FigureContext, id: &str) -> Result<()> {
     b_series.push(Series::markers("one seed", b_seeds, ORANGE));
     b_series.push(Series::line(
         format!("input gamma {g} N/m"),
-        vec![(0.5, g), (8.5, g)],
+        vec![(0.5, g), (x_end, g)],
         GREY,
     ));
     let mut b = Panel {
         title: format!(
-            "(b) gamma by measure: 1-3 {}, 4-6 {} thermostat, 7-8 du Nouy ring (kicks)",
-            m.runs[0].thermostat, m.runs[1].thermostat
+            "(b) gamma: 1-3 {}, 4-6 {}, 7-9 growth state {}, du Nouy 10-11 {}, 12-13 growth state",
+            m.runs[0].label(),
+            m.runs[1].label(),
+            m.growth().label(),
+            m.runs[0].label()
         ),
-        x_label: "measure (1, 4 Kirkwood-Buff; 2, 5 Laplace slope; 3, 6 capillary waves; 7 du Nouy attractive, 8 total force)".into(),
+        x_label: "measure (1, 4, 7 Kirkwood-Buff; 2, 5, 8 Laplace slope; 3, 6, 9 capillary waves; 10, 12 du Nouy attractive; 11, 13 total)".into(),
         y_label: "surface tension gamma (N/m)".into(),
-        x_range: (0.5, 8.5),
+        x_range: (0.5, x_end),
         series: b_series,
         ..Default::default()
     };
     b.fit_y(0.15);
     // (c) The correction that makes γ_KB the input, against agitation.
     let cal = calibration(ctx)?;
-    // The correction c · γ / ⟨γ_KB⟩, its 95 % interval from the mean's.
-    let corr_of = |c: f64, v: &[f64]| -> (f64, f64) {
-        let (m, ci) = mean_ci95(v);
-        (c * g / m, c * g / m * ci / m)
-    };
     let mut c_series = Vec::new();
-    for (cutoff, color) in [(3.0, BLUE), (6.0, GREEN)] {
+    for (thermostat, cutoff, color, dx) in [
+        ("kicks", 3.0, BLUE, 0.0),
+        ("kicks", 6.0, PURPLE, -0.01),
+        ("rescale", 3.0, RED, 0.01),
+    ] {
         let pts: Vec<(f64, f64, f64)> = cal
             .iter()
-            .filter(|r| r.1 == cutoff)
+            .filter(|r| r.thermostat == thermostat && r.cutoff == cutoff)
             .map(|r| {
-                let (mean, ci) = corr_of(r.2, &r.3);
-                (r.0, mean, ci)
+                let (mean, ci) = correction_for_input(r, g);
+                (r.agitation + dx, mean, ci)
             })
             .collect();
         if pts.is_empty() {
             continue;
         }
         c_series.push(Series::markers(
-            format!("cutoff {cutoff} sigma, bar = 95 % interval over seeds"),
+            format!("{thermostat}, cutoff {cutoff} sigma, bar = 95 % interval over seeds"),
             pts.iter().map(|p| (p.0, p.1)).collect(),
             color,
         ));
@@ -310,17 +392,30 @@ pub fn gamma(ctx: &FigureContext, id: &str) -> Result<()> {
             c_series.push(bar(p.0, p.1, p.2, color));
         }
     }
-    let (a_lo, a_hi) = cal
-        .iter()
-        .fold((f64::MAX, f64::MIN), |(l, h), r| (l.min(r.0), h.max(r.0)));
+    let (a_lo, a_hi) = cal.iter().fold((f64::MAX, f64::MIN), |(l, h), r| {
+        (l.min(r.agitation), h.max(r.agitation))
+    });
+    let across = |v: f64| vec![(a_lo - 0.1, v), (a_hi + 0.1, v)];
+    let growth = m.growth();
     c_series.push(Series::line(
-        format!("used by growth: {:.4}", m.correction),
-        vec![(a_lo - 0.1, m.correction), (a_hi + 0.1, m.correction)],
-        RED,
+        format!(
+            "used by growth ({}, {} well depths): {:.4}",
+            growth.thermostat, growth.agitation, growth.correction
+        ),
+        across(growth.correction),
+        GREEN,
+    ));
+    c_series.push(Series::line(
+        format!(
+            "the 0.4 well-depth comparison states: {:.4}",
+            m.runs[0].correction
+        ),
+        across(m.runs[0].correction),
+        ORANGE,
     ));
     c_series.push(Series::line(
         "du Nouy calibration (0.7 well depths, 6 sigma): 0.6308",
-        vec![(a_lo - 0.1, 0.6308), (a_hi + 0.1, 0.6308)],
+        across(0.6308),
         GREY,
     ));
     let mut c = Panel {
@@ -333,16 +428,15 @@ pub fn gamma(ctx: &FigureContext, id: &str) -> Result<()> {
     };
     c.fit_y(0.15);
     c.y_range.0 = 0.0;
-    // (d) The slab's pressure profile (mean over seeds), rescaling run.
-    let flow = &m.runs[1];
-    let bins = flow.slabs[0].profile.len();
+    // (d) The slab's pressure profile (mean over seeds), growth state.
+    let bins = growth.slabs[0].profile.len();
     let mean_col = |k: usize, col: usize| {
-        flow.slabs.iter().map(|s| s.profile[k][col]).sum::<f64>() / flow.slabs.len() as f64
+        growth.slabs.iter().map(|s| s.profile[k][col]).sum::<f64>() / growth.slabs.len() as f64
     };
     let prof: Vec<[f64; 3]> = (0..bins)
         .map(|k| {
             [
-                flow.slabs[0].profile[k][0] * 1e6,
+                growth.slabs[0].profile[k][0] * 1e6,
                 mean_col(k, 1),
                 mean_col(k, 2),
             ]
@@ -350,8 +444,8 @@ pub fn gamma(ctx: &FigureContext, id: &str) -> Result<()> {
         .collect();
     let mut d = Panel {
         title: format!(
-            "(d) pressure across the slab, mean of seeds, {} thermostat (balance: P_N flat)",
-            flow.thermostat
+            "(d) pressure across the slab, mean of seeds, growth state {} (balance: P_N flat)",
+            growth.label()
         ),
         x_label: "height from the band's centre y (um)".into(),
         y_label: "pressure (Pa)".into(),
@@ -372,7 +466,28 @@ pub fn gamma(ctx: &FigureContext, id: &str) -> Result<()> {
     };
     d.fit_y(0.1);
     line_figure(&ctx.out, id, &[a, b, c, d])?;
-    // CSV: one row per measured value.
+    write_table(
+        &ctx.out,
+        id,
+        &[
+            "measure",
+            "state",
+            "thermostat",
+            "seed",
+            "agitation_well_depths",
+            "cutoff_sigma",
+            "correction",
+            "radius_m",
+            "value",
+            "error_se_or_95pct",
+        ],
+        &csv_rows(&m, &cal),
+    )
+}
+
+/// The CSV: one row per measured value.
+fn csv_rows(m: &Measures, cal: &[CalibrationStage]) -> Vec<Vec<String>> {
+    let g = m.gamma_input;
     let f = |v: f64| {
         if v.is_finite() {
             format!("{v}")
@@ -380,30 +495,38 @@ pub fn gamma(ctx: &FigureContext, id: &str) -> Result<()> {
             String::new()
         }
     };
-    // One row: measure, thermostat, seed, then the numbers.
-    let (ag, cr) = (m.agitation, m.correction);
-    let row = |what: &str, th: &str, seed: Option<u64>, nums: [f64; 6]| {
+    // One row: measure, state, thermostat, seed, then the numbers.
+    let row = |what: &str, state: &str, th: &str, seed: Option<u64>, nums: [f64; 6]| {
         let mut v = vec![
             what.to_string(),
+            state.to_string(),
             th.to_string(),
             seed.map_or(String::new(), |s| s.to_string()),
         ];
         v.extend(nums.iter().map(|&x| f(x)));
         v
     };
+    let state_of = |k: usize| if k == 2 { "growth" } else { "comparison" };
     let nan = f64::NAN;
     let mut rows = Vec::new();
-    for r in &m.runs {
-        let th = r.thermostat.as_str();
+    for (k, r) in m.runs.iter().enumerate() {
+        let (st, th, ag, cr) = (
+            state_of(k),
+            r.thermostat.as_str(),
+            r.agitation,
+            r.correction,
+        );
         for s in &r.slabs {
             rows.push(row(
                 "kirkwood_buff_gamma_N_per_m",
+                st,
                 th,
                 Some(s.seed),
                 [ag, 3.0, cr, nan, s.gamma_kb, s.gamma_kb_se],
             ));
             rows.push(row(
                 "capillary_wave_gamma_N_per_m",
+                st,
                 th,
                 Some(s.seed),
                 [ag, 3.0, cr, nan, s.gamma_capillary, s.gamma_capillary_se],
@@ -412,12 +535,14 @@ pub fn gamma(ctx: &FigureContext, id: &str) -> Result<()> {
         for dr in &r.drops {
             rows.push(row(
                 "laplace_dp_Pa",
+                st,
                 th,
                 Some(dr.seed),
                 [ag, 3.0, cr, dr.radius, dr.dp, dr.dp_se],
             ));
             rows.push(row(
                 "drop_shape_capillary_gamma_N_per_m",
+                st,
                 th,
                 Some(dr.seed),
                 [
@@ -433,6 +558,7 @@ pub fn gamma(ctx: &FigureContext, id: &str) -> Result<()> {
         let ((kb_m, kb_ci), (cw_m, cw_ci)) = slab_means(r);
         for (what, v, e) in [
             ("kirkwood_buff_mean_and_95pct", kb_m, kb_ci),
+            ("kirkwood_buff_over_input", kb_m / g, kb_ci / g),
             ("capillary_wave_mean_and_95pct", cw_m, cw_ci),
             ("laplace_slope_and_95pct", r.fit.slope, r.fit.slope_ci95),
             (
@@ -442,55 +568,50 @@ pub fn gamma(ctx: &FigureContext, id: &str) -> Result<()> {
             ),
             ("laplace_slope_over_kirkwood_buff", r.fit.slope / kb_m, nan),
         ] {
-            rows.push(row(what, th, None, [ag, 3.0, cr, nan, v, e]));
+            rows.push(row(what, st, th, None, [ag, 3.0, cr, nan, v, e]));
         }
     }
-    for (k, v) in m.du_nouy.iter().enumerate() {
-        for (what, value) in [
-            ("du_nouy_attractive_gamma_N_per_m", v.0),
-            ("du_nouy_total_gamma_N_per_m", v.1),
+    for (k, ring) in m.rings.iter().enumerate() {
+        let st = if k == 1 { "growth" } else { "comparison" };
+        let (th, ag, cr) = (ring.thermostat.as_str(), ring.agitation, ring.correction);
+        for (s, v) in ring.seeds.iter().enumerate() {
+            for (what, value) in [
+                ("du_nouy_attractive_gamma_N_per_m", v.0),
+                ("du_nouy_total_gamma_N_per_m", v.1),
+            ] {
+                let seed = Some(s as u64 + 1);
+                rows.push(row(what, st, th, seed, [ag, 3.0, cr, nan, value, nan]));
+            }
+        }
+        let attr: Vec<f64> = ring.seeds.iter().map(|d| d.0).collect();
+        let total: Vec<f64> = ring.seeds.iter().map(|d| d.1).collect();
+        let ((am, ac), (tm, tc)) = (mean_ci95(&attr), mean_ci95(&total));
+        for (what, v, e) in [
+            ("du_nouy_attractive_mean_and_95pct", am, ac),
+            ("du_nouy_total_mean_and_95pct", tm, tc),
         ] {
-            let seed = Some(k as u64 + 1);
-            rows.push(row(what, "kicks", seed, [ag, 3.0, cr, nan, value, nan]));
+            rows.push(row(what, st, th, None, [ag, 3.0, cr, nan, v, e]));
         }
     }
-    for (what, v, e) in [
-        ("du_nouy_attractive_mean_and_95pct", dn_m, dn_ci),
-        ("du_nouy_total_mean_and_95pct", dt_m, dt_ci),
-    ] {
-        rows.push(row(what, "kicks", None, [ag, 3.0, cr, nan, v, e]));
-    }
-    for r in &cal {
-        for (k, v) in r.3.iter().enumerate() {
+    for r in cal {
+        let th = r.thermostat.as_str();
+        for (k, v) in r.gamma_kb.iter().enumerate() {
             rows.push(row(
                 "calibration_kirkwood_buff_gamma_N_per_m",
-                "kicks",
+                "calibration",
+                th,
                 Some(k as u64 + 1),
-                [r.0, r.1, r.2, nan, *v, nan],
+                [r.agitation, r.cutoff, r.correction, nan, *v, nan],
             ));
         }
-        let (mean, ci) = corr_of(r.2, &r.3);
+        let (c, ci) = correction_for_input(r, g);
         rows.push(row(
             "calibration_correction_for_input_gamma_and_95pct",
-            "kicks",
+            "calibration",
+            th,
             None,
-            [r.0, r.1, r.2, nan, mean, ci],
+            [r.agitation, r.cutoff, r.correction, nan, c, ci],
         ));
     }
-    write_table(
-        &ctx.out,
-        id,
-        &[
-            "measure",
-            "thermostat",
-            "seed",
-            "agitation_well_depths",
-            "cutoff_sigma",
-            "correction",
-            "radius_m",
-            "value",
-            "error_se_or_95pct",
-        ],
-        &rows,
-    )
+    rows
 }
