@@ -33,7 +33,10 @@
 //! brute-force sum to 1e-12 of the largest, `tests/mie_half_list.rs`);
 //! every line without a Mie law is unchanged. (Blessed twice in that
 //! session: the second time the quantum's reciprocal moved into 42γ, one
-//! multiply less per pair, which rounds F/r once less.)
+//! multiply less per pair, which rounds F/r once less.) Then
+//! `pore_growth` moved to issue 18's growth state (the rescaling
+//! thermostat, 0.3 well depths, correction 1.345): its `grow` line was
+//! blessed anew, every other line is unchanged.
 
 mod common;
 

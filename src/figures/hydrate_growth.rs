@@ -24,6 +24,7 @@ use crate::analysis::hydrate_shape::{cluster_shape, grain_motion, ClusterShape, 
 use crate::analysis::statistics::{mean_sd, t_quantile};
 use crate::engine::{step, time_step, Workspace};
 use crate::experiments::pressure_tensor::mie_pairs;
+use crate::model::integration::StageKnobs;
 use crate::model::walls::{BOTTOM, LEFT, RIGHT, TOP};
 use crate::model::{Role, Scene};
 use crate::pipeline::{PipelineSpec, Scale};
@@ -95,7 +96,22 @@ pub fn grown_with(ctx: &FigureContext, factor: f64, seed: u64) -> Result<Grown> 
         .load(&FigureContext::stage_id(&results, "scale")?)?
         .scene;
     let gid = FigureContext::stage_id(&results, "grow")?;
-    let after = cache.load(&gid)?.scene;
+    let mut after = cache.load(&gid)?.scene;
+    // The figure holds the grown state on (its force means): under the
+    // grow stage's own settings (damping, time-step safety, overlap bound),
+    // which the stage took off its output, not the scene's defaults.
+    let knobs = spec
+        .stages
+        .iter()
+        .find_map(|s| match &s.params {
+            StageParams::Grow(g) => Some(g.integration(Some(&after))),
+            _ => None,
+        })
+        .context("no grow stage")?;
+    let st = &mut after.settings;
+    st.damping = knobs.damping.unwrap_or(st.damping);
+    st.dt_safety = knobs.dt_safety.unwrap_or(st.dt_safety);
+    st.max_overlap_ratio = knobs.max_overlap_ratio.unwrap_or(st.max_overlap_ratio);
     let shape = cluster_shape(&after, Role::Hydrate).context("no hydrate grown")?;
     let nucleus = crate::telemetry::read_events(&cache.telemetry(&gid)?)?
         .into_iter()

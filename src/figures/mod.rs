@@ -295,12 +295,12 @@ pub const FIGURES: &[Figure] = &[
     },
     Figure {
         id: "x-hydrate-melting",
-        caption: "Grown hydrate disks against agitation: hexatic order, rms displacement, condensed fraction; the fluid window marked",
+        caption: "Grown hydrate disks against agitation under the kicks and the rescaling thermostat: hexatic order, rms displacement, condensed fraction; the fluid windows and the growth state marked",
         make: melting::melting,
     },
     Figure {
         id: "x-hydrate-gamma",
-        caption: "Hydrate fluid's surface tension at the growth state under two thermostats: Kirkwood-Buff, Laplace (P against 1/R with the fit), capillary waves, du Noüy; the correction against agitation and cutoff",
+        caption: "Hydrate fluid's surface tension at the growth state (rescaling, 0.3 well depths) and at 0.4 under both thermostats: Kirkwood-Buff, Laplace (P against 1/R with the fit), capillary waves, du Noüy; the correction against agitation, cutoff and thermostat",
         make: tension::gamma,
     },
     Figure {
