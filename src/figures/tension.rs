@@ -351,13 +351,13 @@ pub fn gamma(ctx: &FigureContext, id: &str) -> Result<()> {
     ));
     let mut b = Panel {
         title: format!(
-            "(b) gamma: 1-3 {}, 4-6 {}, 7-9 growth state {}, du Nouy 10-11 {}, 12-13 growth state",
-            m.runs[0].label(),
-            m.runs[1].label(),
-            m.growth().label(),
-            m.runs[0].label()
+            "(b) gamma: 1-3 {} {} wd, 4-6 {} {} wd, 7-9 growth state, 10-13 du Nouy",
+            m.runs[0].thermostat,
+            m.runs[0].agitation,
+            m.runs[1].thermostat,
+            m.runs[1].agitation,
         ),
-        x_label: "measure (1, 4, 7 Kirkwood-Buff; 2, 5, 8 Laplace slope; 3, 6, 9 capillary waves; 10, 12 du Nouy attractive; 11, 13 total)".into(),
+        x_label: "1, 4, 7 Kirkwood-Buff; 2, 5, 8 Laplace; 3, 6, 9 capillary waves; du Nouy attractive 10 (kicks), 12 (growth); total 11, 13".into(),
         y_label: "surface tension gamma (N/m)".into(),
         x_range: (0.5, x_end),
         series: b_series,
@@ -444,8 +444,8 @@ pub fn gamma(ctx: &FigureContext, id: &str) -> Result<()> {
         .collect();
     let mut d = Panel {
         title: format!(
-            "(d) pressure across the slab, mean of seeds, growth state {} (balance: P_N flat)",
-            growth.label()
+            "(d) pressure across the slab at the growth state, mean of {} seeds (balance: P_N flat)",
+            growth.slabs.len()
         ),
         x_label: "height from the band's centre y (um)".into(),
         y_label: "pressure (Pa)".into(),
