@@ -9,6 +9,20 @@ pub fn mean_sd(v: &[f64]) -> (f64, f64) {
     (m, var.sqrt())
 }
 
+/// Mean and the half-width of its two-sided 95 % Student interval,
+/// t(0.975, n − 1) · s / √n with the sample standard deviation s (n − 1
+/// in the denominator; `mean_sd` gives the population one). NaN
+/// half-width for fewer than two values.
+pub fn mean_ci95(v: &[f64]) -> (f64, f64) {
+    let (m, sd_pop) = mean_sd(v);
+    let n = v.len() as f64;
+    if v.len() < 2 {
+        return (m, f64::NAN);
+    }
+    let s = sd_pop * (n / (n - 1.0)).sqrt();
+    (m, t_quantile(0.95, n - 1.0) * s / n.sqrt())
+}
+
 /// Trailing moving average of `w` values (len − w + 1 values).
 pub fn moving_average(v: &[f64], w: usize) -> Vec<f64> {
     if w == 0 || v.len() < w {
@@ -177,6 +191,12 @@ mod tests {
         );
         let (m, s) = mean_sd(&[1.0, 3.0]);
         assert_eq!((m, s), (2.0, 1.0));
+        // 1, 2, 3, 4: sample sd √(5/3) = 1.2910, t(0.975, 3) = 3.1824, so
+        // the 95 % half-width is 3.1824 · 1.2910 / 2 = 2.0543.
+        let (m, h) = mean_ci95(&[1.0, 2.0, 3.0, 4.0]);
+        assert_eq!(m, 2.5);
+        assert!((h - 2.0543).abs() < 1e-3, "{h}");
+        assert!(mean_ci95(&[1.0]).1.is_nan());
     }
 
     #[test]

@@ -21,7 +21,7 @@ use super::scene_plot::{disks_of, scene_figure, ScenePlot, Segment};
 use super::shells::HYDRATE;
 use super::FigureContext;
 use crate::analysis::hydrate_shape::{cluster_shape, grain_motion, ClusterShape, GrainMotion};
-use crate::analysis::statistics::{mean_sd, t_quantile};
+use crate::analysis::statistics::mean_ci95;
 use crate::engine::{step, time_step, Workspace};
 use crate::experiments::pressure_tensor::mie_pairs;
 use crate::model::integration::StageKnobs;
@@ -441,13 +441,6 @@ fn value(g: &Grown, name: &str) -> f64 {
         .expect("a known measure")
 }
 
-/// Mean and 95 % half-width (Student t) of `v`.
-fn mean_ci(v: &[f64]) -> (f64, f64) {
-    let (m, sd) = mean_sd(v);
-    let n = v.len() as f64;
-    (m, t_quantile(0.95, n - 1.0) * sd / n.sqrt())
-}
-
 /// CSV rows: every sample's measures (seed column = its seed), the mean
 /// of each contrast measure per factor (seed = "mean"), and for a pair of
 /// factors the paired difference finer − coarser (factor column =
@@ -469,7 +462,7 @@ fn rows(sets: &[(f64, &[Grown])]) -> Vec<Vec<String>> {
         }
         for name in CONTRASTS {
             let v: Vec<f64> = gs.iter().map(|g| value(g, name)).collect();
-            let (m, h) = mean_ci(&v);
+            let (m, h) = mean_ci95(&v);
             out.push(vec![
                 name.to_string(),
                 format!("{factor}"),
@@ -487,7 +480,7 @@ fn rows(sets: &[(f64, &[Grown])]) -> Vec<Vec<String>> {
                 .zip(fine.iter())
                 .map(|(c, f)| value(f, name) - value(c, name))
                 .collect();
-            let (m, h) = mean_ci(&d);
+            let (m, h) = mean_ci95(&d);
             out.push(vec![
                 name.to_string(),
                 "finer-coarser".into(),
@@ -504,7 +497,7 @@ fn rows(sets: &[(f64, &[Grown])]) -> Vec<Vec<String>> {
 /// Mean ± 95 % of a contrast measure over the samples, for titles.
 fn pm(gs: &[Grown], name: &str) -> String {
     let v: Vec<f64> = gs.iter().map(|g| value(g, name)).collect();
-    let (m, h) = mean_ci(&v);
+    let (m, h) = mean_ci95(&v);
     format!("{m:.2} ± {h:.2}")
 }
 

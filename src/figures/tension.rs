@@ -14,7 +14,7 @@
 
 use super::plot::{line_figure, write_table, Panel, Series};
 use super::FigureContext;
-use crate::analysis::statistics::{line_fit, mean_sd, t_quantile, LineFit};
+use crate::analysis::statistics::{line_fit, mean_ci95, LineFit};
 use crate::experiments::du_nouy::{ProbeLayers, TOPIC as DU_NOUY_TOPIC};
 use crate::experiments::tension::{DropResult, SlabResult, DROP_TOPIC, SLAB_TOPIC};
 use crate::pipeline::StageResult;
@@ -38,17 +38,6 @@ const GREEN: RGBColor = RGBColor(30, 140, 60);
 const GREY: RGBColor = RGBColor(110, 110, 110);
 const ORANGE: RGBColor = RGBColor(220, 120, 20);
 const PURPLE: RGBColor = RGBColor(120, 60, 160);
-
-/// Mean, and the half-width of its 95 % interval (Student t over the
-/// values' spread).
-pub fn mean_ci95(v: &[f64]) -> (f64, f64) {
-    let (m, sd) = mean_sd(v);
-    if v.len() < 2 {
-        return (m, f64::NAN);
-    }
-    let n = v.len() as f64;
-    (m, t_quantile(0.95, n - 1.0) * sd / n.sqrt())
-}
 
 /// A stage's parameters from its provenance.
 fn stage_params(ctx: &FigureContext, id: &str) -> Result<serde_json::Value> {
