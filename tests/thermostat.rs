@@ -139,17 +139,20 @@ fn stretched(thermostat: Thermostat, r: f64, steps: usize) -> (f64, f64, f64, Ve
 #[test]
 fn a_stretched_drop_flows_round_under_rescaling_and_stays_stretched_under_kicks() {
     // R = 20 r_max (571 disks), stretched to c = 0.24 (aspect ≈ 1.6); the
-    // equipartition amplitude at this state is √⟨c²⟩ ≈ 0.10. Measured over
-    // steps 30 000–40 000: rescaling 0.02–0.1; kicks 0.24–0.26 (for 60 000
-    // steps: the shape does not relax at all, `examples/drop_relaxation`).
+    // equipartition amplitude at this state is √⟨c²⟩ ≈ 0.10, so a drop
+    // that has flowed round still reads ≈ 0.4 c0 on average and a late
+    // mean of 0.13 (0.55 c0, measured with the rigid-walled box; 0.02–0.1
+    // before) is round plus thermal noise. The bound 0.7 c0 separates that
+    // from the kicks' 0.246 (1.02 c0; for 60 000 steps the shape does not
+    // relax at all, `examples/drop_relaxation`).
     let (c0, rescaled, t_rescaled, _) = stretched(Thermostat::Rescale, 20.0, 40_000);
     let (_, kicked, t_kicked, _) = stretched(Thermostat::Kicks, 20.0, 40_000);
     eprintln!(
         "c at the start {c0:.3}; late mean: rescale {rescaled:.3} (T/T_target {t_rescaled:.3}), kicks {kicked:.3} (T/T_target {t_kicked:.3})"
     );
     assert!(c0 > 0.2, "stretched: {c0}");
-    assert!(rescaled < 0.5 * c0, "rescaled drop: {rescaled} from {c0}");
-    assert!(kicked > 0.8 * c0, "kicked drop: {kicked} from {c0}");
+    assert!(rescaled < 0.7 * c0, "rescaled drop: {rescaled} from {c0}");
+    assert!(kicked > 0.9 * c0, "kicked drop: {kicked} from {c0}");
     // The rescaling holds the target; the kicks fall short of it (local
     // damping between kicks).
     assert!((t_rescaled - 1.0).abs() < 0.05, "rescaled T {t_rescaled}");
