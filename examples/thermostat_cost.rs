@@ -11,10 +11,7 @@ use std::time::Instant;
 
 fn main() -> anyhow::Result<()> {
     let a: Vec<String> = std::env::args().skip(1).collect();
-    let (cache, id) = (
-        a.first().expect("CACHE"),
-        a.get(1).expect("checkpoint ID"),
-    );
+    let (cache, id) = (a.first().expect("CACHE"), a.get(1).expect("checkpoint ID"));
     let steps: u64 = a.get(2).map_or(Ok(2000), |s| s.parse())?;
     let rounds: usize = a.get(3).map_or(Ok(3), |s| s.parse())?;
     let base = clathrate::pipeline::Cache::new(cache).load(id)?.scene;
