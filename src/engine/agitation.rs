@@ -23,33 +23,74 @@ fn seed_bytes(seed: u64) -> [u8; 32] {
 /// Particle ids sharing one batch of generator output: 32 ids × two u64.
 const IDS_PER_REFILL: u32 = 32;
 
-/// The two uniform draws of particle `id` at `step` — (kick?, direction).
-/// Stream = step; ids 32k … 32k + 31 own the 128 words from word 128·k
-/// (two ChaCha8 refills of four blocks): the first 32 u64 are their kick
-/// draws, the next 32 their direction draws. The draws depend on (seed,
-/// step, id) only — never on thread count, iteration order or which other
-/// particles exist. `cache` keeps the last batch, since neighbouring
-/// indices mostly have neighbouring ids (one generator set-up per 32 disks
-/// instead of one per disk).
-fn draws(seed: &[u8; 32], step: u64, id: u32, cache: &mut Option<(u32, [u64; 64])>) -> (f64, f64) {
-    let block = id / IDS_PER_REFILL;
-    let words = match cache {
-        Some((b, w)) if *b == block => w,
-        _ => {
-            let mut g = ChaCha8Rng::from_seed(*seed);
-            g.set_stream(step);
-            g.set_word_pos(block as u128 * 128);
-            let mut w = [0u64; 64];
-            for x in w.iter_mut() {
-                *x = g.next_u64();
-            }
-            &mut cache.insert((block, w)).1
-        }
-    };
+/// The generator output owned by ids 32·`block` … 32·`block` + 31 at
+/// `step`: stream = step, the 128 words from word 128·`block` (two ChaCha8
+/// refills of four blocks); the first 32 u64 are their kick draws, the
+/// next 32 their direction draws.
+fn block_words(seed: &[u8; 32], step: u64, block: u32) -> [u64; 64] {
+    let mut g = ChaCha8Rng::from_seed(*seed);
+    g.set_stream(step);
+    g.set_word_pos(block as u128 * 128);
+    let mut w = [0u64; 64];
+    for x in w.iter_mut() {
+        *x = g.next_u64();
+    }
+    w
+}
+
+/// The two uniform draws of particle `id` from its block's words — (kick?,
+/// direction). They depend on (seed, step, id) only — never on thread
+/// count, iteration order or which other particles exist.
+fn draws_of(words: &[u64; 64], id: u32) -> (f64, f64) {
     let k = (id % IDS_PER_REFILL) as usize;
     // 53 random bits → [0, 1), as rand's f64 sampling does.
     let unit = |x: u64| (x >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
     (unit(words[k]), unit(words[32 + k]))
+}
+
+/// The two uniform draws of particle `id` at `step`, generated on their
+/// own (the reference for [`StepDraws`]).
+#[cfg(test)]
+fn draws(seed: &[u8; 32], step: u64, id: u32) -> (f64, f64) {
+    draws_of(&block_words(seed, step, id / IDS_PER_REFILL), id)
+}
+
+/// One step's generator output for every id block among the agitated
+/// disks, each block made once. (After splits a disk's index says nothing
+/// of its id — children get new ids — so a cache of the last block missed
+/// on most disks and the refills were a fifth of a kicked growth step.)
+struct StepDraws {
+    /// Per block number: its place in `words`, or `u32::MAX`.
+    slot: Vec<u32>,
+    words: Vec<[u64; 64]>,
+}
+
+impl StepDraws {
+    fn new(seed: &[u8; 32], step: u64, ids: impl Iterator<Item = u32>) -> Self {
+        let mut slot: Vec<u32> = Vec::new();
+        let mut blocks = Vec::new();
+        for id in ids {
+            let b = (id / IDS_PER_REFILL) as usize;
+            if b >= slot.len() {
+                slot.resize(b + 1, u32::MAX);
+            }
+            if slot[b] == u32::MAX {
+                slot[b] = blocks.len() as u32;
+                blocks.push(b as u32);
+            }
+        }
+        let words = blocks
+            .par_iter()
+            .map(|&b| block_words(seed, step, b))
+            .collect();
+        StepDraws { slot, words }
+    }
+
+    /// The draws of `id` (one of the ids it was made for).
+    fn of(&self, id: u32) -> (f64, f64) {
+        let j = self.slot[(id / IDS_PER_REFILL) as usize] as usize;
+        draws_of(&self.words[j], id)
+    }
 }
 
 /// Mean translational kinetic energy of the agitated disks, J/m, and their count.
@@ -89,18 +130,19 @@ pub fn agitate(scene: &mut Scene, ag: &Agitation) -> usize {
     let step = scene.step;
     let p = &mut scene.particles;
     let (kind, fixed, id, radius, density) = (&p.kind, &p.fixed, &p.id, &p.radius, &p.density);
+    let agitated = |i: &usize| kind[*i] == ag.kind && !fixed[*i];
+    let table = StepDraws::new(&seed, step, (0..id.len()).filter(agitated).map(|i| id[i]));
     p.vel
         .par_chunks_mut(CHUNK)
         .enumerate()
         .map(|(c, vs)| {
             let mut kicked = 0;
-            let mut cache = None;
             for (k, v) in vs.iter_mut().enumerate() {
                 let i = c * CHUNK + k;
-                if kind[i] != ag.kind || fixed[i] {
+                if !agitated(&i) {
                     continue;
                 }
-                let (kick, direction) = draws(&seed, step, id[i], &mut cache);
+                let (kick, direction) = table.of(id[i]);
                 if kick < ag.kick_probability {
                     let theta = std::f64::consts::TAU * direction;
                     let m = density[i] * std::f64::consts::PI * radius[i] * radius[i];
@@ -134,21 +176,20 @@ mod tests {
     #[test]
     fn draws_depend_on_seed_step_and_id_only() {
         let seed = seed_bytes(5);
-        let fresh = |step, id| draws(&seed, step, id, &mut None);
-        // Whatever was drawn before (a warm cache of the same batch, of
-        // another batch), particle 37 at step 9 gets the same pair.
-        let mut warm = None;
-        draws(&seed, 9, 36, &mut warm);
-        assert_eq!(draws(&seed, 9, 37, &mut warm), fresh(9, 37));
-        let mut other = None;
-        draws(&seed, 9, 100, &mut other);
-        assert_eq!(draws(&seed, 9, 37, &mut other), fresh(9, 37));
+        // Particle 37 at step 9 gets the same pair from a table made for
+        // any set of ids, in any order.
+        for ids in [vec![37, 36], vec![100, 5000, 37], vec![37]] {
+            let t = StepDraws::new(&seed, 9, ids.into_iter());
+            assert_eq!(t.of(37), draws(&seed, 9, 37));
+        }
         // Other ids, steps and seeds get other draws, all in [0, 1).
-        assert_ne!(fresh(9, 37), fresh(9, 38));
-        assert_ne!(fresh(9, 37), fresh(10, 37));
-        assert_ne!(fresh(9, 37), draws(&seed_bytes(6), 9, 37, &mut None));
+        assert_ne!(draws(&seed, 9, 37), draws(&seed, 9, 38));
+        assert_ne!(draws(&seed, 9, 37), draws(&seed, 10, 37));
+        assert_ne!(draws(&seed, 9, 37), draws(&seed_bytes(6), 9, 37));
+        let t = StepDraws::new(&seed, 3, (0..200).rev());
         for id in 0..200 {
-            let (a, b) = fresh(3, id);
+            let (a, b) = t.of(id);
+            assert_eq!((a, b), draws(&seed, 3, id));
             assert!((0.0..1.0).contains(&a) && (0.0..1.0).contains(&b));
         }
     }
