@@ -108,10 +108,7 @@ pub fn grown_with(ctx: &FigureContext, factor: f64, seed: u64) -> Result<Grown> 
             _ => None,
         })
         .context("no grow stage")?;
-    let st = &mut after.settings;
-    st.damping = knobs.damping.unwrap_or(st.damping);
-    st.dt_safety = knobs.dt_safety.unwrap_or(st.dt_safety);
-    st.max_overlap_ratio = knobs.max_overlap_ratio.unwrap_or(st.max_overlap_ratio);
+    knobs.apply_settings(&mut after.settings);
     let shape = cluster_shape(&after, Role::Hydrate).context("no hydrate grown")?;
     let nucleus = crate::telemetry::read_events(&cache.telemetry(&gid)?)?
         .into_iter()

@@ -6,7 +6,6 @@
 use super::plot::{line_figure, write_table, Panel, Series};
 use super::FigureContext;
 use crate::experiments::melting::{MeltingResult, TOPIC};
-use crate::model::Thermostat;
 use crate::pipeline::PipelineSpec;
 use crate::registry::StageParams;
 use crate::telemetry::read_records;
@@ -65,14 +64,7 @@ pub fn melting(ctx: &FigureContext, id: &str) -> Result<()> {
         .with_context(|| format!("{GROWTH}: no grow stage"))?;
     let growth_mark = (
         growth.0,
-        format!(
-            "growth: {} {} wd",
-            match growth.1 {
-                Thermostat::Kicks => "kicks",
-                Thermostat::Rescale => "rescale",
-            },
-            growth.0
-        ),
+        format!("growth: {} {} wd", growth.1.name(), growth.0),
     );
     let all = || sweeps.iter().flat_map(|w| w.recs.iter());
     let (lo, hi) = all().fold((f64::MAX, f64::MIN), |(l, h), r| {

@@ -58,6 +58,14 @@ impl Integration {
         *self == Integration::default()
     }
 
+    /// Set the stage's own damping, time-step safety and overlap bound on
+    /// `s` (the rest of the push — fixes, masses, walls — left out).
+    pub fn apply_settings(&self, s: &mut Settings) {
+        s.damping = self.damping.unwrap_or(s.damping);
+        s.dt_safety = self.dt_safety.unwrap_or(s.dt_safety);
+        s.max_overlap_ratio = self.max_overlap_ratio.unwrap_or(s.max_overlap_ratio);
+    }
+
     /// Apply the knobs to `scene` (the stage's input).
     pub fn push(&self, scene: &mut Scene) -> Result<Pushed> {
         let saved = Pushed {
@@ -75,10 +83,7 @@ impl Integration {
                     .collect()
             }),
         };
-        let s = &mut scene.settings;
-        s.damping = self.damping.unwrap_or(s.damping);
-        s.dt_safety = self.dt_safety.unwrap_or(s.dt_safety);
-        s.max_overlap_ratio = self.max_overlap_ratio.unwrap_or(s.max_overlap_ratio);
+        self.apply_settings(&mut scene.settings);
         scene.fixes.extend(self.fixes.iter().cloned());
         if let Some(m) = self.mass_scale {
             if !scene.clumps.is_empty() {

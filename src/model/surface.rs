@@ -58,6 +58,16 @@ pub enum Thermostat {
     Rescale,
 }
 
+impl Thermostat {
+    /// The name a pipeline file spells it with.
+    pub fn name(self) -> &'static str {
+        match self {
+            Thermostat::Kicks => "kicks",
+            Thermostat::Rescale => "rescale",
+        }
+    }
+}
+
 /// Kinetic-energy relaxation time of [`Thermostat::Rescale`], steps.
 pub fn d_rescale_steps() -> f64 {
     100.0
