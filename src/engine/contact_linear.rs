@@ -90,6 +90,9 @@ impl Law for LinearContact {
     fn timestep_stiffness(&self, own: &Material, _: f64, _: f64) -> f64 {
         own.kn.max(own.ks).max(self.kn).max(self.ks)
     }
+    fn timestep_stiffness_is_radius_free(&self) -> bool {
+        true
+    }
     fn reach(&self) -> Reach {
         Reach::Sigma(1.0)
     }

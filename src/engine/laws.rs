@@ -46,6 +46,12 @@ pub trait Law {
     /// springs `own` meets under this law, partners being at least
     /// `r_partner` in radius.
     fn timestep_stiffness(&self, own: &Material, r: f64, r_partner: f64) -> f64;
+    /// Whether [`Law::timestep_stiffness`] ignores both radii, so the time
+    /// step estimate evaluates it once per kind instead of once per disk
+    /// (speed only; a law that says `false` is always right).
+    fn timestep_stiffness_is_radius_free(&self) -> bool {
+        false
+    }
     /// How far the law reaches, for the neighbour lists.
     fn reach(&self) -> Reach;
     /// (normal, shear) force of a touching pair, for the laws of the
@@ -75,6 +81,9 @@ impl Law for PassThrough {
     }
     fn timestep_stiffness(&self, _: &Material, _: f64, _: f64) -> f64 {
         0.0
+    }
+    fn timestep_stiffness_is_radius_free(&self) -> bool {
+        true
     }
     fn reach(&self) -> Reach {
         Reach::Sigma(0.0)

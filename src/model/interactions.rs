@@ -43,6 +43,15 @@ macro_rules! laws {
                     $(PairLaw::$variant(l) => l.contact_forces(overlap, vt, dt, fs_old)),*
                 }
             }
+
+            /// `Law::timestep_stiffness`, dispatched without a virtual
+            /// call (the time step estimate calls it per disk and step).
+            #[inline(always)]
+            pub fn timestep_stiffness(&self, own: &crate::model::Material, r: f64, r_partner: f64) -> f64 {
+                match self {
+                    $(PairLaw::$variant(l) => l.timestep_stiffness(own, r, r_partner)),*
+                }
+            }
         }
     };
 }

@@ -33,18 +33,14 @@ pub(super) unsafe fn row_sums<const RECORD: bool, const PERIODIC: bool>(
         inv_quantum,
         gamma42_q,
     } = law;
-    let last = c
-        .pad
-        .min(c.x.len() - 1)
-        .min(c.y.len() - 1)
-        .min(c.r.len() - 1);
+    let last = c.pad.min(c.xyr.len() - 1);
     let round_magic = _mm256_set1_pd(MAGIC);
     let round_magic_bits = _mm256_castpd_si256(round_magic);
     let mut poison = 0.0;
     let (xi, yi, ri) = (
-        _mm256_set1_pd(c.x[m]),
-        _mm256_set1_pd(c.y[m]),
-        _mm256_set1_pd(c.r[m]),
+        _mm256_set1_pd(c.xyr[m].x()),
+        _mm256_set1_pd(c.xyr[m].y()),
+        _mm256_set1_pd(c.xyr[m].r()),
     );
     let (period, inv_period) = (_mm256_set1_pd(c.period), _mm256_set1_pd(c.inv_period));
     // F/r in quanta per metre (see `LawConsts::gamma42_q`).
@@ -74,14 +70,19 @@ pub(super) unsafe fn row_sums<const RECORD: bool, const PERIODIC: bool>(
             _mm_cmpeq_epi32(idx, last_idx),
             _mm_set1_epi32(-1),
         )));
-        // SAFETY: every index is ≤ last, within all three columns.
-        let (xj, yj, rj) = unsafe {
-            (
-                _mm256_i32gather_pd::<8>(c.x.as_ptr(), idx),
-                _mm256_i32gather_pd::<8>(c.y.as_ptr(), idx),
-                _mm256_i32gather_pd::<8>(c.r.as_ptr(), idx),
-            )
+        // Four partners' (x, y, r, 0), one aligned load each, transposed
+        // to x, y and r lanes.
+        let slot = |l: usize| {
+            let j = (block[l] as usize).min(last);
+            // SAFETY: j ≤ last < len; a `Slot` is 32 bytes, 32-aligned.
+            unsafe { _mm256_load_pd(c.xyr.as_ptr().add(j).cast()) }
         };
+        let (a, b, cc, d) = (slot(0), slot(1), slot(2), slot(3));
+        let (ab_xr, ab_y) = (_mm256_unpacklo_pd(a, b), _mm256_unpackhi_pd(a, b));
+        let (cd_xr, cd_y) = (_mm256_unpacklo_pd(cc, d), _mm256_unpackhi_pd(cc, d));
+        let xj = _mm256_permute2f128_pd::<0x20>(ab_xr, cd_xr);
+        let rj = _mm256_permute2f128_pd::<0x31>(ab_xr, cd_xr);
+        let yj = _mm256_permute2f128_pd::<0x20>(ab_y, cd_y);
         let mut dx = _mm256_sub_pd(xj, xi);
         if PERIODIC {
             // The nearest image: dx − L · round(dx / L), ties to even.

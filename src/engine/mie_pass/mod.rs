@@ -133,11 +133,9 @@ pub struct MieWorkspace {
     extra_attraction: Vec<[i64; 2]>,
     /// Real pairs in the list (rows are padded, see [`LANES`]).
     pairs: usize,
-    /// x, y and r of each member this step, the far-away padding disk at
+    /// (x, y, r) of each member this step, the far-away padding disk at
     /// slot `members.len()`, then the added disks.
-    xs: Vec<f64>,
-    ys: Vec<f64>,
-    rs: Vec<f64>,
+    xyr: Vec<Slot>,
     /// Per member: the sums of its row, then with its reactions.
     row_out: Vec<RowSums>,
     /// Record per-particle attractive force and potential energy (costs a
@@ -211,10 +209,11 @@ impl MieWorkspace {
         // Every listed member is still one, with its drive, within its
         // budget: d + c Δr ≤ skin/2 with Δr signed (a disk that shrinks —
         // a split's parent slot — may move as much further). In parallel.
-        let listed_ok = (0..self.ref_members.len())
-            .into_par_iter()
-            .with_min_len(FRESH_CHUNK)
-            .all(|k| {
+        // Plain loops over fixed chunks (a parallel iterator's per-item
+        // plumbing cost more than the test).
+        let listed = self.ref_members.len();
+        let listed_ok = (0..listed.div_ceil(FRESH_CHUNK)).into_par_iter().all(|c| {
+            (c * FRESH_CHUNK..listed.min((c + 1) * FRESH_CHUNK)).all(|k| {
                 let i = self.ref_members[k] as usize;
                 if i >= p.len() || p.kind[i] != st.kind || drive(p, i) != self.ref_fixed[k] {
                     return false;
@@ -223,7 +222,8 @@ impl MieWorkspace {
                     let room = half - c * (p.radius[i] - self.ref_radius[k]);
                     room >= 0.0 && (p.pos[i] - self.ref_pos[k]).norm_squared() <= room * room
                 })
-            });
+            })
+        });
         if !listed_ok {
             return Freshness::Stale;
         }
@@ -231,11 +231,15 @@ impl MieWorkspace {
         // distinct and in increasing order, so equal counts mean the same
         // set), and the members past it joined since.
         let end = self.ref_members.last().map_or(0, |&i| i as usize + 1);
-        let count = (0..end)
+        let count: usize = (0..end.div_ceil(FRESH_CHUNK))
             .into_par_iter()
-            .with_min_len(FRESH_CHUNK)
-            .filter(|&i| p.kind[i] == st.kind)
-            .count();
+            .map(|c| {
+                p.kind[c * FRESH_CHUNK..end.min((c + 1) * FRESH_CHUNK)]
+                    .iter()
+                    .filter(|&&k| k == st.kind)
+                    .count()
+            })
+            .sum();
         if count != self.ref_members.len() {
             return Freshness::Stale;
         }
@@ -482,12 +486,36 @@ const _: () = assert!(ROWS_PER_TASK.is_multiple_of(ROWS));
 /// 7.5e5 with two (`bench_mie` example, one thread, same minute).
 const LANES: usize = 4;
 
-/// Member coordinates as columns (x, y, r), the padding disk at `pad`.
+/// One member's x, y and r, packed with a spare lane into 32 bytes: the
+/// AVX2 kernel loads a partner with one aligned load and transposes four
+/// of them (three gathers per block cost a quarter of the kernel).
+#[derive(Clone, Copy, Debug, Default)]
+#[repr(C, align(32))]
+struct Slot([f64; 4]);
+
+impl Slot {
+    #[inline(always)]
+    fn new(x: f64, y: f64, r: f64) -> Self {
+        Slot([x, y, r, 0.0])
+    }
+    #[inline(always)]
+    fn x(&self) -> f64 {
+        self.0[0]
+    }
+    #[inline(always)]
+    fn y(&self) -> f64 {
+        self.0[1]
+    }
+    #[inline(always)]
+    fn r(&self) -> f64 {
+        self.0[2]
+    }
+}
+
+/// Member coordinates (x, y, r) by slot, the padding disk at `pad`.
 #[derive(Clone, Copy)]
 struct Columns<'a> {
-    x: &'a [f64],
-    y: &'a [f64],
-    r: &'a [f64],
+    xyr: &'a [Slot],
     /// Slot of the padding disk (every row's entries are ≤ it).
     pad: usize,
     /// Period along x and its reciprocal (kernels with `PERIODIC` take
@@ -532,8 +560,8 @@ impl Acc<'_> {
 /// padded to whole blocks with the padding disk) and add each pair's
 /// reaction, the force on j, to the task's buffer. Every pair's force is
 /// rounded to the fixed-point quantum before it is added, so the sums are
-/// exact and their order free; the coordinates are columns, so a block's
-/// loads are plain gathers and the lanes vectorise.
+/// exact and their order free; a partner's coordinates are one packed
+/// [`Slot`], and the lanes vectorise.
 #[inline(always)]
 fn row_sums<const PERIODIC: bool>(
     c: Columns,
@@ -543,7 +571,7 @@ fn row_sums<const PERIODIC: bool>(
     law: LawConsts,
     record: bool,
 ) -> RowSums {
-    let (xi, yi, ri) = (c.x[m], c.y[m], c.r[m]);
+    let (xi, yi, ri) = (c.xyr[m].x(), c.xyr[m].y(), c.xyr[m].r());
     let LawConsts {
         gamma,
         cutoff,
@@ -552,11 +580,7 @@ fn row_sums<const PERIODIC: bool>(
     } = law;
     // Clamping an index to `last` is free in a vector and proves every
     // load in bounds, so the block needs no per-lane checks.
-    let last = c
-        .pad
-        .min(c.x.len() - 1)
-        .min(c.y.len() - 1)
-        .min(c.r.len() - 1);
+    let last = c.pad.min(c.xyr.len() - 1);
     let (mut fx, mut fy) = ([0i64; LANES], [0i64; LANES]);
     let (mut ax, mut ay) = ([0i64; LANES], [0i64; LANES]);
     let mut en = [0.0; LANES];
@@ -568,12 +592,13 @@ fn row_sums<const PERIODIC: bool>(
         for l in 0..LANES {
             let j = (block[l] as usize).min(last);
             live[l] = j != last;
-            dx[l] = c.x[j] - xi;
+            let q = &c.xyr[j];
+            dx[l] = q.x() - xi;
             if PERIODIC {
                 dx[l] -= c.period * (dx[l] * c.inv_period).round_ties_even();
             }
-            dy[l] = c.y[j] - yi;
-            sigma[l] = ri + c.r[j];
+            dy[l] = q.y() - yi;
+            sigma[l] = ri + q.r();
             r2[l] = dx[l] * dx[l] + dy[l] * dy[l];
         }
         // F/r in quanta per metre.
@@ -660,12 +685,13 @@ fn pair_fixed<const PERIODIC: bool>(
     law: LawConsts,
     poison: &mut f64,
 ) -> ([i64; 2], bool, f64) {
-    let mut dx = c.x[b] - c.x[a];
+    let (qa, qb) = (&c.xyr[a], &c.xyr[b]);
+    let mut dx = qb.x() - qa.x();
     if PERIODIC {
         dx -= c.period * (dx * c.inv_period).round_ties_even();
     }
-    let dy = c.y[b] - c.y[a];
-    let sigma = c.r[a] + c.r[b];
+    let dy = qb.y() - qa.y();
+    let sigma = qa.r() + qb.r();
     let r2 = dx * dx + dy * dy;
     let reach = law.cutoff * sigma;
     let inside = r2 < reach * reach;
@@ -783,25 +809,25 @@ pub fn accumulate(
     // Columns of the members, the padding disk (see FAR), then the disks
     // added since the build.
     let extras = &ws.extras;
-    let fill = |col: &mut Vec<f64>, value: &(dyn Fn(usize) -> f64 + Sync), pad: f64| {
-        col.clear();
-        col.par_extend(
-            members
-                .par_iter()
-                .with_min_len(FRESH_CHUNK)
-                .map(|&i| value(i as usize)),
-        );
-        col.push(pad);
-        col.extend(extras.iter().map(|&i| value(i as usize)));
+    let slot_of = |i: u32| {
+        Slot::new(
+            p.pos[i as usize].x,
+            p.pos[i as usize].y,
+            p.radius[i as usize],
+        )
     };
-    fill(&mut ws.xs, &|i| p.pos[i].x, FAR);
-    fill(&mut ws.ys, &|i| p.pos[i].y, FAR);
-    fill(&mut ws.rs, &|i| p.radius[i], 0.0);
+    ws.xyr.clear();
+    ws.xyr.par_extend(
+        members
+            .par_iter()
+            .with_min_len(FRESH_CHUNK)
+            .map(|&i| slot_of(i)),
+    );
+    ws.xyr.push(Slot::new(FAR, FAR, 0.0));
+    ws.xyr.extend(extras.iter().map(|&i| slot_of(i)));
     let period = scene.periodic_x().map_or(0.0, |p| p.length);
     let cols = Columns {
-        x: &ws.xs,
-        y: &ws.ys,
-        r: &ws.rs,
+        xyr: &ws.xyr,
         pad: n,
         period,
         inv_period: if period > 0.0 { 1.0 / period } else { 0.0 },
@@ -853,7 +879,7 @@ pub fn accumulate(
             }
         });
     // The added disks' pairs, serially (a few per cent of the list).
-    let slots = cols.x.len();
+    let slots = cols.xyr.len();
     let mut poison = 0.0;
     let mut extra_energy = 0.0;
     ws.extra_sum.clear();
