@@ -164,7 +164,10 @@ pub const THIS: &str = "this";
 /// The grains' void ratio rise and RMS displacement (in smallest radii)
 /// from `before` to `after` (the grains are the first particles of both:
 /// hydrate is appended).
-fn grain_change(before: &crate::model::Scene, after: &crate::model::Scene) -> (f64, f64) {
+pub(crate) fn grain_change(
+    before: &crate::model::Scene,
+    after: &crate::model::Scene,
+) -> (f64, f64) {
     let n = before.particles.len();
     let p = &before.particles;
     let grain_area: f64 = (0..n)

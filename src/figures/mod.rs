@@ -13,6 +13,7 @@ mod melting;
 mod mie_potential;
 mod oedometer_hydrate;
 mod perf;
+mod perf_growth;
 mod plates;
 pub mod plot;
 mod random_ensemble;
@@ -312,6 +313,11 @@ pub const FIGURES: &[Figure] = &[
         id: "perf-pareto",
         caption: "Runtime against error: compressed packing (time-step safety, mass scaling) and close-packed shells (cutoff, step count)",
         make: perf::pareto,
+    },
+    Figure {
+        id: "perf-pareto-growth",
+        caption: "Runtime against error of the growth levers: mass scale and hydrate resolution against the grains' void-ratio rise and displacement, with the seed scatter",
+        make: perf_growth::growth_levers,
     },
     Figure {
         id: "p3-f3",

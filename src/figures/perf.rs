@@ -139,7 +139,7 @@ fn percent(e: f64) -> Option<f64> {
 
 /// A log axis range out to whole decades around [lo, hi], so decade ticks
 /// show even when the data span less than one.
-fn decades(lo: f64, hi: f64) -> (f64, f64) {
+pub(super) fn decades(lo: f64, hi: f64) -> (f64, f64) {
     let l = lo.log10().floor();
     let h = hi.log10().ceil().max(l + 1.0);
     (10f64.powf(l), 10f64.powf(h))
