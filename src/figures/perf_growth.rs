@@ -11,7 +11,9 @@
 //!   paired difference from M = 1 (same seed);
 //! - **resolution** r_max = r_min/5, /10, /15 at M = (d/5)³ (the
 //!   hydrate's time step that of /5); the error is the paired difference
-//!   from /15, the finest.
+//!   from /15, the finest;
+//! - **mass scale at the finest**: M = 27 against M = 8 at /15, which
+//!   tells a resolution effect in the second family from a mass one.
 //!
 //! The observables are what growth does to the sample: the grains' void
 //! ratio rise Δe and their RMS displacement (in smallest radii). The
@@ -66,6 +68,9 @@ fn settings(scale: Scale) -> Vec<(f64, f64)> {
         if !out.contains(&(d, m)) {
             out.push((d, m));
         }
+    }
+    if scale == Scale::Full {
+        out.push((15.0, 8.0));
     }
     out
 }
@@ -196,6 +201,17 @@ pub fn growth_levers(ctx: &FigureContext, id: &str) -> Result<()> {
         .filter(|s| s.0 == 10.0 && s.1 != 1.0)
         .map(|s| versus(&all, s.0, s.1, &mass_ref))
         .collect();
+    // At the finest resolution: the full scaling against a lighter one.
+    let fine_mass: Vec<Versus> = if settings.contains(&(finest, 8.0)) && finest != 10.0 {
+        vec![versus(
+            &all,
+            finest,
+            (finest / 5.0_f64).powi(3),
+            &of(&all, finest, 8.0),
+        )]
+    } else {
+        Vec::new()
+    };
     let by_res: Vec<Versus> = settings
         .iter()
         .filter(|s| s.1 == (s.0 / 5.0).powi(3) && s.0 != finest)
@@ -216,10 +232,11 @@ pub fn growth_levers(ctx: &FigureContext, id: &str) -> Result<()> {
     let (wlo, whi) = works
         .iter()
         .fold((f64::MAX, f64::MIN), |(a, b), &w| (a.min(w), b.max(w)));
-    let (c_mass, c_res, c_noise) = (
+    let (c_mass, c_res, c_noise, c_fine) = (
         RGBColor(190, 50, 40),
         RGBColor(30, 60, 170),
         RGBColor(150, 150, 150),
+        RGBColor(230, 140, 20),
     );
     let panel = |title: &str, y: &str, err: &dyn Fn(&Versus) -> f64, noise: f64| {
         let pts = |v: &[Versus]| -> Vec<(f64, f64)> {
@@ -233,6 +250,13 @@ pub fn growth_levers(ctx: &FigureContext, id: &str) -> Result<()> {
             .filter(|p| err(p) > 0.0)
             .map(|p| (p.work * 1.08, err(p) * 1.3, format!("M {}", p.mass)))
             .collect();
+        notes.extend(fine_mass.iter().filter(|p| err(p) > 0.0).map(|p| {
+            (
+                p.work * 1.08,
+                err(p) * 1.3,
+                format!("M {} at r_min/{}", p.mass, p.divisor),
+            )
+        }));
         notes.extend(
             by_res
                 .iter()
@@ -267,6 +291,16 @@ pub fn growth_levers(ctx: &FigureContext, id: &str) -> Result<()> {
             log_y: true,
             ..Default::default()
         };
+        if !fine_mass.is_empty() {
+            p.series.push(Series::markers(
+                format!(
+                    "mass scale M = {} at r_min/{finest}, vs M = 8",
+                    (finest / 5.0_f64).powi(3)
+                ),
+                pts(&fine_mass),
+                c_fine,
+            ));
+        }
         // One seed has no scatter to draw.
         if noise.is_finite() && noise > 0.0 {
             p.series.push(Series::line(
