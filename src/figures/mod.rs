@@ -156,6 +156,15 @@ impl FigureContext {
     }
 }
 
+/// The smallest grain radius a pipeline's `prepare` stage draws, if it has
+/// one (the scale of the hydrate resolution sweeps).
+pub(crate) fn prepared_r_min(spec: &crate::pipeline::PipelineSpec) -> Option<f64> {
+    spec.stages.iter().find_map(|s| match &s.params {
+        crate::registry::StageParams::Prepare(p) => Some(p.r_min),
+        _ => None,
+    })
+}
+
 pub struct Figure {
     pub id: &'static str,
     pub caption: &'static str,

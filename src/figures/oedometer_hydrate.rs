@@ -747,14 +747,7 @@ fn resolution_sets(spec: &PipelineSpec, d: f64) -> Vec<String> {
     if d == 5.0 {
         return Vec::new();
     }
-    let r_min = spec
-        .stages
-        .iter()
-        .find_map(|s| match &s.params {
-            crate::registry::StageParams::Prepare(p) => Some(p.r_min),
-            _ => None,
-        })
-        .expect("the study prepares its sample");
+    let r_min = super::prepared_r_min(spec).expect("the study prepares its sample");
     let mass = (d / 5.0).powi(3);
     spec.stages
         .iter()

@@ -31,7 +31,7 @@ use crate::bench::resolution::grain_change;
 use crate::pipeline::{PipelineSpec, Scale};
 use crate::stages::grow::{GrowthRecord, TOPIC as GROWTH_TOPIC};
 use crate::telemetry::read_records;
-use anyhow::Result;
+use anyhow::{Context, Result};
 use plotters::style::RGBColor;
 
 const PIPELINE: &str = "growth_resolution.toml";
@@ -106,14 +106,7 @@ fn particle_steps(samples: &[(u64, f64)]) -> f64 {
 
 fn grow_all(ctx: &FigureContext) -> Result<Vec<Grown>> {
     let spec = PipelineSpec::load(&ctx.pipelines.join(PIPELINE), ctx.scale, &[])?;
-    let r_min = spec
-        .stages
-        .iter()
-        .find_map(|s| match &s.params {
-            crate::registry::StageParams::Prepare(p) => Some(p.r_min),
-            _ => None,
-        })
-        .expect("the cell prepares its sample");
+    let r_min = super::prepared_r_min(&spec).context("the cell prepares no sample")?;
     let mut keys = Vec::new();
     let mut members = Vec::new();
     for (d, m) in settings(ctx.scale) {
