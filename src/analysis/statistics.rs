@@ -14,13 +14,23 @@ pub fn mean_sd(v: &[f64]) -> (f64, f64) {
 /// in the denominator; `mean_sd` gives the population one). NaN
 /// half-width for fewer than two values.
 pub fn mean_ci95(v: &[f64]) -> (f64, f64) {
+    let (m, s) = mean_sample_sd(v);
+    if v.len() < 2 {
+        return (m, f64::NAN);
+    }
+    let n = v.len() as f64;
+    (m, t_quantile(0.95, n - 1.0) * s / n.sqrt())
+}
+
+/// Mean and sample standard deviation (n − 1 in the denominator; NaN for
+/// fewer than two values).
+pub fn mean_sample_sd(v: &[f64]) -> (f64, f64) {
     let (m, sd_pop) = mean_sd(v);
     let n = v.len() as f64;
     if v.len() < 2 {
         return (m, f64::NAN);
     }
-    let s = sd_pop * (n / (n - 1.0)).sqrt();
-    (m, t_quantile(0.95, n - 1.0) * s / n.sqrt())
+    (m, sd_pop * (n / (n - 1.0)).sqrt())
 }
 
 /// Trailing moving average of `w` values (len − w + 1 values).

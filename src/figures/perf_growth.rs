@@ -26,7 +26,7 @@
 
 use super::plot::{line_figure, write_csv, Panel, Series};
 use super::FigureContext;
-use crate::analysis::statistics::mean_sd;
+use crate::analysis::statistics::mean_sample_sd;
 use crate::bench::resolution::grain_change;
 use crate::pipeline::{PipelineSpec, Scale};
 use crate::stages::grow::{GrowthRecord, TOPIC as GROWTH_TOPIC};
@@ -214,9 +214,7 @@ pub fn growth_levers(ctx: &FigureContext, id: &str) -> Result<()> {
     // resolve; none with one seed.
     let scatter = |f: &dyn Fn(&Grown) -> f64| {
         let v: Vec<f64> = mass_ref.iter().map(f).collect();
-        let (m, sd) = mean_sd(&v);
-        let n = v.len() as f64;
-        (m, sd * (n / (n - 1.0)).sqrt())
+        mean_sample_sd(&v)
     };
     let rise_noise = scatter(&|g| g.rise).1;
     let (shift_mean, shift_sd) = scatter(&|g| g.shift);
