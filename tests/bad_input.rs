@@ -82,6 +82,90 @@ fn unknown_key_in_file_names_key_file_and_line() {
     assert!(e.contains("colour") && e.contains("line 2"), "{e}");
 }
 
+/// `SMALL` with the compress stage's stress moved into `[defaults.compress]`.
+fn small_with_defaults(defaults: &str) -> String {
+    SMALL
+        .replace(
+            "name = \"small\"\n",
+            &format!("name = \"small\"\n{defaults}\n"),
+        )
+        .replace("[stage.params]\nstress = 1.0e5\n", "")
+}
+
+#[test]
+fn defaults_table_is_checked_and_named() {
+    let d = tempfile::tempdir().unwrap();
+    let f = write(
+        d.path(),
+        "p.toml",
+        &small_with_defaults("[defaults.squash]\nstress = 1.0e5"),
+    );
+    let e = refused(d.path(), &["run", &f]);
+    assert!(
+        e.contains("[defaults.squash]") && e.contains("p.toml"),
+        "{e}"
+    );
+    let f = write(
+        d.path(),
+        "q.toml",
+        &small_with_defaults("[defaults.compress]\nstress = 1.0e5\nstres = 2.0"),
+    );
+    let e = refused(d.path(), &["run", &f]);
+    assert!(
+        e.contains("stres") && e.contains("[defaults.compress]") && e.contains("q.toml"),
+        "{e}"
+    );
+    let f = write(
+        d.path(),
+        "r.toml",
+        &small_with_defaults("[defaults.compress]\nstress = -1.0"),
+    );
+    let e = refused(d.path(), &["run", &f]);
+    assert!(e.contains("stress") && e.contains("compress"), "{e}");
+}
+
+#[test]
+fn a_default_is_a_parameter_like_any_other() {
+    // The stress given once in [defaults.compress] is the stage's own
+    // `stress`: a run of the file with it in the stage is a cache hit for
+    // the file with it in the defaults; a stage's own value wins.
+    let d = tempfile::tempdir().unwrap();
+    let cache = d.path().join("cache");
+    let cache = cache.to_str().unwrap();
+    let plain = write(d.path(), "plain.toml", SMALL);
+    let o = cli(&["run", &plain, "--cache", cache, "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let with = write(
+        d.path(),
+        "with.toml",
+        &small_with_defaults("[defaults.compress]\nstress = 1.0e5"),
+    );
+    let o = cli(&["status", &with, "--cache", cache, "--quiet"]);
+    assert!(o.status.success(), "every stage cached: {}", stdout(&o));
+    let over = write(
+        d.path(),
+        "over.toml",
+        &small_with_defaults("[defaults.compress]\nstress = 5.0e4").replace(
+            "name = \"compress\"\n",
+            "name = \"compress\"\n[stage.params]\nstress = 1.0e5\n",
+        ),
+    );
+    let o = cli(&["status", &over, "--cache", cache, "--quiet"]);
+    assert!(
+        o.status.success(),
+        "the stage's own stress wins: {}",
+        stdout(&o)
+    );
+    let other = write(
+        d.path(),
+        "other.toml",
+        &small_with_defaults("[defaults.compress]\nstress = 5.0e4"),
+    );
+    let o = cli(&["status", &other, "--cache", cache, "--quiet"]);
+    assert!(!o.status.success(), "another default is another run");
+    assert!(stdout(&o).contains("stress"), "{}", stdout(&o));
+}
+
 #[test]
 fn unknown_key_or_stage_in_set_is_named() {
     let d = tempfile::tempdir().unwrap();

@@ -52,6 +52,7 @@ const PIPELINES: &[&str] = &[
     "pore_growth",
     "fabric",
     "oedometer_hydrate",
+    "oedometer_thesis",
 ];
 
 fn digests() -> Vec<String> {

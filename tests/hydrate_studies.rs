@@ -219,3 +219,62 @@ fn the_cluster_plan_follows_the_branches() {
         "one job per stage, the trunk once"
     );
 }
+
+fn oedometer_thesis() -> std::path::PathBuf {
+    root().join("pipeline/oedometer_thesis.toml")
+}
+
+#[test]
+fn the_thesis_protocol_grows_early_hydrate_at_1_kpa_and_reruns_identically() {
+    let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let all = run(&oedometer_thesis(), a.path(), Some(2), &[], None);
+    let parent = |label: &str| {
+        load(a.path(), id(&all, label))
+            .provenance
+            .parent
+            .expect("has a parent")
+    };
+    // The nuclei go into the sample settled at 1 kPa, before any load step;
+    // both hydrate branches start there, the reference from the sample
+    // without nuclei.
+    assert_eq!(parent("settle"), id(&all, "prepare"));
+    assert_eq!(parent("nucleate"), id(&all, "settle"));
+    assert_eq!(parent("early_grow_1"), id(&all, "nucleate"));
+    assert_eq!(parent("late_load_1"), id(&all, "nucleate"));
+    assert_eq!(parent("reference_load_1"), id(&all, "settle"));
+    assert_eq!(parent("late_grow_1"), id(&all, "late_load_5"));
+    // The early hydrate grew at the settle's 1 kPa: the platen's servo
+    // target is still 1 kPa at the end of early growth.
+    let grown = load(a.path(), id(&all, "early_grow_4"));
+    let targets: Vec<f64> = grown
+        .scene
+        .fixes
+        .iter()
+        .filter_map(|f| match f {
+            clathrate::model::Fix::Servo(s) => Some(s.servo.target_stress),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(targets, vec![1.0e3], "servo targets after early growth");
+    // Same hydrate amount at the end of both branches.
+    let early = hydrate_area(&load(a.path(), id(&all, "early_load_5")));
+    let late = hydrate_area(&load(a.path(), id(&all, "late_relax")));
+    assert!(
+        early > 0.0 && (early - late).abs() < 0.01 * early,
+        "{early} vs {late}"
+    );
+    assert_eq!(
+        hydrate_area(&load(a.path(), id(&all, "reference_load_5"))),
+        0.0
+    );
+    // Byte-identical on one thread.
+    let one = run(&oedometer_thesis(), b.path(), Some(1), &[], None);
+    assert_eq!(all, one);
+    let files = |d: &std::path::Path| {
+        tree(&d.join("checkpoints"))
+            .into_iter()
+            .chain(tree(&d.join("telemetry")))
+            .collect::<Vec<_>>()
+    };
+    assert!(files(a.path()) == files(b.path()));
+}

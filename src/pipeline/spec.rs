@@ -22,6 +22,13 @@
 //! A stage's input is the stage before it unless `after` names an earlier
 //! stage: a pipeline is then a tree whose branches share their common
 //! stages through the cache (the oedometer's early and late growth).
+//!
+//! Parameters that every stage of a kind shares go once into a
+//! `[defaults.<kind>]` table (`[defaults.grow]`, `[defaults.compress]`):
+//! each stage of that kind starts from it (and from its own `smoke` or
+//! `full` sub-table, `[defaults.grow.smoke]`), then its own `params`, then
+//! its scale table, then the `--set`s. What a stage runs with is the merged
+//! table, so a default changes the stage's cache key like any parameter.
 
 use crate::error::bad_input;
 use crate::registry::StageParams;
@@ -50,6 +57,9 @@ struct RawPipeline {
     name: String,
     #[serde(default)]
     description: String,
+    /// Parameters shared by every stage of a kind, by kind.
+    #[serde(default)]
+    defaults: toml::Table,
     #[serde(rename = "stage")]
     stages: Vec<RawStage>,
 }
@@ -243,10 +253,22 @@ impl PipelineSpec {
                 );
             }
         }
+        for (kind, table) in &raw.defaults {
+            if !crate::registry::STAGE_KINDS.contains(&kind.as_str()) {
+                bail!(
+                    "{shown}: [defaults.{kind}] names no stage kind (known: {})",
+                    crate::registry::STAGE_KINDS.join(", ")
+                );
+            }
+            if !table.is_table() {
+                bail!("{shown}: `defaults.{kind}` must be a table ([defaults.{kind}])");
+            }
+        }
         let file = PipelineText {
             text: &text,
             shown: &shown,
             stages: &raw.stages,
+            defaults: &raw.defaults,
         };
         let mut stages = Vec::new();
         for index in 0..raw.stages.len() {
@@ -276,6 +298,30 @@ struct PipelineText<'a> {
     text: &'a str,
     shown: &'a str,
     stages: &'a [RawStage],
+    defaults: &'a toml::Table,
+}
+
+impl PipelineText<'_> {
+    /// Stage `index`'s params over the `[defaults.<kind>]` of its kind
+    /// (with that table's own `smoke` or `full` sub-table for `scale`
+    /// merged over it).
+    fn base(&self, index: usize, kind: &str, scale: Scale) -> toml::Table {
+        let mut table = match self.defaults.get(kind) {
+            Some(toml::Value::Table(d)) => d.clone(),
+            _ => toml::Table::new(),
+        };
+        let smoke = table.remove("smoke");
+        let full = table.remove("full");
+        let scaled = match scale {
+            Scale::Smoke => smoke,
+            Scale::Full => full,
+        };
+        if let Some(toml::Value::Table(t)) = scaled {
+            merge(&mut table, &t);
+        }
+        merge(&mut table, &self.stages[index].params);
+        table
+    }
 }
 
 /// `:LINE` when known.
@@ -331,7 +377,7 @@ impl PipelineText<'_> {
     ) -> Result<StageParams> {
         let (text, shown) = (self.text, self.shown);
         let s = &self.stages[index];
-        let mut table = s.params.clone();
+        let mut table = self.base(index, kind, scale);
         merge(
             &mut table,
             match scale {
@@ -342,10 +388,18 @@ impl PipelineText<'_> {
         let from_file = StageParams::parse(kind, table.clone()).map_err(|e| {
             let msg = e.to_string();
             let tb = error_table(&msg);
-            let line =
-                unknown_field(&msg).and_then(|k| locate_key_in(text, index, tb.as_deref(), &k));
+            let field = unknown_field(&msg);
+            let line = field
+                .as_deref()
+                .and_then(|k| locate_key_in(text, index, tb.as_deref(), k));
+            let from_defaults = match (line, field, self.defaults.get(kind)) {
+                (None, Some(k), Some(toml::Value::Table(d))) if d.contains_key(&k) => {
+                    format!(" (the key is in [defaults.{kind}])")
+                }
+                _ => String::new(),
+            };
             anyhow!(
-                "{shown}{}: stage `{}`: {}",
+                "{shown}{}: stage `{}`: {}{from_defaults}",
                 at_line(line),
                 s.name,
                 msg.trim()
@@ -387,7 +441,7 @@ impl PipelineText<'_> {
             if other == scale {
                 continue;
             }
-            let mut t = s.params.clone();
+            let mut t = self.base(index, kind, other);
             merge(
                 &mut t,
                 if other == Scale::Smoke {
