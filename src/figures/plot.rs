@@ -80,6 +80,9 @@ pub struct Panel {
     pub notes: Vec<(f64, f64, String)>,
     /// Draw the y axis downwards (depth plots).
     pub flip_y: bool,
+    /// A categorical x axis: these names at these positions, no other x
+    /// tick labels (empty: numeric ticks).
+    pub x_ticks: Vec<(f64, String)>,
 }
 
 impl Panel {
@@ -155,10 +158,28 @@ where
     YC: Ranged<ValueType = f64> + ValueFormatter<f64>,
 {
     let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("drawing: {e:?}");
+    // A categorical axis labels only its own positions (ticks every half
+    // unit land on them: they are whole numbers).
+    let categorical = |v: &f64| {
+        p.x_ticks
+            .iter()
+            .find(|(x, _)| (x - v).abs() < 1e-6)
+            .map_or(String::new(), |(_, name)| name.clone())
+    };
+    let x_format: &dyn Fn(&f64) -> String = if p.x_ticks.is_empty() {
+        &|v| tidy(*v)
+    } else {
+        &categorical
+    };
+    let x_labels = if p.x_ticks.is_empty() {
+        8
+    } else {
+        2 * (p.x_range.1 - p.x_range.0).ceil() as usize + 1
+    };
     chart
         .configure_mesh()
-        .x_labels(8)
-        .x_label_formatter(&|v| tidy(*v))
+        .x_labels(x_labels)
+        .x_label_formatter(x_format)
         .y_label_formatter(&|v| tidy(*v))
         .x_desc(&p.x_label)
         .y_desc(&p.y_label)
