@@ -11,7 +11,11 @@ fn main() -> anyhow::Result<()> {
     let names = ["left", "right", "bottom", "top"];
     println!("wall,role,contacts,force_N_per_m,stress_Pa");
     for (w, name) in names.iter().enumerate() {
-        let length = if w < 2 { s.walls.height() } else { s.walls.width() };
+        let length = if w < 2 {
+            s.walls.height()
+        } else {
+            s.walls.width()
+        };
         for role in [Role::Sediment, Role::Hydrate] {
             let (n, f) = s
                 .contacts
