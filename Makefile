@@ -24,8 +24,8 @@ figures: build
 	$(BIN) figures --scale $(SCALE) $(if $(THREADS),--threads $(THREADS)) --jobs $(JOBS) --out $(OUT) --cache data/cache
 
 # The sweeps that do not fit the full-scale budget of `make figures`: the
-# oedometer claims over three seeds (p1-seeds) and at hydrate disks of
-# r_min/5, /15 and /30 (p1-resolution: hours; an interrupted run continues
+# oedometer claims over five seeds (p1-seeds) and at hydrate disks of
+# r_min/5, /10 and /15 (p1-resolution: hours; an interrupted run continues
 # from its in-stage snapshots), and the fabric sweep of plate lengths
 # 1..5 x three stresses x three seeds (p3-f8-sweep).
 figures-sweep: build

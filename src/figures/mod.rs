@@ -275,7 +275,7 @@ pub const FIGURES: &[Figure] = &[
     },
     Figure {
         id: "p1-f6",
-        caption: "Virtual oedometer after late hydrate growth: grains, hydrate, contact forces (pipeline oedometer_hydrate)",
+        caption: "Virtual oedometer after late hydrate growth: grains, hydrate, contact forces (pipeline oedometer_thesis)",
         make: oedometer_hydrate::sample,
     },
     Figure {
@@ -295,12 +295,12 @@ pub const FIGURES: &[Figure] = &[
     },
     Figure {
         id: "p1-seeds",
-        caption: "The oedometer claims over packing and growth seeds 1..3: mean, sd, 95 % interval (make figures-sweep)",
+        caption: "The oedometer claims over packing and growth seeds 1..5: per seed and mean with 95 % interval (make figures-sweep)",
         make: oedometer_hydrate::seeds,
     },
     Figure {
         id: "p1-resolution",
-        caption: "The oedometer claims at hydrate disks of r_min/5, /15 and /30 (mass scale (d/5)^3), one seed (make figures-sweep)",
+        caption: "The oedometer claims at hydrate disks of r_min/5, /10 and /15 (mass scale max(1, (d/7.5)^3)), one seed (make figures-sweep)",
         make: oedometer_hydrate::resolution,
     },
     Figure {

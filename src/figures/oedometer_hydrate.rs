@@ -1,5 +1,5 @@
 //! Early and late hydrate growth in the virtual oedometer (thesis p1
-//! §2.2.2, pipeline `oedometer_hydrate.toml`): p1-f6 (the sample after
+//! §2.2.2, pipeline `oedometer_thesis.toml`): p1-f6 (the sample after
 //! late growth), p1-f7 (void ratio vs vertical stress), p1-f8 (deviatoric
 //! vs mean stress), p1-principal (the major principal stress direction
 //! along both paths), each with the thesis' claims measured in its CSV.
@@ -11,14 +11,14 @@
 //! sediment's, e = (box − grains) / grains: hydrate fills pore space.
 //!
 //! Where the thesis ran one sample, `make figures-sweep` (`p1-seeds`)
-//! runs the packing and growth seeds 1 … 3 and reports each claim's mean
-//! and spread.
+//! runs the packing and growth seeds 1 … 5 and reports each claim's mean
+//! and spread, and tests each claim on a paired number (`p1-seeds-claims.csv`).
 
 use super::plot::{line_figure, write_csv, write_table, Panel, Series};
 use super::scene_plot::{box_bounds, disks_of, force_segments_where, scene_figure, ScenePlot};
 use super::shells::HYDRATE;
 use super::FigureContext;
-use crate::analysis::statistics::{mean_sd, moving_average, t_quantile};
+use crate::analysis::statistics::{mean_ci95, mean_sd, moving_average, t_quantile};
 use crate::analysis::stress::contact_stress;
 use crate::model::{Role, Scene};
 use crate::pipeline::{PipelineSpec, StageResult};
@@ -28,7 +28,7 @@ use anyhow::{Context, Result};
 use plotters::style::RGBColor;
 use std::f64::consts::PI;
 
-const PIPELINE: &str = "oedometer_hydrate.toml";
+const PIPELINE: &str = "oedometer_thesis.toml";
 const SMOOTH: usize = 25;
 const EARLY: RGBColor = RGBColor(200, 60, 30);
 const LATE: RGBColor = RGBColor(30, 80, 180);
@@ -45,7 +45,7 @@ impl Branch {
     const ALL: [Branch; 3] = [Branch::Early, Branch::Late, Branch::Reference];
     fn name(self) -> &'static str {
         match self {
-            Branch::Early => "early (grow at 10 kPa, then load)",
+            Branch::Early => "early (grow at 1 kPa, then load)",
             Branch::Late => "late (load, then grow at 160 kPa)",
             Branch::Reference => "reference (load, no hydrate)",
         }
@@ -60,9 +60,9 @@ impl Branch {
     /// The stage labels of the branch from the settled sample on.
     fn labels(self, spec: &PipelineSpec) -> Vec<String> {
         let last = match self {
-            Branch::Early => "early_load_4",
+            Branch::Early => "early_load_5",
             Branch::Late => "late_relax",
-            Branch::Reference => "reference_load_4",
+            Branch::Reference => "reference_load_5",
         };
         let mut at = spec.stages.iter().position(|s| s.label == last);
         let mut out = Vec::new();
@@ -265,11 +265,11 @@ struct Claims {
     /// Void ratio rise during early growth and during late growth.
     de_early_growth: f64,
     de_late_growth: f64,
-    /// Void-ratio change in the first load step (10 → 20 kPa), early
+    /// Void-ratio change in the first load step (1 → 10 kPa), early
     /// branch and reference (the collapse).
     de_first_load_early: f64,
     de_first_load_reference: f64,
-    /// Void-ratio change over the whole loading 10 → 160 kPa.
+    /// Void-ratio change over the whole loading 1 → 160 kPa.
     de_loading_early: f64,
     de_loading_reference: f64,
     /// Final void ratios.
@@ -299,21 +299,21 @@ fn claims(paths: &[Path]) -> Claims {
     let (e, l, r) = (&paths[0], &paths[1], &paths[2]);
     Claims {
         de_early_growth: st(e, "early_relax").walls.e - st(e, "nucleate").walls.e,
-        de_late_growth: st(l, "late_relax").walls.e - st(l, "late_load_4").walls.e,
+        de_late_growth: st(l, "late_relax").walls.e - st(l, "late_load_5").walls.e,
         de_first_load_early: st(e, "early_load_1").walls.e - st(e, "early_relax").walls.e,
         de_first_load_reference: st(r, "reference_load_1").walls.e - st(r, "settle").walls.e,
-        de_loading_early: st(e, "early_load_4").walls.e - st(e, "early_relax").walls.e,
-        de_loading_reference: st(r, "reference_load_4").walls.e - st(r, "settle").walls.e,
-        e_final_early: st(e, "early_load_4").walls.e,
+        de_loading_early: st(e, "early_load_5").walls.e - st(e, "early_relax").walls.e,
+        de_loading_reference: st(r, "reference_load_5").walls.e - st(r, "settle").walls.e,
+        e_final_early: st(e, "early_load_5").walls.e,
         e_final_late: st(l, "late_relax").walls.e,
-        e_final_reference: st(r, "reference_load_4").walls.e,
-        q_final_reference: st(r, "reference_load_4").walls.q(),
-        q_final_early: st(e, "early_load_4").walls.q(),
-        q_late_before_growth: st(l, "late_load_4").walls.q(),
+        e_final_reference: st(r, "reference_load_5").walls.e,
+        q_final_reference: st(r, "reference_load_5").walls.q(),
+        q_final_early: st(e, "early_load_5").walls.q(),
+        q_late_before_growth: st(l, "late_load_5").walls.q(),
         q_late_after_growth: st(l, "late_relax").walls.q(),
-        angle_final_early: st(e, "early_load_4").angle_from_vertical,
+        angle_final_early: st(e, "early_load_5").angle_from_vertical,
         angle_final_late: st(l, "late_relax").angle_from_vertical,
-        angle_final_reference: st(r, "reference_load_4").angle_from_vertical,
+        angle_final_reference: st(r, "reference_load_5").angle_from_vertical,
     }
 }
 
@@ -323,7 +323,7 @@ impl Claims {
         vec![
             (
                 "growth raises the void ratio",
-                "Δe during early growth (10 kPa)",
+                "Δe during early growth (1 kPa)",
                 self.de_early_growth,
             ),
             (
@@ -333,22 +333,22 @@ impl Claims {
             ),
             (
                 "early growth: consolidation starts with a collapse",
-                "Δe of the first load step 10→20 kPa, early",
+                "Δe of the first load step 1→10 kPa, early",
                 self.de_first_load_early,
             ),
             (
                 "early growth: consolidation starts with a collapse",
-                "Δe of the first load step 10→20 kPa, reference",
+                "Δe of the first load step 1→10 kPa, reference",
                 self.de_first_load_reference,
             ),
             (
                 "early growth: consolidation starts with a collapse",
-                "Δe of the loading 10→160 kPa, early",
+                "Δe of the loading 1→160 kPa, early",
                 self.de_loading_early,
             ),
             (
                 "early growth: consolidation starts with a collapse",
-                "Δe of the loading 10→160 kPa, reference",
+                "Δe of the loading 1→160 kPa, reference",
                 self.de_loading_reference,
             ),
             (
@@ -685,10 +685,10 @@ pub fn principal_direction(ctx: &FigureContext, id: &str) -> Result<()> {
     write_claims(ctx, id, &c)
 }
 
-pub const SEEDS: [u64; 3] = [1, 2, 3];
+pub const SEEDS: [u64; 5] = [1, 2, 3, 4, 5];
 
 /// p1-seeds (`make figures-sweep`): every claim over packing and growth
-/// seeds 1 … 3 — mean, standard deviation, 95 % interval of the mean.
+/// seeds 1 … 5 — mean, standard deviation, 95 % interval of the mean.
 pub fn seeds(ctx: &FigureContext, id: &str) -> Result<()> {
     let spec = PipelineSpec::load(&ctx.pipelines.join(PIPELINE), ctx.scale, &[])?;
     let grows: Vec<String> = spec
@@ -732,37 +732,193 @@ pub fn seeds(ctx: &FigureContext, id: &str) -> Result<()> {
     header.extend(["mean", "sd", "mean_lo95", "mean_hi95"].map(String::from));
     let h: Vec<&str> = header.iter().map(String::as_str).collect();
     write_table(&ctx.out, id, &h, &rows)?;
+    write_verdicts(ctx, id, &spec, &all)?;
     line_figure(&ctx.out, id, &seed_panels(&all))
 }
 
-/// p1-resolution's hydrate sizes: r_max = r_min / d of the grains, each
-/// with the mass scale (d/5)³ that keeps the hydrate's critical time step
-/// that of d = 5 (`grow.mass_scale`; README, Resolution benchmark). d = 5
-/// is the study as `make figures` runs it (no overrides, shared cache).
-pub const RESOLUTIONS: [f64; 3] = [5.0, 15.0, 30.0];
+/// "Nearly the same point" (p1 §2.2.2) read as final void ratios within
+/// this of each other.
+pub const SAME_POINT: f64 = 0.01;
+
+/// One thesis claim as a test on a per-seed number: the claim holds where
+/// the number's 95 % interval lies wholly on the claimed side (above
+/// `above`, below `below`, or inside ±`within`), does not hold where it
+/// lies wholly on the other, and is not resolved at n otherwise.
+struct Verdict {
+    claim: &'static str,
+    quantity: &'static str,
+    value: fn(&Claims) -> f64,
+    test: Side,
+}
+
+#[derive(Clone, Copy)]
+enum Side {
+    Above(f64),
+    Below(f64),
+    Within(f64),
+}
+
+impl Side {
+    fn verdict(self, lo: f64, hi: f64, n: usize) -> String {
+        let (holds, fails) = match self {
+            Side::Above(x) => (lo > x, hi < x),
+            Side::Below(x) => (hi < x, lo > x),
+            Side::Within(x) => (lo > -x && hi < x, lo > x || hi < -x),
+        };
+        if holds {
+            "holds".into()
+        } else if fails {
+            "does not hold".into()
+        } else {
+            format!("not resolved at n = {n}")
+        }
+    }
+    fn text(self) -> String {
+        match self {
+            Side::Above(x) => format!("> {x}"),
+            Side::Below(x) => format!("< {x}"),
+            Side::Within(x) => format!("within ±{x}"),
+        }
+    }
+}
+
+const VERDICTS: [Verdict; 8] = [
+    Verdict {
+        claim: "\"Growing gas hydrate extends the pore space and lets the void ratio rise\" (p1 §2.2.2)",
+        quantity: "Δe during early growth (1 kPa)",
+        value: |c| c.de_early_growth,
+        test: Side::Above(0.0),
+    },
+    Verdict {
+        claim: "\"Growing gas hydrate extends the pore space and lets the void ratio rise\" (p1 §2.2.2)",
+        quantity: "Δe during late growth (160 kPa)",
+        value: |c| c.de_late_growth,
+        test: Side::Above(0.0),
+    },
+    Verdict {
+        claim: "\"Without much vertical stress the rise of void ratio is much higher\" (p1 §2.2.2)",
+        quantity: "paired Δe early growth − Δe late growth",
+        value: |c| c.de_early_growth - c.de_late_growth,
+        test: Side::Above(0.0),
+    },
+    Verdict {
+        claim: "\"the consolidation starts with a collapse\" (p1 §2.2.2, fig. 7 to point c)",
+        quantity: "paired Δe of the first load step 1→10 kPa, early − reference",
+        value: |c| c.de_first_load_early - c.de_first_load_reference,
+        test: Side::Below(0.0),
+    },
+    Verdict {
+        claim: "\"graphs of the two experiments end nearly at the same point\" (p1 §2.2.2; nearly: within 0.01)",
+        quantity: "paired final e, early − late",
+        value: |c| c.e_final_early - c.e_final_late,
+        test: Side::Within(SAME_POINT),
+    },
+    Verdict {
+        claim: "\"deviatoric stress which is generated by the consolidation ... is reversed by the growth of gas hydrate\" (p1 §2.2.2, fig. 8)",
+        quantity: "paired σv − σh after − before late growth (Pa)",
+        value: |c| c.q_late_after_growth - c.q_late_before_growth,
+        test: Side::Below(0.0),
+    },
+    Verdict {
+        claim: "\"In the case of the early growing gas hydrate deviatoric strain can not build up\" (p1 §2.2.2, fig. 8)",
+        quantity: "paired σv − σh at 160 kPa, early − reference (Pa)",
+        value: |c| c.q_final_early - c.q_final_reference,
+        test: Side::Below(0.0),
+    },
+    Verdict {
+        claim: "\"The main difference between early and late growth lies in the final orientation of the main principal stress direction\" (thesis summary)",
+        quantity: "paired |tilt| from vertical, late − early (°)",
+        value: |c| c.angle_final_late.abs() - c.angle_final_early.abs(),
+        test: Side::Above(0.0),
+    },
+];
+
+/// The hydrate resolution a study ran at, for its claims table: the
+/// first grow stage's maximum radius against the grains' smallest.
+fn resolution_text(spec: &PipelineSpec) -> String {
+    let r_min = super::prepared_r_min(spec);
+    let grow = spec.stages.iter().find_map(|s| match &s.params {
+        crate::registry::StageParams::Grow(g) => Some(g),
+        _ => None,
+    });
+    match (
+        r_min,
+        grow.and_then(|g| g.max_radius.map(|r| (r, g.mass_scale))),
+    ) {
+        (Some(r_min), Some((r, m))) => format!("r_max = r_min/{:.3}, mass scale {m}", r_min / r),
+        _ => "r_max from split_ratio".into(),
+    }
+}
+
+/// `<id>-claims.csv`: each thesis claim, the paired number testing it per
+/// seed, its mean and 95 % interval, the verdict and the resolution.
+fn write_verdicts(
+    ctx: &FigureContext,
+    id: &str,
+    spec: &PipelineSpec,
+    all: &[Claims],
+) -> Result<()> {
+    let resolution = resolution_text(spec);
+    let rows: Vec<Vec<String>> = VERDICTS
+        .iter()
+        .map(|v| {
+            let x: Vec<f64> = all.iter().map(v.value).collect();
+            let (m, half) = mean_ci95(&x);
+            let mut r = vec![v.claim.to_string(), v.quantity.to_string(), v.test.text()];
+            r.extend(x.iter().map(|y| format!("{y:.4e}")));
+            r.extend([
+                format!("{m:.4e}"),
+                format!("{:.4e}", m - half),
+                format!("{:.4e}", m + half),
+                v.test.verdict(m - half, m + half, x.len()),
+                resolution.clone(),
+            ]);
+            r
+        })
+        .collect();
+    let mut header = vec![
+        "thesis claim".to_string(),
+        "tested by".to_string(),
+        "claimed".to_string(),
+    ];
+    header.extend(SEEDS.iter().map(|s| format!("seed {s}")));
+    header.extend(["mean", "mean_lo95", "mean_hi95", "verdict", "resolution"].map(String::from));
+    let h: Vec<&str> = header.iter().map(String::as_str).collect();
+    write_table(&ctx.out, &format!("{id}-claims"), &h, &rows)
+}
+
+/// p1-resolution's hydrate sizes: r_max = r_min / d of the grains.
+/// d = 15 is the study as `make figures` runs it (its overrides are the
+/// file's own values, so it shares the cache).
+pub const RESOLUTIONS: [f64; 3] = [5.0, 10.0, 15.0];
+
+/// The mass scale at r_max = r_min / d: (d / 7.5)³, at least 1 — the
+/// file's 8 at d = 15, where perf-pareto-growth found M = 27 and 8 to
+/// differ by +0.0017 ± 0.0010 in the void-ratio rise (README, Growth at
+/// resolution), and the hydrate's own density from d = 7.5 down.
+fn resolution_mass_scale(d: f64) -> f64 {
+    (d / 7.5).powi(3).max(1.0)
+}
 
 /// The overrides of one resolution: every grow stage's maximum radius and
 /// mass scale.
 fn resolution_sets(spec: &PipelineSpec, d: f64) -> Vec<String> {
-    if d == 5.0 {
-        return Vec::new();
-    }
     let r_min = super::prepared_r_min(spec).expect("the study prepares its sample");
-    let mass = (d / 5.0).powi(3);
+    let mass = resolution_mass_scale(d);
     spec.stages
         .iter()
         .filter(|s| s.params.kind() == "grow")
         .flat_map(|s| {
             [
                 format!("{}.max_radius={:e}", s.label, r_min / d),
-                format!("{}.mass_scale={mass}", s.label),
+                format!("{}.mass_scale={mass:e}", s.label),
             ]
         })
         .collect()
 }
 
 /// p1-resolution (`make figures-sweep`): every claim of the study (one
-/// seed) at hydrate disks of r_min/5, /15 and /30 — does a claim's number
+/// seed) at hydrate disks of r_min/5, /10 and /15 — does a claim's number
 /// settle as the hydrate is resolved? CSV: claim, quantity, value per
 /// resolution.
 pub fn resolution(ctx: &FigureContext, id: &str) -> Result<()> {
@@ -814,14 +970,14 @@ fn resolution_panels(all: &[Claims]) -> Vec<Panel> {
         y_label: "Δe (–)".into(),
         x_range,
         series: [
-            both("early, at 10 kPa", &|c| c.de_early_growth, EARLY),
+            both("early, at 1 kPa", &|c| c.de_early_growth, EARLY),
             both("late, at 160 kPa", &|c| c.de_late_growth, LATE),
         ]
         .concat(),
         ..Panel::default()
     };
     let mut b = Panel {
-        title: "(b) first load step 10 → 20 kPa (a collapse: early below reference)".into(),
+        title: "(b) first load step 1 → 10 kPa (a collapse: early below reference)".into(),
         x_label: x_label.into(),
         y_label: "Δe of the step (–)".into(),
         x_range,
@@ -858,84 +1014,160 @@ fn resolution_panels(all: &[Claims]) -> Vec<Panel> {
     vec![a, b, c]
 }
 
-/// p1-seeds drawn: per seed, (a) the void-ratio rise of each growth,
-/// (b) σv − σh at 160 kPa, (c) the final tilt of the major principal
-/// stress.
+/// One claim's number over the seeds as markers on a categorical seed
+/// axis (x = seed, nudged by `dx` so series sharing a seed stay apart),
+/// and at x = n + 1 its mean with the 95 % Student interval as a bar
+/// (unnamed, so the legend holds one entry per quantity).
+fn seed_series(name: &str, v: &[f64], colour: RGBColor, dx: f64) -> Vec<Series> {
+    let (m, half) = mean_ci95(v);
+    let at = (v.len() + 1) as f64 + dx;
+    vec![
+        Series::markers(
+            name,
+            v.iter()
+                .enumerate()
+                .map(|(k, &y)| ((k + 1) as f64 + dx, y))
+                .collect(),
+            colour,
+        ),
+        Series::markers("", vec![(at, m)], colour),
+        Series::line("", vec![(at, m - half), (at, m + half)], colour),
+    ]
+}
+
+/// The seed axis: "1" … "n", then "mean ± 95 %".
+fn seed_ticks(n: usize) -> Vec<(f64, String)> {
+    let mut t: Vec<(f64, String)> = (1..=n).map(|s| (s as f64, s.to_string())).collect();
+    t.push(((n + 1) as f64, "mean ± 95 %".into()));
+    t
+}
+
+/// p1-seeds drawn: per seed and as mean ± 95 %, (a) the void-ratio rise
+/// of each growth, (b) the first load step early and reference (the
+/// collapse), (c) the final void ratios (the common end point), (d)
+/// σv − σh at 160 kPa, (e) the final tilt of the major principal stress.
 fn seed_panels(all: &[Claims]) -> Vec<Panel> {
-    let per_seed = |f: &dyn Fn(&Claims) -> f64| -> Vec<(f64, f64)> {
-        SEEDS
-            .iter()
-            .zip(all)
-            .map(|(&s, c)| (s as f64, f(c)))
-            .collect()
+    let of = |f: &dyn Fn(&Claims) -> f64| -> Vec<f64> { all.iter().map(f).collect() };
+    let n = all.len();
+    let panel = |title: &str, y_label: &str, series: Vec<Vec<Series>>| {
+        let mut p = Panel {
+            title: title.into(),
+            x_label: "seed (packing and growth)".into(),
+            y_label: y_label.into(),
+            x_range: (0.5, n as f64 + 1.5),
+            x_ticks: seed_ticks(n),
+            series: series.into_iter().flatten().collect(),
+            ..Panel::default()
+        };
+        // Headroom above the data for the legend.
+        p.fit_y(0.1);
+        p.y_range.1 += 0.45 * (p.y_range.1 - p.y_range.0);
+        p
     };
-    let x_range = (0.5, SEEDS.len() as f64 + 0.5);
-    let mut a = Panel {
-        title: "(a) void-ratio rise by growth".into(),
-        x_label: "seed (packing and growth)".into(),
-        y_label: "Δe (–)".into(),
-        x_range,
-        series: vec![
-            Series::markers("early, at 10 kPa", per_seed(&|c| c.de_early_growth), EARLY),
-            Series::markers("late, at 160 kPa", per_seed(&|c| c.de_late_growth), LATE),
+    let a = panel(
+        "(a) void-ratio rise by growth",
+        "Δe (–)",
+        vec![
+            seed_series("early, at 1 kPa", &of(&|c| c.de_early_growth), EARLY, -0.1),
+            seed_series("late, at 160 kPa", &of(&|c| c.de_late_growth), LATE, 0.1),
         ],
-        ..Panel::default()
-    };
-    let mut b = Panel {
-        title: "(b) deviatoric stress at 160 kPa".into(),
-        x_label: "seed (packing and growth)".into(),
-        y_label: "σv − σh (kPa, walls)".into(),
-        x_range,
-        series: vec![
-            Series::markers(
+    );
+    let b = panel(
+        "(b) first load step 1 → 10 kPa (a collapse: early below reference)",
+        "Δe (–)",
+        vec![
+            seed_series("early", &of(&|c| c.de_first_load_early), EARLY, -0.1),
+            seed_series(
                 "reference",
-                per_seed(&|c| c.q_final_reference / 1e3),
+                &of(&|c| c.de_first_load_reference),
                 REFERENCE,
+                0.1,
             ),
-            Series::markers(
+        ],
+    );
+    let c = panel(
+        "(c) final void ratio at 160 kPa (the common end point)",
+        "e (–)",
+        vec![
+            seed_series("early", &of(&|c| c.e_final_early), EARLY, -0.15),
+            seed_series("late", &of(&|c| c.e_final_late), LATE, 0.0),
+            seed_series("reference", &of(&|c| c.e_final_reference), REFERENCE, 0.15),
+        ],
+    );
+    let d = panel(
+        "(d) deviatoric stress at 160 kPa",
+        "σv − σh (kPa, walls)",
+        vec![
+            seed_series(
+                "reference",
+                &of(&|c| c.q_final_reference / 1e3),
+                REFERENCE,
+                -0.21,
+            ),
+            seed_series(
                 "early, after loading",
-                per_seed(&|c| c.q_final_early / 1e3),
+                &of(&|c| c.q_final_early / 1e3),
                 EARLY,
+                -0.07,
             ),
-            Series::markers(
+            seed_series(
                 "late, before growth",
-                per_seed(&|c| c.q_late_before_growth / 1e3),
+                &of(&|c| c.q_late_before_growth / 1e3),
                 RGBColor(120, 160, 230),
+                0.07,
             ),
-            Series::markers(
+            seed_series(
                 "late, after growth",
-                per_seed(&|c| c.q_late_after_growth / 1e3),
+                &of(&|c| c.q_late_after_growth / 1e3),
                 LATE,
+                0.21,
             ),
         ],
-        ..Panel::default()
-    };
-    let c = Panel {
-        title: "(c) final tilt of the major principal stress (contacts)".into(),
-        x_label: "seed (packing and growth)".into(),
-        y_label: "tilt from vertical (°)".into(),
-        x_range,
-        y_range: (0.0, 95.0),
-        series: vec![
-            Series::markers("early", per_seed(&|c| c.angle_final_early.abs()), EARLY),
-            Series::markers("late", per_seed(&|c| c.angle_final_late.abs()), LATE),
-            Series::markers(
+    );
+    let e = panel(
+        "(e) final tilt of the major principal stress (contacts)",
+        "tilt from vertical (°)",
+        vec![
+            seed_series("early", &of(&|c| c.angle_final_early.abs()), EARLY, -0.15),
+            seed_series("late", &of(&|c| c.angle_final_late.abs()), LATE, 0.0),
+            seed_series(
                 "reference",
-                per_seed(&|c| c.angle_final_reference.abs()),
+                &of(&|c| c.angle_final_reference.abs()),
                 REFERENCE,
+                0.15,
             ),
         ],
-        ..Panel::default()
-    };
-    a.fit_y(0.15);
-    b.fit_y(0.15);
-    vec![a, b, c]
+    );
+    vec![a, b, c, d, e]
 }
 
 #[cfg(test)]
 mod tests {
-    use super::principal;
+    use super::{principal, Side};
     use nalgebra::Matrix2;
+
+    #[test]
+    fn a_claim_holds_only_where_its_whole_interval_does() {
+        assert_eq!(Side::Above(0.0).verdict(0.1, 0.3, 5), "holds");
+        assert_eq!(Side::Above(0.0).verdict(-0.3, -0.1, 5), "does not hold");
+        assert_eq!(
+            Side::Above(0.0).verdict(-0.1, 0.3, 5),
+            "not resolved at n = 5"
+        );
+        assert_eq!(Side::Below(0.0).verdict(-0.3, -0.1, 5), "holds");
+        assert_eq!(Side::Below(0.0).verdict(0.1, 0.3, 3), "does not hold");
+        assert_eq!(Side::Within(0.01).verdict(-0.005, 0.009, 5), "holds");
+        assert_eq!(Side::Within(0.01).verdict(0.011, 0.02, 5), "does not hold");
+        assert_eq!(
+            Side::Within(0.01).verdict(0.005, 0.02, 5),
+            "not resolved at n = 5"
+        );
+        // A NaN interval (one seed) resolves nothing.
+        assert_eq!(
+            Side::Above(0.0).verdict(f64::NAN, f64::NAN, 1),
+            "not resolved at n = 1"
+        );
+    }
 
     #[test]
     fn principal_direction_from_vertical() {
