@@ -258,7 +258,7 @@ fn the_thesis_protocol_grows_early_hydrate_at_1_kpa_and_reruns_identically() {
     assert_eq!(targets, vec![1.0e3], "servo targets after early growth");
     // Same hydrate amount at the end of both branches.
     let early = hydrate_area(&load(a.path(), id(&all, "early_load_5")));
-    let late = hydrate_area(&load(a.path(), id(&all, "late_relax")));
+    let late = hydrate_area(&load(a.path(), id(&all, "late_grow_4")));
     assert!(
         early > 0.0 && (early - late).abs() < 0.01 * early,
         "{early} vs {late}"

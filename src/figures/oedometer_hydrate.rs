@@ -61,7 +61,7 @@ impl Branch {
     fn labels(self, spec: &PipelineSpec) -> Vec<String> {
         let last = match self {
             Branch::Early => "early_load_5",
-            Branch::Late => "late_relax",
+            Branch::Late => "late_grow_4",
             Branch::Reference => "reference_load_5",
         };
         let mut at = spec.stages.iter().position(|s| s.label == last);
@@ -299,20 +299,20 @@ fn claims(paths: &[Path]) -> Claims {
     let (e, l, r) = (&paths[0], &paths[1], &paths[2]);
     Claims {
         de_early_growth: st(e, "early_relax").walls.e - st(e, "nucleate").walls.e,
-        de_late_growth: st(l, "late_relax").walls.e - st(l, "late_load_5").walls.e,
+        de_late_growth: st(l, "late_grow_4").walls.e - st(l, "late_load_5").walls.e,
         de_first_load_early: st(e, "early_load_1").walls.e - st(e, "early_relax").walls.e,
         de_first_load_reference: st(r, "reference_load_1").walls.e - st(r, "settle").walls.e,
         de_loading_early: st(e, "early_load_5").walls.e - st(e, "early_relax").walls.e,
         de_loading_reference: st(r, "reference_load_5").walls.e - st(r, "settle").walls.e,
         e_final_early: st(e, "early_load_5").walls.e,
-        e_final_late: st(l, "late_relax").walls.e,
+        e_final_late: st(l, "late_grow_4").walls.e,
         e_final_reference: st(r, "reference_load_5").walls.e,
         q_final_reference: st(r, "reference_load_5").walls.q(),
         q_final_early: st(e, "early_load_5").walls.q(),
         q_late_before_growth: st(l, "late_load_5").walls.q(),
-        q_late_after_growth: st(l, "late_relax").walls.q(),
+        q_late_after_growth: st(l, "late_grow_4").walls.q(),
         angle_final_early: st(e, "early_load_5").angle_from_vertical,
-        angle_final_late: st(l, "late_relax").angle_from_vertical,
+        angle_final_late: st(l, "late_grow_4").angle_from_vertical,
         angle_final_reference: st(r, "reference_load_5").angle_from_vertical,
     }
 }
