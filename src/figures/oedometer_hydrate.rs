@@ -18,7 +18,7 @@ use super::plot::{line_figure, write_csv, write_table, Panel, Series};
 use super::scene_plot::{box_bounds, disks_of, force_segments_where, scene_figure, ScenePlot};
 use super::shells::HYDRATE;
 use super::FigureContext;
-use crate::analysis::statistics::{mean_ci95, mean_sd, moving_average, t_quantile};
+use crate::analysis::statistics::{mean_ci95, mean_sample_sd, moving_average};
 use crate::analysis::stress::contact_stress;
 use crate::model::{Role, Scene};
 use crate::pipeline::{PipelineSpec, StageResult};
@@ -710,13 +710,11 @@ pub fn seeds(ctx: &FigureContext, id: &str) -> Result<()> {
         .iter()
         .map(|m| paths_for(ctx, m).map(|p| claims(&p)))
         .collect::<Result<_>>()?;
-    let t = t_quantile(0.95, (all.len() - 1) as f64);
     let mut rows = Vec::new();
     for (k, (claim, q, _)) in all[0].rows().into_iter().enumerate() {
         let v: Vec<f64> = all.iter().map(|c| c.rows()[k].2).collect();
-        let (m, sd_pop) = mean_sd(&v);
-        let sd = sd_pop * (v.len() as f64 / (v.len() as f64 - 1.0)).sqrt();
-        let half = t * sd / (v.len() as f64).sqrt();
+        let (m, sd) = mean_sample_sd(&v);
+        let (_, half) = mean_ci95(&v);
         let mut r = vec![claim.to_string(), q.to_string()];
         r.extend(v.iter().map(|x| format!("{x:.4e}")));
         r.extend([
