@@ -581,6 +581,9 @@ pub fn stress_path(ctx: &FigureContext, id: &str) -> Result<()> {
         ..Panel::default()
     };
     panel.fit_y(0.08);
+    // Headroom above the paths for the legend (the loaded branches end
+    // in the top right corner).
+    panel.y_range.1 += 0.3 * (panel.y_range.1 - panel.y_range.0);
     line_figure(&ctx.out, id, &[panel])?;
     write_csv(&ctx.out, id, &CURVE_HEADER, &curve_rows(&ps))?;
     write_claims(ctx, id, &c)

@@ -301,6 +301,29 @@ struct PipelineText<'a> {
     defaults: &'a toml::Table,
 }
 
+impl PipelineText<'_> {
+    /// Stage `index`'s params over the `[defaults.<kind>]` of its kind
+    /// (with that table's own `smoke` or `full` sub-table for `scale`
+    /// merged over it).
+    fn base(&self, index: usize, kind: &str, scale: Scale) -> toml::Table {
+        let mut table = match self.defaults.get(kind) {
+            Some(toml::Value::Table(d)) => d.clone(),
+            _ => toml::Table::new(),
+        };
+        let smoke = table.remove("smoke");
+        let full = table.remove("full");
+        let scaled = match scale {
+            Scale::Smoke => smoke,
+            Scale::Full => full,
+        };
+        if let Some(toml::Value::Table(t)) = scaled {
+            merge(&mut table, &t);
+        }
+        merge(&mut table, &self.stages[index].params);
+        table
+    }
+}
+
 /// `:LINE` when known.
 fn at_line(line: Option<usize>) -> String {
     line.map(|l| format!(":{l}")).unwrap_or_default()
@@ -342,30 +365,6 @@ impl PipelineText<'_> {
         })
     }
 
-    /// Stage `index`'s parameter table at `scale`, before any `--set`:
-    /// the `[defaults.<kind>]` of its kind (with that table's own `smoke`
-    /// or `full` sub-table merged over it), then the stage's `params`, then
-    /// its own scale table.
-    fn table(&self, index: usize, kind: &str, scale: Scale) -> toml::Table {
-        let s = &self.stages[index];
-        let mut table = match self.defaults.get(kind) {
-            Some(toml::Value::Table(d)) => d.clone(),
-            _ => toml::Table::new(),
-        };
-        let smoke = table.remove("smoke");
-        let full = table.remove("full");
-        let (defaults_scaled, own_scaled) = match scale {
-            Scale::Smoke => (smoke, &s.smoke),
-            Scale::Full => (full, &s.full),
-        };
-        if let Some(toml::Value::Table(t)) = defaults_scaled {
-            merge(&mut table, &t);
-        }
-        merge(&mut table, &s.params);
-        merge(&mut table, own_scaled);
-        table
-    }
-
     /// The stage's params at `scale` with its `--set`s; a range error
     /// blames the `--set` when the file alone was valid, else the file at
     /// the line of the key.
@@ -378,7 +377,14 @@ impl PipelineText<'_> {
     ) -> Result<StageParams> {
         let (text, shown) = (self.text, self.shown);
         let s = &self.stages[index];
-        let mut table = self.table(index, kind, scale);
+        let mut table = self.base(index, kind, scale);
+        merge(
+            &mut table,
+            match scale {
+                Scale::Smoke => &s.smoke,
+                Scale::Full => &s.full,
+            },
+        );
         let from_file = StageParams::parse(kind, table.clone()).map_err(|e| {
             let msg = e.to_string();
             let tb = error_table(&msg);
@@ -435,7 +441,15 @@ impl PipelineText<'_> {
             if other == scale {
                 continue;
             }
-            let t = self.table(index, kind, other);
+            let mut t = self.base(index, kind, other);
+            merge(
+                &mut t,
+                if other == Scale::Smoke {
+                    &s.smoke
+                } else {
+                    &s.full
+                },
+            );
             if let Err(e) = StageParams::parse(kind, t).and_then(|p| p.validate()) {
                 let msg = e.to_string();
                 let table = error_table(&msg);
