@@ -53,6 +53,7 @@ const PIPELINES: &[&str] = &[
     "fabric",
     "oedometer_hydrate",
     "oedometer_thesis",
+    "fabric_thesis",
 ];
 
 fn digests() -> Vec<String> {

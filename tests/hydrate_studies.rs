@@ -16,6 +16,10 @@ fn fabric() -> std::path::PathBuf {
     root().join("pipeline/fabric.toml")
 }
 
+fn fabric_thesis() -> std::path::PathBuf {
+    root().join("pipeline/fabric_thesis.toml")
+}
+
 fn id<'a>(r: &'a [clathrate::pipeline::StageResult], label: &str) -> &'a str {
     &r.iter().find(|s| s.label == label).expect(label).id
 }
@@ -99,7 +103,7 @@ fn oedometer_branches_share_the_trunk_and_end_with_the_same_hydrate() {
 
 #[test]
 fn both_hydrate_pipelines_rerun_byte_identically_on_1_and_2_threads() {
-    for path in [oedometer_hydrate(), fabric()] {
+    for path in [oedometer_hydrate(), fabric(), fabric_thesis()] {
         let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
         let ra = run(&path, a.path(), Some(1), &[], None);
         let rb = run(&path, b.path(), Some(2), &[], None);
@@ -277,4 +281,43 @@ fn the_thesis_protocol_grows_early_hydrate_at_1_kpa_and_reruns_identically() {
             .collect::<Vec<_>>()
     };
     assert!(files(a.path()) == files(b.path()));
+}
+
+/// The thesis' plates (issue 20): k disks of one radius in a row, the
+/// prepared disks k × the members' radius (what p3-f7/f8 set per k).
+#[test]
+fn thesis_fabric_plates_are_k_disks_of_one_radius_in_a_row() {
+    let dir = tempfile::tempdir().unwrap();
+    let (r_min, r_max) = (4.0e-6 / 3.0, 2.0e-6);
+    for k in [1u32, 5] {
+        let kf = k as f64;
+        let sets = [
+            format!("prepare.r_min={:e}", r_min * kf),
+            format!("prepare.r_max={:e}", r_max * kf),
+            format!("plates.length={k}"),
+        ];
+        let sets: Vec<&str> = sets.iter().map(String::as_str).collect();
+        let all = run(&fabric_thesis(), dir.path(), Some(2), &sets, Some("bond"));
+        let c = load(dir.path(), id(&all, "bond"));
+        let s = &c.scene;
+        let p = &s.particles;
+        assert!(!s.clumps.is_empty());
+        for clump in &s.clumps {
+            assert_eq!(clump.members.len(), k as usize);
+            let m: Vec<usize> = clump.members.iter().map(|&i| i as usize).collect();
+            let r = p.radius[m[0]];
+            // One member radius for every k: the members' range (within
+            // the 2 % the radius expansion of `prepare` may move it).
+            assert!(r >= r_min * 0.98 && r <= r_max * 1.02, "{r}");
+            // In a row, touching: the end members 2 (k − 1) r apart.
+            let far = m
+                .iter()
+                .flat_map(|&i| m.iter().map(move |&j| (p.pos[i] - p.pos[j]).norm()))
+                .fold(0.0, f64::max);
+            assert!((far - 2.0 * (kf - 1.0) * r).abs() < 1e-9 * r, "{far} {r}");
+        }
+        // The calibrated bonds of the file.
+        assert!(!s.bonds.is_empty());
+        assert!(s.bonds.iter().all(|b| b.tensile_strength == 0.25));
+    }
 }

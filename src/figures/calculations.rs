@@ -287,6 +287,7 @@ pub fn close_packed_separation(ctx: &FigureContext, id: &str) -> Result<()> {
         })
         .collect();
     let plot = ScenePlot {
+        rods: Vec::new(),
         title: "Separating a close packing: every disk loses 2 of its 6 neighbours".into(),
         bounds: (-4.5 * d, 4.5 * d, -3.2 * d, 2.8 * d),
         disks,
@@ -320,6 +321,7 @@ pub fn splitting(ctx: &FigureContext, id: &str) -> Result<()> {
         });
     }
     let plot = ScenePlot {
+        rods: Vec::new(),
         title: format!("Splitting: parent and three children (radius ratio {rho:.4})"),
         bounds: (-1.2, 1.2, -1.2, 1.2),
         disks,

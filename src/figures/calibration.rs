@@ -4,10 +4,16 @@
 //! (a) a sheared sample with contact forces (black compression, red bond
 //! tension), (b) stress ratio vs displacement, (c) peak shear stress vs
 //! normal stress with the Mohr–Coulomb fit per friction, (d) the fitted
-//! friction angle and (e) the cohesion vs inter-particle friction.
+//! friction angle and (e) the cohesion vs inter-particle friction, and the
+//! bond series of the calibration (p3 §4.1.1): (f) cohesion and (g)
+//! friction angle vs bond strength at μ = 0.5, the target cohesion and the
+//! bond strength that meets it (`p3-f4-calibration.csv`; the fabric study
+//! `fabric_thesis.toml` bonds at that strength).
 
 use super::plot::{line_figure, write_csv, Panel, Series};
-use super::scene_plot::{body_colour, disks_of, force_segments, scene_figure, ScenePlot};
+use super::scene_plot::{
+    body_colour, disks_of, force_segments, plate_rods, scene_figure, ScenePlot,
+};
 use super::FigureContext;
 use crate::analysis::mohr_coulomb::MohrCoulomb;
 use crate::model::walls::{BOTTOM, LEFT, RIGHT, TOP};
@@ -19,6 +25,15 @@ use plotters::style::RGBColor;
 const PIPELINE: &str = "plates.toml";
 const FRICTIONS: [f64; 3] = [0.3, 0.5, 0.7];
 const STRESSES: [f64; 3] = [100e3, 200e3, 300e3];
+/// Bond strength (tensile = shear, N/m) of the friction series: the
+/// pipeline's own value.
+const BOND: f64 = 5.0;
+/// The bond series at μ = 0.5 (N/m).
+pub const BONDS: [f64; 6] = [0.1, 0.25, 0.5, 1.0, 2.0, 5.0];
+/// Target drained cohesion of the host (Pa): a normally consolidated
+/// clayey silt, as the hydrate host sediments are (README, "Fabric at the
+/// thesis' protocol": the thesis names its sources, not their values).
+pub const TARGET_COHESION: f64 = 10e3;
 const PALETTE: [RGBColor; 3] = [
     RGBColor(200, 40, 40),
     RGBColor(40, 140, 60),
@@ -27,6 +42,7 @@ const PALETTE: [RGBColor; 3] = [
 
 struct Test {
     friction: f64,
+    bond: f64,
     stress: f64,
     id: String,
     records: Vec<ShearRecord>,
@@ -34,8 +50,8 @@ struct Test {
     residual: f64,
 }
 
-fn run_test(ctx: &FigureContext, friction: f64, stress: f64) -> Result<Test> {
-    let results = ctx.pipeline_with(PIPELINE, &sets_of(friction, stress))?;
+fn run_test(ctx: &FigureContext, friction: f64, bond: f64, stress: f64) -> Result<Test> {
+    let results = ctx.pipeline_with(PIPELINE, &sets_of(friction, bond, stress))?;
     let id = FigureContext::stage_id(&results, "shear")?;
     let tel = ctx.cache().telemetry(&id)?;
     let result = read_events(&tel)?
@@ -44,6 +60,7 @@ fn run_test(ctx: &FigureContext, friction: f64, stress: f64) -> Result<Test> {
         .context("shear stage wrote no result")?;
     Ok(Test {
         friction,
+        bond,
         stress,
         records: read_records(&tel, TOPIC)?,
         peak: result["detail"]["peak_shear_stress"]
@@ -56,11 +73,49 @@ fn run_test(ctx: &FigureContext, friction: f64, stress: f64) -> Result<Test> {
     })
 }
 
-fn sets_of(friction: f64, stress: f64) -> Vec<String> {
+fn sets_of(friction: f64, bond: f64, stress: f64) -> Vec<String> {
     vec![
         format!("prepare.material.friction={friction}"),
+        format!("bond.tensile_strength={bond}"),
+        format!("bond.shear_strength={bond}"),
         format!("shear.normal_stress={stress}"),
     ]
+}
+
+/// Every (friction, bond) pair of the calibration: the friction series at
+/// the pipeline's bond, then the bond series at μ = 0.5.
+fn settings() -> Vec<(f64, f64)> {
+    let mut v: Vec<(f64, f64)> = FRICTIONS.iter().map(|&f| (f, BOND)).collect();
+    v.extend(BONDS.iter().filter(|&&b| b != BOND).map(|&b| (0.5, b)));
+    v
+}
+
+/// The Mohr–Coulomb fit of the tests at one (friction, bond).
+fn fit_of(tests: &[Test], friction: f64, bond: f64) -> Result<MohrCoulomb> {
+    let pts: Vec<(f64, f64)> = tests
+        .iter()
+        .filter(|t| t.friction == friction && t.bond == bond)
+        .map(|t| (t.stress, t.peak))
+        .collect();
+    MohrCoulomb::fit(&pts).context("two normal stresses at least")
+}
+
+/// The bond strength at which the cohesion meets `target`: linear
+/// interpolation between the first two bracketing members of the series
+/// (`true`), or, where no pair brackets it, the member whose cohesion is
+/// closest (`false`; the host cannot reach the target with these bonds).
+pub fn calibrated_bond(series: &[(f64, f64)], target: f64) -> Option<(f64, bool)> {
+    let bracketed = series.windows(2).find_map(|w| {
+        let ((b0, c0), (b1, c1)) = (w[0], w[1]);
+        let inside = (c0 - target) * (c1 - target) <= 0.0 && c0 != c1;
+        inside.then(|| (b0 + (target - c0) * (b1 - b0) / (c1 - c0), true))
+    });
+    bracketed.or_else(|| {
+        series
+            .iter()
+            .min_by(|a, b| (a.1 - target).abs().total_cmp(&(b.1 - target).abs()))
+            .map(|&(b, _)| (b, false))
+    })
 }
 
 /// Panel (c) of p3-f4: peak shear stress against normal stress per
@@ -72,10 +127,10 @@ fn envelope_panel(tests: &[Test]) -> Result<(Panel, Vec<(f64, MohrCoulomb)>)> {
     for (k, &f) in FRICTIONS.iter().enumerate() {
         let pts: Vec<(f64, f64)> = tests
             .iter()
-            .filter(|t| t.friction == f)
+            .filter(|t| t.friction == f && t.bond == BOND)
             .map(|t| (t.stress, t.peak))
             .collect();
-        let fit = MohrCoulomb::fit(&pts).context("two normal stresses at least")?;
+        let fit = fit_of(tests, f, BOND)?;
         let line = vec![
             (0.0, fit.shear_strength(0.0) / 1e3),
             (350.0, fit.shear_strength(350e3) / 1e3),
@@ -109,23 +164,23 @@ fn envelope_panel(tests: &[Test]) -> Result<(Panel, Vec<(f64, MohrCoulomb)>)> {
 }
 
 pub fn shear_calibration(ctx: &FigureContext, id: &str) -> Result<()> {
-    // The nine runs are independent: run them `jobs` at a time first (the
+    // The runs are independent: run them `jobs` at a time first (the
     // loop below then reads them from the cache).
-    let members: Vec<Vec<String>> = FRICTIONS
-        .iter()
-        .flat_map(|&f| STRESSES.iter().map(move |&s| sets_of(f, s)))
+    let members: Vec<Vec<String>> = settings()
+        .into_iter()
+        .flat_map(|(f, b)| STRESSES.iter().map(move |&s| sets_of(f, b, s)))
         .collect();
     ctx.pipelines_with(PIPELINE, &members)?;
     let mut tests = Vec::new();
-    for &f in &FRICTIONS {
+    for (f, b) in settings() {
         for &s in &STRESSES {
-            tests.push(run_test(ctx, f, s)?);
+            tests.push(run_test(ctx, f, b, s)?);
         }
     }
     // (a) the friction-0.5, 100 kPa sample after shearing.
     let shown = tests
         .iter()
-        .find(|t| t.friction == 0.5 && t.stress == 100e3)
+        .find(|t| t.friction == 0.5 && t.bond == BOND && t.stress == 100e3)
         .context("sweep member")?;
     let c = ctx.cache().load(&shown.id)?;
     let s = &c.scene;
@@ -133,6 +188,7 @@ pub fn shear_calibration(ctx: &FigureContext, id: &str) -> Result<()> {
     let segments = force_segments(s, 0.8);
     let w = &s.walls.walls;
     let plot = ScenePlot {
+        rods: plate_rods(s, 0.5),
         title: format!(
             "(a) sheared plate sample, μ = 0.5, σn = 100 kPa: {} bonds intact",
             s.bonds.len()
@@ -156,7 +212,7 @@ pub fn shear_calibration(ctx: &FigureContext, id: &str) -> Result<()> {
     let length = s.walls.width();
     let b_series = tests
         .iter()
-        .filter(|t| t.friction == 0.5)
+        .filter(|t| t.friction == 0.5 && t.bond == BOND)
         .enumerate()
         .map(|(k, t)| {
             let pts = t
@@ -172,7 +228,7 @@ pub fn shear_calibration(ctx: &FigureContext, id: &str) -> Result<()> {
         })
         .collect();
     let mut b = Panel {
-        title: "(b) shear stress vs displacement, μ = 0.5".into(),
+        title: format!("(b) shear stress vs displacement, μ = 0.5, bonds {BOND} N/m"),
         x_label: "displacement / box length (%)".into(),
         y_label: "shear stress τ (kPa)".into(),
         x_range: (0.0, 10.0),
@@ -213,12 +269,14 @@ pub fn shear_calibration(ctx: &FigureContext, id: &str) -> Result<()> {
     };
     e.fit_y(0.1);
     line_figure(&ctx.out, &format!("{id}bcde"), &[b, c_panel, d, e])?;
+    bond_series(ctx, id, &tests)?;
     let rows: Vec<Vec<f64>> = tests
         .iter()
         .map(|t| {
-            let fit = fits.iter().find(|x| x.0 == t.friction).map(|x| x.1);
+            let fit = fit_of(&tests, t.friction, t.bond).ok();
             vec![
                 t.friction,
+                t.bond,
                 t.stress,
                 t.peak,
                 t.residual,
@@ -232,6 +290,7 @@ pub fn shear_calibration(ctx: &FigureContext, id: &str) -> Result<()> {
         id,
         &[
             "friction",
+            "bond_strength_N_per_m",
             "normal_stress_Pa",
             "peak_shear_Pa",
             "residual_shear_Pa",
@@ -240,4 +299,106 @@ pub fn shear_calibration(ctx: &FigureContext, id: &str) -> Result<()> {
         ],
         &rows,
     )
+}
+
+/// (f), (g): cohesion and friction angle against bond strength at μ = 0.5,
+/// the target cohesion and the calibrated strength (`{id}fg.png`,
+/// `{id}-calibration.csv`).
+fn bond_series(ctx: &FigureContext, id: &str, tests: &[Test]) -> Result<()> {
+    let fits: Vec<(f64, MohrCoulomb)> = BONDS
+        .iter()
+        .map(|&b| fit_of(tests, 0.5, b).map(|m| (b, m)))
+        .collect::<Result<_>>()?;
+    let cohesion: Vec<(f64, f64)> = fits.iter().map(|(b, m)| (*b, m.cohesion)).collect();
+    let calibrated = calibrated_bond(&cohesion, TARGET_COHESION);
+    let kpa: Vec<(f64, f64)> = cohesion.iter().map(|&(b, c)| (b, c / 1e3)).collect();
+    let mut f = Panel {
+        title: "(f) cohesion vs bond strength, μ = 0.5".into(),
+        x_label: "bond strength, tensile = shear (N/m)".into(),
+        y_label: "cohesion c (kPa)".into(),
+        x_range: (0.0, BONDS[BONDS.len() - 1] * 1.05),
+        series: vec![
+            Series::line("fitted cohesion", kpa.clone(), PALETTE[0]),
+            Series::markers("", kpa, PALETTE[0]),
+            Series::line(
+                format!("target {:.0} kPa", TARGET_COHESION / 1e3),
+                vec![
+                    (0.0, TARGET_COHESION / 1e3),
+                    (BONDS[BONDS.len() - 1] * 1.05, TARGET_COHESION / 1e3),
+                ],
+                RGBColor(120, 120, 120),
+            ),
+        ],
+        ..Default::default()
+    };
+    if let Some((b, bracketed)) = calibrated {
+        let how = if bracketed {
+            "calibrated"
+        } else {
+            "closest to target"
+        };
+        f.marks.push((b, format!("{how}: {b:.3} N/m")));
+    }
+    f.fit_y(0.1);
+    let angle: Vec<(f64, f64)> = fits
+        .iter()
+        .map(|(b, m)| (*b, m.friction_angle_deg))
+        .collect();
+    let mut g = Panel {
+        title: "(g) friction angle vs bond strength, μ = 0.5".into(),
+        x_label: "bond strength, tensile = shear (N/m)".into(),
+        y_label: "friction angle φ (°)".into(),
+        x_range: (0.0, BONDS[BONDS.len() - 1] * 1.05),
+        series: vec![
+            Series::line("fitted friction angle", angle.clone(), PALETTE[2]),
+            Series::markers("", angle, PALETTE[2]),
+        ],
+        ..Default::default()
+    };
+    g.fit_y(0.1);
+    line_figure(&ctx.out, &format!("{id}fg"), &[f, g])?;
+    let rows: Vec<Vec<f64>> = fits
+        .iter()
+        .map(|(b, m)| {
+            vec![
+                *b,
+                m.cohesion,
+                m.friction_angle_deg,
+                m.r_squared,
+                TARGET_COHESION,
+                calibrated.map_or(f64::NAN, |c| c.0),
+                calibrated.map_or(f64::NAN, |c| c.1 as u8 as f64),
+            ]
+        })
+        .collect();
+    write_csv(
+        &ctx.out,
+        &format!("{id}-calibration"),
+        &[
+            "bond_strength_N_per_m",
+            "cohesion_Pa",
+            "friction_angle_deg",
+            "r_squared",
+            "target_cohesion_Pa",
+            "calibrated_bond_strength_N_per_m",
+            "target_bracketed (1 interpolated; 0 the closest member)",
+        ],
+        &rows,
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::calibrated_bond;
+
+    #[test]
+    fn the_calibrated_strength_interpolates_or_takes_the_closest_member() {
+        let series = [(0.25, 4e3), (0.5, 8e3), (1.0, 16e3), (2.0, 30e3)];
+        let (b, bracketed) = calibrated_bond(&series, 10e3).expect("inside");
+        assert!((b - 0.625).abs() < 1e-12 && bracketed, "{b}");
+        // Outside the series: the closest member, flagged.
+        assert_eq!(calibrated_bond(&series, 1e3), Some((0.25, false)));
+        assert_eq!(calibrated_bond(&series, 40e3), Some((2.0, false)));
+        assert_eq!(calibrated_bond(&[], 1e3), None);
+    }
 }

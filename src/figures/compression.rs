@@ -77,6 +77,7 @@ pub fn sample(ctx: &FigureContext, id: &str) -> Result<()> {
         .fold(0.0, f64::max)
         .max(1e-300);
     let plot = ScenePlot {
+        rods: Vec::new(),
         title: format!(
             "Compressed sample: {} disks, n = {:.3}, σyy = {:.1} kPa",
             sum.particles,

@@ -62,6 +62,7 @@ pub fn setup(ctx: &FigureContext, id: &str) -> Result<()> {
         }
     });
     let plot = ScenePlot {
+        rods: Vec::new(),
         title: format!(
             "du Noüy set-up: {} free agitated disks, rigid probe (final state)",
             p.fixed.iter().filter(|f| !**f).count()

@@ -1,5 +1,7 @@
 //! The fabric of hydrate grown in anisotropic host sediment (thesis p3
-//! §4.3–5.1, pipeline `fabric.toml`): p3-f5 (the sample with hydrate grown
+//! §4.3–5.1, pipeline `fabric_thesis.toml`: plates of k disks of one
+//! radius in a row, a ≈ 100 µm cell, the calibrated bonds, the fluid
+//! hydrate): p3-f5 (the sample with hydrate grown
 //! at the centre, contact forces), p3-f6 (ellipses fitted to the closed
 //! hydrate body at four areas), p3-f7 (aspect ratio R vs hydrate area for
 //! plate lengths and stresses), p3-f8 (final R vs plate length and vs
@@ -8,28 +10,33 @@
 //!
 //! The thesis ran one sample per setting. Here each (plate length, stress)
 //! cell runs several seeds — packing (`prepare.seed` = 2006 + s) and growth
-//! (every grow stage's seed = s) — as sweep members sharing the cache: the
-//! packing of a seed is prepared once, its plates once per length. `make
-//! figures` runs the reduced sweep ([`SweepSize::Figures`]); `make
-//! figures-sweep` the full one (`p3-f8-sweep`, [`SweepSize::Full`]).
+//! (every grow stage's seed = s) — as sweep members sharing the cache (a
+//! plate length's packing of a seed is prepared once, for every stress).
+//! `make figures` runs the reduced sweep ([`SweepSize::Figures`]); `make
+//! figures-sweep` the full one (`p3-f8-sweep`, [`SweepSize::Full`]). Each
+//! p3-f8 writes a claims table (`<id>-claims.csv`): every claim of p3 §5.1
+//! as a paired difference with its 95 % interval and verdict.
 
+use super::claims::Side;
 use super::plot::{line_figure, render, write_csv, write_table, Panel, Series, FAMILY};
 use super::scene_plot::{
-    body_colour, box_bounds, disks_of, force_segments, scene_figure, ScenePlot,
+    body_colour, box_bounds, disks_of, force_segments, plate_rods, scene_figure, ScenePlot,
 };
 use super::shells::HYDRATE;
 use super::FigureContext;
 use crate::analysis::fabric::{body_of, Fabric, Raster};
-use crate::analysis::statistics::{fisher_greater, line_fit, mean_sd, wilson95, LineFit};
+use crate::analysis::statistics::{
+    fisher_greater, line_fit, mean_ci95, mean_sd, wilson95, LineFit,
+};
 use crate::model::{Role, Scene};
 use crate::pipeline::{PipelineSpec, Scale, StageResult};
 use anyhow::{anyhow, Context, Result};
 use plotters::prelude::*;
 use plotters::style::RGBColor;
 
-const PIPELINE: &str = "fabric.toml";
+const PIPELINE: &str = "fabric_thesis.toml";
 /// Raster pixel of the fabric analysis: a third of the hydrate disks'
-/// maximum radius (0.3 µm in `fabric.toml`).
+/// maximum radius (0.3 µm in `fabric_thesis.toml`).
 pub const PIXEL: f64 = 1.0e-7;
 /// Closing radius in pixels: gaps up to about one maximum disk radius wide
 /// are closed (the voids between touching disks; not pore-sized holes).
@@ -43,7 +50,7 @@ pub const STRESSES: [f64; 3] = [50e3, 100e3, 200e3];
 pub enum SweepSize {
     /// `make figures`: plate lengths 1, 3, 5 × three stresses × one seed.
     Figures,
-    /// `make figures-sweep`: lengths 1 … 5 × three stresses × three seeds.
+    /// `make figures-sweep`: lengths 1 … 5 × three stresses × five seeds.
     Full,
 }
 
@@ -60,7 +67,7 @@ impl SweepSize {
         match (self, scale) {
             (SweepSize::Figures, _) => vec![1],
             (SweepSize::Full, Scale::Smoke) => vec![1, 2],
-            (SweepSize::Full, Scale::Full) => vec![1, 2, 3],
+            (SweepSize::Full, Scale::Full) => vec![1, 2, 3, 4, 5],
         }
     }
 }
@@ -98,6 +105,8 @@ struct Member {
 /// A member's growth: the fabric at every recorded hydrate area.
 struct Run {
     m: Member,
+    /// The cell's width and height at the end of growth (m).
+    cell: (f64, f64),
     /// (hydrate area of the disks / cell area, fabric of the closed body).
     path: Vec<(f64, Fabric)>,
     /// Checkpoint id of each grow stage.
@@ -120,12 +129,63 @@ fn grow_labels(ctx: &FigureContext) -> Result<Vec<String>> {
         .collect())
 }
 
-fn sets_of(m: Member, grows: &[String]) -> Vec<String> {
-    let mut v = vec![
-        format!("prepare.seed={}", 2006 + m.seed),
-        format!("plates.length={}", m.length),
-        format!("compress.stress={:e}", m.stress),
-    ];
+/// The host of the file (its k = 3 member) at the run's scale: the
+/// prepared box width and the disks' radii.
+#[derive(Clone, Copy)]
+struct Host {
+    width: f64,
+    r_min: f64,
+    r_max: f64,
+}
+
+fn host(ctx: &FigureContext) -> Result<Host> {
+    let spec = PipelineSpec::load(&ctx.pipelines.join(PIPELINE), ctx.scale, &[])?;
+    spec.stages
+        .iter()
+        .find_map(|s| match &s.params {
+            crate::registry::StageParams::Prepare(p) => Some(Host {
+                width: p.width,
+                r_min: p.r_min,
+                r_max: p.r_max,
+            }),
+            _ => None,
+        })
+        .with_context(|| format!("{PIPELINE} has no prepare stage"))
+}
+
+/// The file's plate length: its disks are k × the members' radius.
+const FILE_LENGTH: u32 = 3;
+
+/// Porosity of the compressed plate host against plate length: a line
+/// through trial compressions at 100 kPa, full scale, seed 1 (k = 1, 3, 5:
+/// 0.217, 0.297, 0.406 — longer plates pack looser). It sizes each k's
+/// prepared box so the compressed cell is about the file's (≈ 100 µm);
+/// the cells' measured widths are in p3-f8's CSV.
+fn compressed_porosity(k: u32) -> f64 {
+    0.217 + 0.047 * (k as f64 - 1.0)
+}
+
+/// Plates of k disks of one radius in a row: the prepared disks are k ×
+/// the members' radius (the file's are 3 ×), the box scaled so the plates'
+/// area, a k-th of the disks', compresses to the file's cell.
+fn host_sets(h: Host, k: u32) -> Vec<String> {
+    let kf = k as f64;
+    let k3 = FILE_LENGTH as f64;
+    let grow = |k: f64, kint: u32| k * (1.0 - compressed_porosity(kint));
+    let width = h.width * (grow(kf, k) / grow(k3, FILE_LENGTH)).sqrt();
+    vec![
+        format!("prepare.r_min={:e}", h.r_min * kf / k3),
+        format!("prepare.r_max={:e}", h.r_max * kf / k3),
+        format!("prepare.width={width:e}"),
+        format!("prepare.height={width:e}"),
+        format!("plates.length={k}"),
+    ]
+}
+
+fn sets_of(m: Member, h: Host, grows: &[String]) -> Vec<String> {
+    let mut v = vec![format!("prepare.seed={}", 2006 + m.seed)];
+    v.extend(host_sets(h, m.length));
+    v.push(format!("compress.stress={:e}", m.stress));
     v.extend(grows.iter().map(|g| format!("{g}.seed={}", m.seed)));
     v
 }
@@ -168,14 +228,22 @@ fn read_run(
         path.push((hydrate_fraction(&s), f));
         ids.push(id);
     }
-    Ok(Run { m, path, ids })
+    let cell = match ids.last() {
+        Some(id) => {
+            let w = cache.load(id)?.scene.walls;
+            (w.width(), w.height())
+        }
+        None => (f64::NAN, f64::NAN),
+    };
+    Ok(Run { m, cell, path, ids })
 }
 
 /// Run (or reuse) every member, `jobs` at a time, and read their fabric.
 fn sweep(ctx: &FigureContext, size: SweepSize) -> Result<Vec<Run>> {
     let grows = grow_labels(ctx)?;
+    let h = host(ctx)?;
     let ms = members(size, ctx.scale);
-    let sets: Vec<Vec<String>> = ms.iter().map(|&m| sets_of(m, &grows)).collect();
+    let sets: Vec<Vec<String>> = ms.iter().map(|&m| sets_of(m, h, &grows)).collect();
     let results = ctx.pipelines_with(PIPELINE, &sets)?;
     ms.iter()
         .zip(&results)
@@ -191,7 +259,7 @@ fn default_run(ctx: &FigureContext) -> Result<Run> {
         stress: 100e3,
         seed: 1,
     };
-    let r = ctx.pipeline_with(PIPELINE, &sets_of(m, &grows))?;
+    let r = ctx.pipeline_with(PIPELINE, &sets_of(m, host(ctx)?, &grows))?;
     read_run(ctx, m, &r, &grows)
 }
 
@@ -211,6 +279,7 @@ pub fn sample(ctx: &FigureContext, id: &str) -> Result<()> {
     });
     let f = run.last();
     let plot = ScenePlot {
+        rods: plate_rods(&s, 0.55),
         title: format!(
             "3-member plates at 100 kPa, hydrate (blue) grown to {:.1} % of the cell: R = {:.2}; cell {:.0} µm wide",
             100.0 * run.path.last().expect("grow").0,
@@ -312,20 +381,27 @@ where
             .label_style((FAMILY, 13))
             .draw()
             .map_err(err)?;
-        let grey = RGBColor(175, 175, 175);
-        chart
-            .draw_series(b.runs.iter().map(|&(x0, x1, y0, y1)| {
-                Rectangle::new([(x0 * um, y0 * um), (x1 * um, y1 * um)], grey.filled())
-            }))
-            .map_err(err)?;
+        // The disks first, the closed body over them (translucent: the
+        // body is what the ellipse is fitted to).
         let px = a.dim_in_pixel().0 as f64 / (2.0 * half);
         chart
-            .draw_series(b.disks.iter().map(|&(x, y, r)| {
-                Circle::new(
-                    (x * um, y * um),
-                    ((r * px * 0.8) as i32).max(1),
-                    BLACK.filled(),
-                )
+            .draw_series(
+                b.disks
+                    .iter()
+                    .filter(|d| d.0.abs() + d.2 < half && d.1.abs() + d.2 < half)
+                    .map(|&(x, y, r)| {
+                        Circle::new(
+                            (x * um, y * um),
+                            ((r * px * 0.8) as i32).max(1),
+                            BLACK.filled(),
+                        )
+                    }),
+            )
+            .map_err(err)?;
+        let body = RGBColor(60, 140, 220).mix(0.5);
+        chart
+            .draw_series(b.runs.iter().map(|&(x0, x1, y0, y1)| {
+                Rectangle::new([(x0 * um, y0 * um), (x1 * um, y1 * um)], body.filled())
             }))
             .map_err(err)?;
         let (ca, sa) = (
@@ -350,14 +426,23 @@ where
     Ok(())
 }
 
-/// p3-f6: the closed hydrate body (grey), its disks (black) and the fitted
+/// p3-f6: the closed hydrate body (translucent blue over its disks, black) and the fitted
 /// ellipse (red) at four recorded areas of the default run, one scale.
 pub fn ellipses(ctx: &FigureContext, id: &str) -> Result<()> {
     let run = default_run(ctx)?;
-    let n = run.ids.len();
-    let picks: Vec<usize> = [n / 4, n / 2, 3 * n / 4, n]
+    // The checkpoints nearest a quarter, half, three quarters and all of
+    // the final area.
+    let last = run.path.last().expect("grow").0;
+    let picks: Vec<usize> = [0.25, 0.5, 0.75, 1.0]
         .iter()
-        .map(|&k| k.max(1) - 1)
+        .map(|q| {
+            (0..run.path.len())
+                .min_by(|&i, &j| {
+                    let d = |k: usize| (run.path[k].0 - q * last).abs();
+                    d(i).total_cmp(&d(j))
+                })
+                .expect("grow stages")
+        })
         .collect();
     let cache = ctx.cache();
     let mut bodies = Vec::new();
@@ -470,8 +555,8 @@ pub fn ratio_vs_area(ctx: &FigureContext, id: &str) -> Result<()> {
             .iter()
             .filter(|r| r.m.stress == stress && r.m.seed == 1)
         {
-            let mut pts = vec![(0.0, 1.0)];
-            pts.extend(r.path.iter().map(|(a, f)| (100.0 * a, f.ratio)));
+            // Only measured points (each a row of the CSV).
+            let pts = r.path.iter().map(|(a, f)| (100.0 * a, f.ratio)).collect();
             series.push(Series::line(
                 format!("{}-member plates", r.m.length),
                 pts,
@@ -479,13 +564,13 @@ pub fn ratio_vs_area(ctx: &FigureContext, id: &str) -> Result<()> {
             ));
         }
         series.push(Series::line(
-            "",
+            "R = 3: layered above",
             vec![(0.0, LAYERED), (x_max, LAYERED)],
             RGBColor(150, 150, 150),
         ));
         panels.push(Panel {
             title: format!(
-                "({}) all walls at {:.0} kPa (seed 1; grey: R = 3, layered above)",
+                "({}) all walls at {:.0} kPa (seed 1)",
                 (b'a' + k as u8) as char,
                 stress / 1e3
             ),
@@ -622,13 +707,161 @@ fn final_ratios(ctx: &FigureContext, id: &str, size: SweepSize) -> Result<()> {
         .map(|r| {
             let mut row = fabric_row(r.m, r.path.last().expect("grow").0, r.last());
             row.push((r.last().ratio > LAYERED) as u8 as f64);
+            row.extend([r.cell.0, r.cell.1]);
             row
         })
         .collect();
     let mut header = FABRIC_COLUMNS.to_vec();
     header.push("layered");
+    header.extend(["cell_width_m", "cell_height_m"]);
     write_csv(&ctx.out, id, &header, &rows)?;
-    write_summary(ctx, id, &runs, &st, &lengths)
+    write_summary(ctx, id, &runs, &st, &lengths)?;
+    write_claims(ctx, id, &runs, &lengths)
+}
+
+/// The final R of the member (length, stress, seed), if it ran.
+fn final_r(runs: &[Run], length: u32, stress: f64, seed: u64) -> Option<f64> {
+    runs.iter()
+        .find(|r| r.m.length == length && r.m.stress == stress && r.m.seed == seed)
+        .map(|r| r.last().ratio)
+}
+
+/// The claims of p3 §5.1 as paired differences of final R (the pairs share
+/// their seed: packing and growth), each with the pairs it is over.
+fn paired_claims(runs: &[Run], lengths: &[u32]) -> Vec<(&'static str, String, Side, Vec<f64>)> {
+    let mut seeds: Vec<u64> = runs.iter().map(|r| r.m.seed).collect();
+    seeds.sort_unstable();
+    seeds.dedup();
+    let (k0, k1) = (lengths[0], *lengths.last().expect("lengths"));
+    let (s0, s1) = (STRESSES[0], STRESSES[STRESSES.len() - 1]);
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let mut by_length = Vec::new();
+    let mut by_stress = Vec::new();
+    let mut three = Vec::new();
+    let mut more = Vec::new();
+    for &seed in &seeds {
+        let mut dl = Vec::new();
+        for &s in &STRESSES {
+            if let (Some(a), Some(b)) = (final_r(runs, k1, s, seed), final_r(runs, k0, s, seed)) {
+                dl.push(a - b);
+            }
+            let long: Vec<f64> = lengths
+                .iter()
+                .filter(|&&k| k >= 3)
+                .filter_map(|&k| final_r(runs, k, s, seed))
+                .collect();
+            let short: Vec<f64> = lengths
+                .iter()
+                .filter(|&&k| k < 3)
+                .filter_map(|&k| final_r(runs, k, s, seed))
+                .collect();
+            if !long.is_empty() && !short.is_empty() {
+                three.push(mean(&long) - mean(&short));
+            }
+        }
+        let mut ds = Vec::new();
+        for &k in lengths {
+            if let (Some(a), Some(b)) = (final_r(runs, k, s1, seed), final_r(runs, k, s0, seed)) {
+                ds.push(a - b);
+            }
+        }
+        if !dl.is_empty() && !ds.is_empty() {
+            more.push(mean(&dl) - mean(&ds));
+        }
+        by_length.extend(dl);
+        by_stress.extend(ds);
+    }
+    vec![
+        (
+            "\"longer particles and higher stresses lead to layered gas hydrate\" (p3 §5.1): longer plates",
+            format!("paired final R, {k1}- − {k0}-member plates (same stress, seed)"),
+            Side::Above(0.0),
+            by_length,
+        ),
+        (
+            "\"longer particles and higher stresses lead to layered gas hydrate\" (p3 §5.1): higher stress",
+            format!(
+                "paired final R, {:.0} − {:.0} kPa (same plate length, seed)",
+                s1 / 1e3,
+                s0 / 1e3
+            ),
+            Side::Above(0.0),
+            by_stress,
+        ),
+        (
+            "\"the correlation is clearer for the particle length than for the stress\" (p3 §5.1)",
+            format!(
+                "per seed: mean paired ΔR of plate length {k0}→{k1} − mean paired ΔR of stress {:.0}→{:.0} kPa",
+                s0 / 1e3,
+                s1 / 1e3
+            ),
+            Side::Above(0.0),
+            more,
+        ),
+        (
+            "\"three sub-particles are at least needed\" for layers (p3 §5.1)",
+            "paired final R, mean over plates of ≥ 3 members − mean over 1–2 (same stress, seed)"
+                .to_string(),
+            Side::Above(0.0),
+            three,
+        ),
+    ]
+}
+
+/// `<id>-claims.csv`: each claim, the paired number testing it, the number
+/// of pairs, their mean and 95 % interval, the verdict and the hydrate's
+/// resolution.
+fn write_claims(ctx: &FigureContext, id: &str, runs: &[Run], lengths: &[u32]) -> Result<()> {
+    let spec = PipelineSpec::load(&ctx.pipelines.join(PIPELINE), ctx.scale, &[])?;
+    let resolution = match (super::prepared_r_min(&spec), first_max_radius(&spec)) {
+        (Some(r), Some(h)) => format!(
+            "hydrate r_max = {:.2} µm = plate members' r_min / {:.2}",
+            h * 1e6,
+            r / FILE_LENGTH as f64 / h
+        ),
+        _ => "hydrate r_max from split_ratio".into(),
+    };
+    let rows: Vec<Vec<String>> = paired_claims(runs, lengths)
+        .into_iter()
+        .map(|(claim, quantity, side, x)| {
+            let (m, half) = mean_ci95(&x);
+            vec![
+                claim.to_string(),
+                quantity,
+                side.text(),
+                x.len().to_string(),
+                format!("{m:.4e}"),
+                format!("{:.4e}", m - half),
+                format!("{:.4e}", m + half),
+                side.verdict(m - half, m + half, x.len()),
+                resolution.clone(),
+            ]
+        })
+        .collect();
+    write_table(
+        &ctx.out,
+        &format!("{id}-claims"),
+        &[
+            "thesis claim",
+            "tested by",
+            "claimed",
+            "pairs",
+            "mean",
+            "mean_lo95",
+            "mean_hi95",
+            "verdict",
+            "resolution",
+        ],
+        &rows,
+    )
+}
+
+/// The first grow stage's maximum hydrate radius (m).
+fn first_max_radius(spec: &PipelineSpec) -> Option<f64> {
+    spec.stages.iter().find_map(|s| match &s.params {
+        crate::registry::StageParams::Grow(g) => g.max_radius,
+        _ => None,
+    })
 }
 
 const BLACK_RGB: RGBColor = RGBColor(0, 0, 0);
@@ -643,9 +876,9 @@ fn final_r_panel(
     fit: Vec<(f64, f64)>,
     y_max: f64,
 ) -> Panel {
-    series.push(Series::line("", fit, BLACK_RGB));
+    series.push(Series::line("fitted line", fit, BLACK_RGB));
     series.push(Series::line(
-        "",
+        "R = 3: layered above",
         vec![(x_range.0, LAYERED), (x_range.1, LAYERED)],
         GREY,
     ));

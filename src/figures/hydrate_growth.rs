@@ -365,6 +365,7 @@ fn draw(
         width: 1.5,
     });
     let plot = ScenePlot {
+        rods: Vec::new(),
         title,
         bounds,
         disks,

@@ -5,6 +5,7 @@
 
 mod calculations;
 mod calibration;
+mod claims;
 mod compression;
 mod du_nouy;
 mod fabric;

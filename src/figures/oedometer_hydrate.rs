@@ -14,6 +14,7 @@
 //! runs the packing and growth seeds 1 … 5 and reports each claim's mean
 //! and spread, and tests each claim on a paired number (`p1-seeds-claims.csv`).
 
+use super::claims::Side;
 use super::plot::{line_figure, write_csv, write_table, Panel, Series};
 use super::scene_plot::{box_bounds, disks_of, force_segments_where, scene_figure, ScenePlot};
 use super::shells::HYDRATE;
@@ -444,6 +445,7 @@ pub fn sample(ctx: &FigureContext, id: &str) -> Result<()> {
     let (segments, fmax) = force_segments_where(s, 0.5, |i, j| is_grain(i) && is_grain(j));
     let last = ps[1].stations.last().expect("station");
     let plot = ScenePlot {
+        rods: Vec::new(),
         title: format!(
             "late growth: hydrate (blue) {:.1} % of the cell at σv = {:.0} kPa, e = {:.3}; cell {:.2} mm wide",
             100.0 * last.hydrate_fraction,
@@ -750,37 +752,6 @@ struct Verdict {
     quantity: &'static str,
     value: fn(&Claims) -> f64,
     test: Side,
-}
-
-#[derive(Clone, Copy)]
-enum Side {
-    Above(f64),
-    Below(f64),
-    Within(f64),
-}
-
-impl Side {
-    fn verdict(self, lo: f64, hi: f64, n: usize) -> String {
-        let (holds, fails) = match self {
-            Side::Above(x) => (lo > x, hi < x),
-            Side::Below(x) => (hi < x, lo > x),
-            Side::Within(x) => (lo > -x && hi < x, lo > x || hi < -x),
-        };
-        if holds {
-            "holds".into()
-        } else if fails {
-            "does not hold".into()
-        } else {
-            format!("not resolved at n = {n}")
-        }
-    }
-    fn text(self) -> String {
-        match self {
-            Side::Above(x) => format!("> {x}"),
-            Side::Below(x) => format!("< {x}"),
-            Side::Within(x) => format!("within ±{x}"),
-        }
-    }
 }
 
 const VERDICTS: [Verdict; 8] = [
@@ -1144,31 +1115,8 @@ fn seed_panels(all: &[Claims]) -> Vec<Panel> {
 
 #[cfg(test)]
 mod tests {
-    use super::{principal, Side};
+    use super::principal;
     use nalgebra::Matrix2;
-
-    #[test]
-    fn a_claim_holds_only_where_its_whole_interval_does() {
-        assert_eq!(Side::Above(0.0).verdict(0.1, 0.3, 5), "holds");
-        assert_eq!(Side::Above(0.0).verdict(-0.3, -0.1, 5), "does not hold");
-        assert_eq!(
-            Side::Above(0.0).verdict(-0.1, 0.3, 5),
-            "not resolved at n = 5"
-        );
-        assert_eq!(Side::Below(0.0).verdict(-0.3, -0.1, 5), "holds");
-        assert_eq!(Side::Below(0.0).verdict(0.1, 0.3, 3), "does not hold");
-        assert_eq!(Side::Within(0.01).verdict(-0.005, 0.009, 5), "holds");
-        assert_eq!(Side::Within(0.01).verdict(0.011, 0.02, 5), "does not hold");
-        assert_eq!(
-            Side::Within(0.01).verdict(0.005, 0.02, 5),
-            "not resolved at n = 5"
-        );
-        // A NaN interval (one seed) resolves nothing.
-        assert_eq!(
-            Side::Above(0.0).verdict(f64::NAN, f64::NAN, 1),
-            "not resolved at n = 1"
-        );
-    }
 
     #[test]
     fn principal_direction_from_vertical() {

@@ -4,7 +4,7 @@
 //! in one colour each, cycling through browns, yellows and greys.
 
 use super::plot::write_csv;
-use super::scene_plot::{body_colour, box_bounds, disks_of, scene_figure, ScenePlot};
+use super::scene_plot::{body_colour, box_bounds, disks_of, plate_rods, scene_figure, ScenePlot};
 use super::FigureContext;
 use crate::analysis::Summary;
 use crate::model::Scene;
@@ -16,6 +16,7 @@ fn draw(ctx: &FigureContext, id: &str, title: String, s: &Scene) -> Result<()> {
     let p = &s.particles;
     let disks = disks_of(p, |i| body_colour(p.clump[i], 1.0));
     let plot = ScenePlot {
+        rods: plate_rods(s, 1.0),
         title,
         bounds: box_bounds(s),
         disks,

@@ -62,7 +62,7 @@ impl Series {
 }
 
 /// One panel: axes, labels and line series.
-#[derive(Default)]
+#[derive(Clone, Default)]
 pub struct Panel {
     pub title: String,
     pub x_label: String,
@@ -113,6 +113,14 @@ where
     DB::ErrorType: 'static,
 {
     let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("drawing: {e:?}");
+    // The plotting area: the panel less its margins, caption and labels.
+    let (w, h) = area.dim_in_pixel();
+    let plot_px = (
+        w as f64 - 2.0 * 12.0 - 80.0,
+        h as f64 - 2.0 * 12.0 - 45.0 - 28.0,
+    );
+    let (p, corner) = with_legend_room(p, plot_px);
+    let p = &p;
     let mut builder = ChartBuilder::on(area);
     builder
         .caption(&p.title, (FAMILY, 20))
@@ -130,19 +138,19 @@ where
             let mut c = builder
                 .build_cartesian_2d(x.log_scale(), y.log_scale())
                 .map_err(err)?;
-            fill_chart(&mut c, p)
+            fill_chart(&mut c, p, corner)
         }
         (true, false) => {
             let mut c = builder.build_cartesian_2d(x.log_scale(), y).map_err(err)?;
-            fill_chart(&mut c, p)
+            fill_chart(&mut c, p, corner)
         }
         (false, true) => {
             let mut c = builder.build_cartesian_2d(x, y.log_scale()).map_err(err)?;
-            fill_chart(&mut c, p)
+            fill_chart(&mut c, p, corner)
         }
         (false, false) => {
             let mut c = builder.build_cartesian_2d(x, y).map_err(err)?;
-            fill_chart(&mut c, p)
+            fill_chart(&mut c, p, corner)
         }
     }
 }
@@ -150,6 +158,7 @@ where
 fn fill_chart<'a, DB, XC, YC>(
     chart: &mut ChartContext<'a, DB, Cartesian2d<XC, YC>>,
     p: &Panel,
+    corner: SeriesLabelPosition,
 ) -> Result<()>
 where
     DB: DrawingBackend + 'a,
@@ -243,7 +252,7 @@ where
     }
     chart
         .configure_series_labels()
-        .position(emptiest_corner(p))
+        .position(corner)
         .label_font((FAMILY, 14))
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
@@ -287,49 +296,110 @@ pub fn tidy(v: f64) -> String {
 }
 
 /// The corner of the frame with the fewest data points, for the legend.
-fn emptiest_corner(p: &Panel) -> SeriesLabelPosition {
+/// The legend's box as fractions of the plotting area (width, height):
+/// ≈ 7.5 px per character of the longest entry plus the swatch, 20 px per
+/// entry (plotters' label layout at 14 px).
+fn legend_box(p: &Panel, plot_px: (f64, f64)) -> (f64, f64) {
+    let names = p
+        .series
+        .iter()
+        .map(|s| s.name.as_str())
+        .filter(|n| !n.is_empty())
+        .chain(p.marks.iter().map(|m| m.1.as_str()));
+    let (entries, longest) = names.fold((0usize, 0usize), |(n, l), s| {
+        (n + 1, l.max(s.chars().count()))
+    });
+    if entries == 0 {
+        return (0.0, 0.0);
+    }
+    let w = (longest as f64 * 7.5 + 50.0) / plot_px.0.max(1.0);
+    let h = (entries as f64 * 20.0 + 14.0) / plot_px.1.max(1.0);
+    (w.min(1.0), h.min(1.0))
+}
+
+/// Every plotted point in frame fractions (u right, w up on the page),
+/// lines sampled along their segments so a line through a corner counts.
+fn frame_points(p: &Panel) -> Vec<(f64, f64)> {
     let (x0, x1) = p.x_range;
     let (y0, y1) = p.y_range;
-    let fx = |x: f64| {
-        if p.log_x && x > 0.0 && x0 > 0.0 {
-            (x / x0).ln() / (x1 / x0).ln()
+    let f = |v: f64, lo: f64, hi: f64, log: bool| {
+        if log && v > 0.0 && lo > 0.0 {
+            (v / lo).ln() / (hi / lo).ln()
         } else {
-            (x - x0) / (x1 - x0)
+            (v - lo) / (hi - lo)
         }
     };
-    let mut count = [0usize; 4]; // upper right, upper left, lower right, lower left
+    let frame = |(x, y): (f64, f64)| {
+        let w = f(y, y0, y1, p.log_y);
+        (f(x, x0, x1, p.log_x), if p.flip_y { 1.0 - w } else { w })
+    };
+    let mut out = Vec::new();
     for s in &p.series {
-        for &(x, y) in &s.points {
-            let fy = if p.log_y && y > 0.0 && y0 > 0.0 {
-                (y / y0).ln() / (y1 / y0).ln()
-            } else {
-                (y - y0) / (y1 - y0)
-            };
-            let (u, mut w) = (fx(x), fy);
-            if p.flip_y {
-                w = 1.0 - w;
-            }
-            if !(0.0..=1.0).contains(&u) || !(0.0..=1.0).contains(&w) {
-                continue;
-            }
-            // The legend box covers about the outer 45 % × 40 % of a corner.
-            let (right, left, up, down) = (u > 0.55, u < 0.45, w > 0.6, w < 0.4);
-            for (k, hit) in [right && up, left && up, right && down, left && down]
-                .into_iter()
-                .enumerate()
-            {
-                count[k] += hit as usize;
+        let pts: Vec<(f64, f64)> = s.points.iter().map(|&q| frame(q)).collect();
+        if s.markers || pts.len() < 2 {
+            out.extend(pts);
+            continue;
+        }
+        for w in pts.windows(2) {
+            for k in 0..=24 {
+                let t = k as f64 / 24.0;
+                out.push((
+                    w[0].0 + t * (w[1].0 - w[0].0),
+                    w[0].1 + t * (w[1].1 - w[0].1),
+                ));
             }
         }
     }
-    let corners = [
-        SeriesLabelPosition::UpperRight,
-        SeriesLabelPosition::UpperLeft,
-        SeriesLabelPosition::LowerRight,
-        SeriesLabelPosition::LowerLeft,
-    ];
+    out.retain(|&(u, w)| (0.0..=1.0).contains(&u) && (0.0..=1.0).contains(&w));
+    out
+}
+
+/// Points under the legend box in each corner: upper right, upper left,
+/// lower right, lower left.
+fn corner_counts(p: &Panel, legend: (f64, f64)) -> [usize; 4] {
+    let (lw, lh) = (legend.0 + 0.02, legend.1 + 0.02);
+    let mut count = [0usize; 4];
+    for (u, w) in frame_points(p) {
+        let (right, left, up, down) = (u > 1.0 - lw, u < lw, w > 1.0 - lh, w < lh);
+        for (k, hit) in [right && up, left && up, right && down, left && down]
+            .into_iter()
+            .enumerate()
+        {
+            count[k] += hit as usize;
+        }
+    }
+    count
+}
+
+const CORNERS: [SeriesLabelPosition; 4] = [
+    SeriesLabelPosition::UpperRight,
+    SeriesLabelPosition::UpperLeft,
+    SeriesLabelPosition::LowerRight,
+    SeriesLabelPosition::LowerLeft,
+];
+
+/// The panel as drawn: where every corner the legend could take hides
+/// data, the value axis grows at its top (on the page) until the legend
+/// fits above the data; and the corner to put the legend in.
+fn with_legend_room(p: &Panel, plot_px: (f64, f64)) -> (Panel, SeriesLabelPosition) {
+    let legend = legend_box(p, plot_px);
+    let count = corner_counts(p, legend);
     let k = (0..4).min_by_key(|&k| count[k]).unwrap_or(0);
-    corners[k].clone()
+    if count[k] == 0 || legend.1 >= 0.6 || p.log_y {
+        return (p.clone(), CORNERS[k].clone());
+    }
+    // Stretch the top so the old frame ends below the legend's box.
+    let mut q = p.clone();
+    let (y0, y1) = p.y_range;
+    let grow = (y1 - y0) * (1.0 / (1.0 - legend.1 - 0.03) - 1.0);
+    if p.flip_y {
+        q.y_range.0 = y0 - grow;
+    } else {
+        q.y_range.1 = y1 + grow;
+    }
+    let count = corner_counts(&q, legend);
+    let k = if count[0] <= count[1] { 0 } else { 1 };
+    (q, CORNERS[k].clone())
 }
 
 fn draw_all<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, panels: &[Panel]) -> Result<()>

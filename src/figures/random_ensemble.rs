@@ -43,6 +43,7 @@ pub fn snapshot(ctx: &FigureContext, id: &str) -> Result<()> {
     });
     let pad = 0.05 * (hi.x - lo.x);
     let plot = ScenePlot {
+        rods: Vec::new(),
         title: format!(
             "{} random disks (size ratio 1.3), probe moved out (dashed: start)",
             p.len() - 1
@@ -142,7 +143,7 @@ pub fn normalized_vs_size(ctx: &FigureContext, id: &str) -> Result<()> {
     let n_max = recs.iter().map(|r| r.disks).max().unwrap_or(10) as f64;
     let mut a = Panel {
         title:
-            "Normalised extraction energy vs ensemble size (thesis: ≈ 1.2, flat from 10–20 disks)"
+            "(a) normalised extraction energy vs ensemble size (thesis: ≈ 1.2, flat from 10–20 disks)"
                 .into(),
         x_label: "disks in the ensemble (log scale)".into(),
         y_label: "E / (6 γ d_probe)".into(),
@@ -158,7 +159,7 @@ pub fn normalized_vs_size(ctx: &FigureContext, id: &str) -> Result<()> {
         .map(|r| (r.probe_scale, r.normalized))
         .collect();
     let mut b = Panel {
-        title: "Probe size (cutoff 6σ)".into(),
+        title: "(b) normalised extraction energy vs probe size (cutoff 6σ)".into(),
         x_label: "probe radius / mean radius".into(),
         y_label: "E / (6 γ d_probe)".into(),
         x_range: (0.7, 1.3),

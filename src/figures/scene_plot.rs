@@ -46,6 +46,50 @@ pub fn body_colour(clump: Option<u32>, strength: f64) -> RGBColor {
     RGBColor(pale(c.0), pale(c.1), pale(c.2))
 }
 
+/// A rod from `a` to `b` (metres) of half-width `r` (metres): a plate's
+/// body between its end members, so that with its disks drawn over it
+/// the plate reads as one rounded rod.
+pub struct Rod {
+    pub a: (f64, f64),
+    pub b: (f64, f64),
+    pub r: f64,
+    pub fill: RGBColor,
+}
+
+/// One rod per rigid clump of `s`: between its two members farthest apart,
+/// as wide as its smallest member, in its body colour.
+pub fn plate_rods(s: &crate::model::Scene, strength: f64) -> Vec<Rod> {
+    let p = &s.particles;
+    let mut members: std::collections::BTreeMap<u32, Vec<usize>> = Default::default();
+    for i in 0..p.len() {
+        if let Some(c) = p.clump[i] {
+            members.entry(c).or_default().push(i);
+        }
+    }
+    members
+        .into_iter()
+        .filter(|(_, m)| m.len() > 1)
+        .map(|(c, m)| {
+            let mut far = (m[0], m[0], -1.0);
+            for (k, &i) in m.iter().enumerate() {
+                for &j in &m[k + 1..] {
+                    let d = (p.pos[i] - p.pos[j]).norm();
+                    if d > far.2 {
+                        far = (i, j, d);
+                    }
+                }
+            }
+            let r = m.iter().map(|&i| p.radius[i]).fold(f64::INFINITY, f64::min);
+            Rod {
+                a: (p.pos[far.0].x, p.pos[far.0].y),
+                b: (p.pos[far.1].x, p.pos[far.1].y),
+                r,
+                fill: body_colour(Some(c), strength),
+            }
+        })
+        .collect()
+}
+
 /// A segment in metres with a width in units of the mean disk radius in
 /// pixels (0 = one pixel).
 pub struct Segment {
@@ -131,6 +175,8 @@ pub struct ScenePlot {
     pub title: String,
     /// (x0, x1, y0, y1) in metres.
     pub bounds: (f64, f64, f64, f64),
+    /// Rigid bodies drawn as rods under their disks ([`plate_rods`]).
+    pub rods: Vec<Rod>,
     pub disks: Vec<Disk>,
     /// Dashed outlines (x, y, r).
     pub dashed: Vec<(f64, f64, f64)>,
@@ -160,6 +206,12 @@ where
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(err)?;
     let px_per_m = chart.plotting_area().dim_in_pixel().0 as f64 / (x1 - x0);
+    chart
+        .draw_series(s.rods.iter().map(|r| {
+            let w = (2.0 * r.r * px_per_m * 0.97).round().max(1.0) as u32;
+            PathElement::new(vec![r.a, r.b], r.fill.stroke_width(w))
+        }))
+        .map_err(err)?;
     chart
         .draw_series(s.disks.iter().map(|d| {
             Circle::new(

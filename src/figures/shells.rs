@@ -103,6 +103,7 @@ pub fn geometry(ctx: &FigureContext, id: &str) -> Result<()> {
     let f = mie_forces(s);
     let half = (n_shells as f64 + 1.5) * d;
     let plot = ScenePlot {
+        rods: Vec::new(),
         title: format!(
             "Probe pulled from a plane close-packed surface, {n_shells} shells (dashed: start)"
         ),
