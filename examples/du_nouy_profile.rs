@@ -67,6 +67,7 @@ fn main() -> anyhow::Result<()> {
         });
         let plot = ScenePlot {
             rods: Vec::new(),
+            scale_bar: None,
             title: a[2][..12].to_string(),
             bounds: (0.0, s.walls.width(), 0.0, s.walls.height()),
             disks,

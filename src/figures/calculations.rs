@@ -288,6 +288,7 @@ pub fn close_packed_separation(ctx: &FigureContext, id: &str) -> Result<()> {
         .collect();
     let plot = ScenePlot {
         rods: Vec::new(),
+        scale_bar: None,
         title: "Separating a close packing: every disk loses 2 of its 6 neighbours".into(),
         bounds: (-4.5 * d, 4.5 * d, -3.2 * d, 2.8 * d),
         disks,
@@ -322,6 +323,7 @@ pub fn splitting(ctx: &FigureContext, id: &str) -> Result<()> {
     }
     let plot = ScenePlot {
         rods: Vec::new(),
+        scale_bar: None,
         title: format!("Splitting: parent and three children (radius ratio {rho:.4})"),
         bounds: (-1.2, 1.2, -1.2, 1.2),
         disks,

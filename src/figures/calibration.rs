@@ -189,6 +189,7 @@ pub fn shear_calibration(ctx: &FigureContext, id: &str) -> Result<()> {
     let w = &s.walls.walls;
     let plot = ScenePlot {
         rods: plate_rods(s, 0.5),
+        scale_bar: None,
         title: format!(
             "(a) sheared plate sample, μ = 0.5, σn = 100 kPa: {} bonds intact",
             s.bonds.len()

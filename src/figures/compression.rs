@@ -78,6 +78,7 @@ pub fn sample(ctx: &FigureContext, id: &str) -> Result<()> {
         .max(1e-300);
     let plot = ScenePlot {
         rods: Vec::new(),
+        scale_bar: None,
         title: format!(
             "Compressed sample: {} disks, n = {:.3}, σyy = {:.1} kPa",
             sum.particles,

@@ -63,6 +63,7 @@ pub fn setup(ctx: &FigureContext, id: &str) -> Result<()> {
     });
     let plot = ScenePlot {
         rods: Vec::new(),
+        scale_bar: None,
         title: format!(
             "du Noüy set-up: {} free agitated disks, rigid probe (final state)",
             p.fixed.iter().filter(|f| !**f).count()

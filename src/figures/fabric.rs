@@ -280,6 +280,7 @@ pub fn sample(ctx: &FigureContext, id: &str) -> Result<()> {
     let f = run.last();
     let plot = ScenePlot {
         rods: plate_rods(&s, 0.55),
+        scale_bar: None,
         title: format!(
             "3-member plates at 100 kPa, hydrate (blue) grown to {:.1} % of the cell: R = {:.2}; cell {:.0} µm wide",
             100.0 * run.path.last().expect("grow").0,

@@ -311,7 +311,7 @@ fn force_arrows(
 }
 
 /// Draw a grown sample inside `bounds`; the hydrate force field in a
-/// `cells` grid when given; a black scale bar of `bar` m in the bottom left.
+/// `cells` grid when given; a black scale bar of `bar` m under the frame.
 #[allow(clippy::too_many_arguments)]
 fn draw(
     ctx: &FigureContext,
@@ -345,7 +345,7 @@ fn draw(
     .filter(|(i, _)| inside(*i))
     .map(|(_, d)| d)
     .collect();
-    let (mut segments, key) = match cells {
+    let (segments, key) = match cells {
         Some(n) => force_arrows(s, bounds, n)?,
         None => (
             Vec::new(),
@@ -355,17 +355,9 @@ fn draw(
             ],
         ),
     };
-    let (x0, y0) = (bounds.0, bounds.2);
-    let (w, h) = (bounds.1 - bounds.0, bounds.3 - bounds.2);
-    let y = y0 + 0.04 * h;
-    segments.push(Segment {
-        a: (x0 + 0.04 * w, y),
-        b: (x0 + 0.04 * w + bar, y),
-        color: RGBColor(0, 0, 0),
-        width: 1.5,
-    });
     let plot = ScenePlot {
         rods: Vec::new(),
+        scale_bar: Some(bar),
         title,
         bounds,
         disks,

@@ -22,7 +22,8 @@ use super::FigureContext;
 use crate::analysis::statistics::{mean_ci95, mean_sample_sd, moving_average};
 use crate::analysis::stress::contact_stress;
 use crate::model::{Role, Scene};
-use crate::pipeline::{PipelineSpec, StageResult};
+use crate::pipeline::spec::Override;
+use crate::pipeline::{PipelineSpec, Scale, StageResult};
 use crate::stages::grow::{GrowthRecord, TOPIC as GROWTH};
 use crate::telemetry::{read_records, read_scalars};
 use anyhow::{Context, Result};
@@ -446,6 +447,7 @@ pub fn sample(ctx: &FigureContext, id: &str) -> Result<()> {
     let last = ps[1].stations.last().expect("station");
     let plot = ScenePlot {
         rods: Vec::new(),
+        scale_bar: None,
         title: format!(
             "late growth: hydrate (blue) {:.1} % of the cell at σv = {:.0} kPa, e = {:.3}; cell {:.2} mm wide",
             100.0 * last.hydrate_fraction,
@@ -692,10 +694,28 @@ pub fn principal_direction(ctx: &FigureContext, id: &str) -> Result<()> {
 
 pub const SEEDS: [u64; 5] = [1, 2, 3, 4, 5];
 
+/// The hydrate resolution p1-seeds runs at, d = r_min / r_max: five
+/// seeds at the file's d = 15 cost about five hours of this machine's two
+/// cores, so the seeds run at a coarser d and p1-resolution shows, for
+/// seed 1, how far each claim's number moves from this d to 15.
+pub const SEEDS_RESOLUTION: f64 = 5.0;
+
 /// p1-seeds (`make figures-sweep`): every claim over packing and growth
-/// seeds 1 … 5 — mean, standard deviation, 95 % interval of the mean.
+/// seeds 1 … 5 at r_max = r_min / [`SEEDS_RESOLUTION`] — mean, standard
+/// deviation, 95 % interval of the mean.
 pub fn seeds(ctx: &FigureContext, id: &str) -> Result<()> {
-    let spec = PipelineSpec::load(&ctx.pipelines.join(PIPELINE), ctx.scale, &[])?;
+    let path = ctx.pipelines.join(PIPELINE);
+    let file_spec = PipelineSpec::load(&path, ctx.scale, &[])?;
+    let resolution = match ctx.scale {
+        Scale::Full => resolution_sets(&file_spec, SEEDS_RESOLUTION),
+        // Smoke disks are already coarse: the smoke run keeps the file's.
+        Scale::Smoke => Vec::new(),
+    };
+    let overrides = resolution
+        .iter()
+        .map(|s| Override::parse(s))
+        .collect::<Result<Vec<_>>>()?;
+    let spec = PipelineSpec::load(&path, ctx.scale, &overrides)?;
     let grows: Vec<String> = spec
         .stages
         .iter()
@@ -705,7 +725,8 @@ pub fn seeds(ctx: &FigureContext, id: &str) -> Result<()> {
     let members: Vec<Vec<String>> = SEEDS
         .iter()
         .map(|&s| {
-            let mut v = vec![format!("prepare.seed={}", 2006 + s)];
+            let mut v = resolution.clone();
+            v.push(format!("prepare.seed={}", 2006 + s));
             v.extend(grows.iter().map(|g| format!("{g}.seed={s}")));
             v
         })
@@ -934,8 +955,8 @@ fn resolution_panels(all: &[Claims]) -> Vec<Panel> {
             Series::markers("", per_d(f), colour),
         ]
     };
-    let x_label = "hydrate resolution d = r_min / r_max (–; mass scale (d/5)³)";
-    let x_range = (0.0, 33.0);
+    let x_label = "hydrate resolution d = r_min / r_max (–; mass scale max(1, (d/7.5)³))";
+    let x_range = (0.0, 17.0);
     let mut a = Panel {
         title: "(a) void-ratio rise by growth".into(),
         x_label: x_label.into(),

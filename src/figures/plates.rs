@@ -17,6 +17,7 @@ fn draw(ctx: &FigureContext, id: &str, title: String, s: &Scene) -> Result<()> {
     let disks = disks_of(p, |i| body_colour(p.clump[i], 1.0));
     let plot = ScenePlot {
         rods: plate_rods(s, 1.0),
+        scale_bar: None,
         title,
         bounds: box_bounds(s),
         disks,

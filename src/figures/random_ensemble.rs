@@ -44,6 +44,7 @@ pub fn snapshot(ctx: &FigureContext, id: &str) -> Result<()> {
     let pad = 0.05 * (hi.x - lo.x);
     let plot = ScenePlot {
         rods: Vec::new(),
+        scale_bar: None,
         title: format!(
             "{} random disks (size ratio 1.3), probe moved out (dashed: start)",
             p.len() - 1

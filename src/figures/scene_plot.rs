@@ -184,6 +184,9 @@ pub struct ScenePlot {
     /// A colour key under the frame: a swatch and a label per entry
     /// (empty = none).
     pub key: Vec<(RGBColor, String)>,
+    /// A scale bar of this length (m), drawn under the frame (in a strip
+    /// of its own, so it meets nothing drawn in the frame).
+    pub scale_bar: Option<f64>,
 }
 
 fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, s: &ScenePlot) -> Result<()>
@@ -192,11 +195,12 @@ where
 {
     let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("drawing: {e:?}");
     root.fill(&WHITE).map_err(err)?;
-    let (root, strip) = if s.key.is_empty() {
+    let strip_h = strip_height(s);
+    let (root, strip) = if strip_h == 0 {
         (root, None)
     } else {
         let h = root.dim_in_pixel().1;
-        let (frame, strip) = root.split_vertically(h - KEY_STRIP);
+        let (frame, strip) = root.split_vertically(h - strip_h);
         (frame, Some(strip))
     };
     let (x0, x1, y0, y1) = s.bounds;
@@ -247,6 +251,30 @@ where
         // Over whatever disks reach past the frame's bottom edge.
         strip.fill(&WHITE).map_err(err)?;
         draw_key(&strip, &s.key).map_err(err)?;
+        if let Some(bar) = s.scale_bar {
+            let y = if s.key.is_empty() {
+                17
+            } else {
+                KEY_STRIP as i32 + 17
+            };
+            // The frame's left edge in the root area (the chart's margin).
+            let x0 = chart.plotting_area().get_base_pixel().0 - root.get_base_pixel().0;
+            let len = (bar * px_per_m).round() as i32;
+            strip
+                .draw(&PathElement::new(
+                    vec![(x0, y), (x0 + len, y)],
+                    BLACK.stroke_width(5),
+                ))
+                .map_err(err)?;
+            let font = (FAMILY, 16).into_font().color(&BLACK);
+            strip
+                .draw(&Text::new(
+                    format!("{} µm", super::plot::tidy(bar * 1e6)),
+                    (x0 + len + 12, y - 8),
+                    font,
+                ))
+                .map_err(err)?;
+        }
     }
     root.present().map_err(err)?;
     Ok(())
@@ -254,6 +282,11 @@ where
 
 /// Height of the key strip under the frame, px.
 const KEY_STRIP: u32 = 34;
+
+/// The strips under the frame: the key's and the scale bar's, px.
+fn strip_height(s: &ScenePlot) -> u32 {
+    KEY_STRIP * (!s.key.is_empty() as u32 + s.scale_bar.is_some() as u32)
+}
 
 /// The colour key in a strip under the frame (it hides no data): a swatch
 /// and a label per entry, left to right.
@@ -279,7 +312,7 @@ fn draw_key<DB: DrawingBackend>(
 /// Write `<id>.png` and `<id>.svg`; `width` in pixels, height from the bounds.
 pub fn scene_figure(out: &Path, id: &str, width: u32, s: &ScenePlot) -> Result<()> {
     let (x0, x1, y0, y1) = s.bounds;
-    let key = if s.key.is_empty() { 0 } else { KEY_STRIP };
-    let h = ((width as f64 * (y1 - y0) / (x1 - x0)) as u32 + 40).clamp(200, 2 * width) + key;
+    let h = ((width as f64 * (y1 - y0) / (x1 - x0)) as u32 + 40).clamp(200, 2 * width)
+        + strip_height(s);
     render(out, id, (width, h), |r| draw(r, s), |r| draw(r, s))
 }

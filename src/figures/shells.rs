@@ -104,6 +104,7 @@ pub fn geometry(ctx: &FigureContext, id: &str) -> Result<()> {
     let half = (n_shells as f64 + 1.5) * d;
     let plot = ScenePlot {
         rods: Vec::new(),
+        scale_bar: None,
         title: format!(
             "Probe pulled from a plane close-packed surface, {n_shells} shells (dashed: start)"
         ),
