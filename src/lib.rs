@@ -16,6 +16,7 @@ pub mod error;
 pub mod experiments;
 pub mod export;
 pub mod figures;
+pub mod materials;
 pub mod model;
 pub mod observe;
 pub mod output;
