@@ -5,7 +5,7 @@
 //! 0. **before forces** — matter changes before the forces are computed
 //!    (growth); run by the stepping loop (`engine::stepping`);
 //! 1. **after forces** — body forces (N) on top of every contact, bond and
-//!    Mie force (buoyancy will sit here);
+//!    Mie force (buoyancy and drag);
 //! 2. **wall control** — wall speeds from the measured wall stresses
 //!    (servo), before motion;
 //! 3. **own damping** — a kind's local damping replacing the scene's
@@ -17,7 +17,7 @@
 //! What the fixes did in a step (growth counts, splits) is left in a
 //! [`FixReport`] for the stage's telemetry. Each fix's slots live in the
 //! engine file of its kernel (`agitation.rs`, `servo.rs`, `growth.rs`,
-//! `splitting.rs`, `periodic.rs`); adding a fix is its payload (`model::fixes`), its slots
+//! `splitting.rs`, `periodic.rs`, `buoyancy.rs`); adding a fix is its payload (`model::fixes`), its slots
 //! in one file, and one line in [`slots_of`].
 
 use super::growth::GrowthCounts;
@@ -83,6 +83,7 @@ fn slots_of(f: &Fix) -> &dyn FixSlots {
         Fix::Split(s) => s,
         Fix::Periodic(p) => p,
         Fix::Rescale(r) => r,
+        Fix::Buoyancy(b) => b,
     }
 }
 

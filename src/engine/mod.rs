@@ -3,6 +3,7 @@
 
 pub mod agitation;
 pub mod bond_contact;
+pub mod buoyancy;
 pub mod clump_motion;
 pub mod contact_linear;
 mod contact_pass;

@@ -1,6 +1,6 @@
 //! The fixes of a scene (LAMMPS fixes, YADE engines): the processes that act
-//! on it every step besides the pair laws — agitation, servo walls, and
-//! whatever a later process brings (buoyancy, decay). They are an ordered
+//! on it every step besides the pair laws — agitation, servo walls,
+//! growth, buoyancy, and whatever a later process brings (decay). They are an ordered
 //! list in the scene, so they persist from stage to stage and a checkpoint
 //! says itself what acts on its particles. The engine runs each fix in the
 //! loop's fixed slots, in list order (`engine::fixes`).
@@ -121,6 +121,26 @@ pub struct StochasticRescale {
     pub seed: u64,
 }
 
+/// Buoyancy and drag of one kind's disks in a still fluid (seawater
+/// around methane bubbles or settling grains; `engine::buoyancy`): each
+/// disk feels Archimedes' force ρ_f g A upward (A = πr², per metre of
+/// depth; the scene's `gravity` supplies the weight) and a linear drag
+/// −c v, with c = 9πμ/2 per metre of depth — the one coefficient with
+/// which a disk of any radius reaches the Stokes speed of the rigid sphere
+/// of its radius, v = 2 Δρ g r² / (9μ). Micro-bubbles in seawater carry
+/// surfactants and rise as rigid spheres, not at the 1.5× faster
+/// Hadamard–Rybczynski speed of a clean bubble (Clift, Grace & Weber 1978,
+/// "Bubbles, Drops, and Particles", ch. 3). The drag replaces the kind's
+/// local damping (0 while the fix holds).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Buoyancy {
+    pub kind: KindId,
+    /// Density of the surrounding fluid, kg/m³.
+    pub fluid_density: f64,
+    /// Dynamic viscosity of the fluid, Pa s.
+    pub viscosity: f64,
+}
+
 /// A fix as it is stored: tag, payload version, payload bytes.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct FixEntry {
@@ -207,6 +227,7 @@ fixes! {
     Split(SplitFix) = "split", version 1;
     Periodic(PeriodicX) = "periodic_x", version 1;
     Rescale(StochasticRescale) = "stochastic_rescale", version 1;
+    Buoyancy(Buoyancy) = "buoyancy", version 1;
 }
 
 impl Fix {
@@ -219,6 +240,7 @@ impl Fix {
             Fix::Split(s) => Some(&mut s.kind),
             Fix::Periodic(_) => None,
             Fix::Rescale(r) => Some(&mut r.kind),
+            Fix::Buoyancy(b) => Some(&mut b.kind),
         }
     }
 
@@ -268,6 +290,12 @@ impl Fix {
                 r.target_energy,
                 r.relaxation_steps
             ),
+            Fix::Buoyancy(b) => format!(
+                "buoyancy and Stokes drag of {} in a fluid of {} kg/m³, {:.3e} Pa s",
+                scene.kind_name(b.kind),
+                b.fluid_density,
+                b.viscosity
+            ),
         }
     }
 }
@@ -304,13 +332,13 @@ mod tests {
         assert_eq!(roundtrip(&ag).unwrap(), ag);
         assert_eq!(roundtrip(&sv).unwrap(), sv);
         let future = FixEntry {
-            tag: "buoyancy".into(),
+            tag: "decay".into(),
             version: 1,
             payload: vec![1, 2, 3],
         };
         let e = Fix::try_from(future.clone()).unwrap_err();
         assert!(
-            e.contains("`buoyancy`") && e.contains("agitation, servo, growth, split, periodic_x"),
+            e.contains("`decay`") && e.contains("agitation, servo, growth, split, periodic_x"),
             "{e}"
         );
         // Through the decoder, as a checkpoint would meet it.
@@ -318,7 +346,7 @@ mod tests {
         let e = bincode::serde::decode_from_slice::<Fix, _>(&bytes, bincode::config::standard())
             .unwrap_err()
             .to_string();
-        assert!(e.contains("`buoyancy`"), "{e}");
+        assert!(e.contains("`decay`"), "{e}");
         let newer = FixEntry {
             version: 2,
             ..FixEntry::from(sv)
