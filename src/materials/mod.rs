@@ -3,4 +3,5 @@
 //! temperature into a density, a stiffness or a surface energy. Pure
 //! functions of the state; no scene data.
 
+pub mod hydrate;
 pub mod methane;
