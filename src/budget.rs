@@ -93,18 +93,31 @@ pub fn physical_memory() -> f64 {
 
 /// Bytes as people read them (GiB / MiB).
 pub fn human_bytes(b: f64) -> String {
-    let gib = 1024f64.powi(3);
-    if b >= gib {
-        format!("{:.1} GiB", b / gib)
+    let k = 1024f64;
+    if b >= k.powi(3) {
+        format!("{:.1} GiB", b / k.powi(3))
+    } else if b >= k * k {
+        format!("{:.0} MiB", b / (k * k))
+    } else if b >= k {
+        // A small limit must not read as "0 MiB".
+        format!("{:.0} KiB", b / k)
     } else {
-        format!("{:.0} MiB", b / 1024f64.powi(2))
+        format!("{b:.0} B")
     }
 }
 
-/// A size such as `8G`, `512M`, `2.5GiB` or a plain byte count.
+/// A size such as `8G`, `512M`, `2.5GiB` or a plain byte count (`1e10`
+/// included: a number in scientific notation is bytes, not a unit `e10`).
 pub fn parse_bytes(s: &str) -> Result<f64> {
     let t = s.trim();
-    let split = t.find(|c: char| c.is_ascii_alphabetic()).unwrap_or(t.len());
+    if let Ok(v) = t.parse::<f64>() {
+        if !(v.is_finite() && v > 0.0) {
+            bail!("`{s}` must be a positive size");
+        }
+        return Ok(v);
+    }
+    // The unit is the trailing run of letters (so `1.5e3M` is 1500 MiB).
+    let split = t.trim_end_matches(|c: char| c.is_ascii_alphabetic()).len();
     let (num, unit) = t.split_at(split);
     let v: f64 = num
         .trim()
@@ -177,6 +190,11 @@ mod tests {
         assert_eq!(parse_bytes("512M").unwrap(), 512.0 * 1024.0 * 1024.0);
         assert_eq!(parse_bytes("2GiB").unwrap(), 2.0 * 1024f64.powi(3));
         assert_eq!(parse_bytes("1000").unwrap(), 1000.0);
+        assert_eq!(parse_bytes("1e10").unwrap(), 1e10);
+        assert_eq!(parse_bytes("1.5e3M").unwrap(), 1500.0 * 1024.0 * 1024.0);
+        assert!(parse_bytes("0").is_err() && parse_bytes("1e400").is_err());
+        assert_eq!(human_bytes(300.0), "300 B");
+        assert_eq!(human_bytes(3.0 * 1024.0), "3 KiB");
         assert!(parse_bytes("8Q").is_err());
         assert!(parse_bytes("-1G").is_err());
     }

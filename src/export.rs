@@ -215,20 +215,24 @@ pub fn scalars_csv(records: &[ScalarRecord]) -> String {
     s
 }
 
-/// Write the three files into `dir` (created); returns their paths.
+/// Write the files into `dir` (created): particles, contacts and — where
+/// the checkpoint has telemetry (`records`) — its time series; returns
+/// their paths.
 pub fn export(
     scene: &Scene,
-    records: &[ScalarRecord],
+    records: Option<&[ScalarRecord]>,
     id: &str,
     dir: &Path,
 ) -> Result<Vec<std::path::PathBuf>> {
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     let stem = &id[..id.len().min(12)];
-    let files = [
+    let mut files = vec![
         (format!("{stem}-particles.vtp"), particles_vtp(scene)),
         (format!("{stem}-contacts.vtp"), contacts_vtp(scene)),
-        (format!("{stem}-telemetry.csv"), scalars_csv(records)),
     ];
+    if let Some(records) = records {
+        files.push((format!("{stem}-telemetry.csv"), scalars_csv(records)));
+    }
     let mut out = Vec::new();
     for (name, text) in files {
         let path = dir.join(name);

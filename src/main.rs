@@ -652,6 +652,23 @@ fn bench(
             "--steps 0: a timed block needs at least one step",
         ));
     }
+    // A benchmark is bounded like a stage: steps, particles and memory.
+    const MAX_BENCH_STEPS: u64 = 10_000_000;
+    if steps > MAX_BENCH_STEPS {
+        return Err(bad_input(format!(
+            "--steps {steps}: at most {MAX_BENCH_STEPS} per timed block"
+        )));
+    }
+    let memory = clathrate::budget::physical_memory();
+    let most = (0.5 * memory / clathrate::budget::BYTES_PER_PARTICLE) as usize;
+    if let Some(n) = sizes.iter().find(|&&n| n < 100 || n > most) {
+        return Err(bad_input(format!(
+            "--sizes {n}: each granular size must be between 100 and {most} particles \
+             (half of this machine's {} at {} bytes a particle)",
+            clathrate::budget::human_bytes(memory),
+            clathrate::budget::BYTES_PER_PARTICLE
+        )));
+    }
     if let Some(t) = threads
         .iter()
         .find(|&&t| t == 0 || t > clathrate::budget::max_threads())
@@ -856,13 +873,34 @@ fn export_cmd(checkpoint: String, vtk: PathBuf, cache: PathBuf) -> Result<ExitCo
     let cache = Cache::new(cache);
     let (bytes, id) = cache.resolve(&checkpoint)?;
     let c = Checkpoint::decode(&bytes).with_context(|| format!("checkpoint {id}"))?;
-    // A checkpoint given as a file outside the cache has no telemetry.
+    // A checkpoint given as a file outside the cache has no telemetry (said,
+    // and no empty CSV written); a cached one whose telemetry is gone is an
+    // error, not a header-only CSV.
+    let cached = cache.checkpoint_path(&id).is_file();
     let records = match cache.telemetry(&id) {
-        Ok(t) => clathrate::telemetry::read_scalars(&t)?,
-        Err(_) if !cache.telemetry_path(&id).exists() => Vec::new(),
+        Ok(t) => Some(clathrate::telemetry::read_scalars(&t)?),
+        Err(_) if !cache.telemetry_path(&id).exists() && !cached => {
+            // Through `writeln!`, not `eprintln!`: a full stderr must not abort.
+            use std::io::Write as _;
+            let _ = writeln!(
+                std::io::stderr(),
+                "warning: checkpoint {} is not in the cache {}: no telemetry to export, particles and contacts only",
+                &id[..12.min(id.len())],
+                cache.root.display()
+            );
+            None
+        }
+        Err(_) if !cache.telemetry_path(&id).exists() => {
+            return Err(clathrate::error::Error::Cache(format!(
+                "checkpoint {id} is cached but its telemetry {} is missing; rerun the \
+                 stage that made it (its run record then recomputes the entry)",
+                cache.telemetry_path(&id).display()
+            ))
+            .into())
+        }
         Err(e) => return Err(e),
     };
-    for path in clathrate::export::export(&c.scene, &records, &id, &vtk)? {
+    for path in clathrate::export::export(&c.scene, records.as_deref(), &id, &vtk)? {
         clathrate::say!("{}", path.display());
     }
     Ok(ExitCode::SUCCESS)

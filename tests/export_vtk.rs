@@ -76,6 +76,7 @@ fn exported_sample_reads_back_in_vtk() {
     )
     .unwrap();
     assert_eq!(rows, records.len() + 1, "a CSV row per record and a header");
+    telemetry_missing_or_absent(&cache, id, d.path());
 
     let Some(py) = python_with_vtk() else { return };
     let o = Command::new(py)
@@ -127,4 +128,43 @@ fn exported_sample_reads_back_in_vtk() {
         "{} vs {fx}",
         got[8]
     );
+}
+
+/// Issue 22 (A): a cached checkpoint whose telemetry was deleted is a
+/// named cache error (exit 4), not a header-only CSV; the same checkpoint
+/// as a file given with a cache that does not hold it exports particles and contacts, says that
+/// it has no telemetry and writes no empty CSV.
+fn telemetry_missing_or_absent(cache: &std::path::Path, id: &str, tmp: &std::path::Path) {
+    let c = clathrate::pipeline::Cache::new(cache);
+    let outside = tmp.join("sample.ckpt");
+    std::fs::copy(c.checkpoint_path(id), &outside).unwrap();
+    std::fs::remove_file(c.telemetry_path(id)).unwrap();
+    let out = tmp.join("vtk-missing");
+    let args = |what: &str, cache: &std::path::Path| {
+        vec![
+            "export".to_string(),
+            what.to_string(),
+            "--vtk".into(),
+            out.to_str().unwrap().into(),
+            "--cache".into(),
+            cache.to_str().unwrap().into(),
+        ]
+    };
+    let a = args(id, cache);
+    let o = common::cli(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    let e = common::stderr(&o);
+    assert_eq!(o.status.code(), Some(4), "{e}");
+    assert!(e.contains("telemetry") && e.contains("missing"), "{e}");
+    // Outside any cache: an empty one (the file's id is cached in `cache`).
+    let a = args(outside.to_str().unwrap(), &tmp.join("empty-cache"));
+    let o = common::cli(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    let e = common::stderr(&o);
+    assert!(o.status.success(), "{e}");
+    assert!(e.contains("no telemetry"), "{e}");
+    let names: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|f| f.unwrap().file_name().to_string_lossy().to_string())
+        .collect();
+    assert_eq!(names.len(), 2, "{names:?}");
+    assert!(names.iter().all(|n| n.ends_with(".vtp")), "{names:?}");
 }
