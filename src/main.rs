@@ -198,7 +198,8 @@ enum Command {
         /// A swept param: every combination of the sweeps is a member.
         #[arg(long = "sweep", value_name = "STAGE.KEY=V1,V2,...")]
         sweeps: Vec<String>,
-        /// Where to write the Snakefile.
+        /// Where to write the Snakefile (`-`: standard output; a symbolic link
+        /// is written through, to its target).
         #[arg(long, value_name = "FILE")]
         snakemake: PathBuf,
         /// The cache every job shares (as the jobs will see the path).
@@ -844,6 +845,38 @@ fn diff_cmd(a: String, b: String, cache: PathBuf) -> Result<ExitCode> {
     Ok(ExitCode::from(1))
 }
 
+/// Where `plan --snakemake PATH` writes: through a symbolic link to its
+/// target (the link kept), and only to a regular file or a new one — a
+/// device, a directory or a FIFO is refused (`-` is standard output).
+fn snakefile_target(path: &std::path::Path) -> Result<PathBuf> {
+    let mut target = path.to_path_buf();
+    for _ in 0..40 {
+        match std::fs::symlink_metadata(&target) {
+            Ok(m) if m.file_type().is_symlink() => {
+                let link = std::fs::read_link(&target)
+                    .with_context(|| format!("reading the link {}", target.display()))?;
+                target = match target.parent() {
+                    Some(dir) if link.is_relative() => dir.join(link),
+                    _ => link,
+                };
+            }
+            Ok(m) if m.is_file() => return Ok(target),
+            Ok(_) => {
+                return Err(bad_input(format!(
+                    "--snakemake {}: {} is not a regular file (use `-` for standard output)",
+                    path.display(),
+                    target.display()
+                )))
+            }
+            Err(_) => return Ok(target),
+        }
+    }
+    Err(bad_input(format!(
+        "--snakemake {}: too many levels of symbolic links",
+        path.display()
+    )))
+}
+
 /// `plan --snakemake`: the stage runs of the members as a Snakefile.
 fn plan_cmd(
     pipeline: PathBuf,
@@ -858,7 +891,15 @@ fn plan_cmd(
     let jobs = plan::jobs(&pipeline, scale, &members)?;
     let exe = std::env::current_exe().context("locating the clathrate binary")?;
     let text = plan::snakefile(&jobs, &exe.to_string_lossy(), &pipeline, scale, &cache);
-    clathrate::pipeline::cache::atomic_write(&snakemake, text.as_bytes())?;
+    if snakemake.as_os_str() == "-" {
+        use std::io::Write as _;
+        std::io::stdout()
+            .write_all(text.as_bytes())
+            .context("writing the Snakefile to standard output")?;
+        return Ok(ExitCode::SUCCESS);
+    }
+    let target = snakefile_target(&snakemake)?;
+    clathrate::pipeline::cache::atomic_write(&target, text.as_bytes())?;
     clathrate::say!(
         "{}: {} jobs for {} members",
         snakemake.display(),

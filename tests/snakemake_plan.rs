@@ -84,3 +84,70 @@ fn snakemake_runs_the_plan_to_the_ids_of_plain_runs() {
     let done: Vec<String> = done.iter().map(strip).collect();
     assert_eq!(done, plain);
 }
+
+fn plan(dir: &std::path::Path, target: &str, cache: &str) -> std::process::Output {
+    let pipeline = common::oedometer();
+    Command::new(env!("CARGO_BIN_EXE_clathrate"))
+        .args([
+            "plan",
+            pipeline.to_str().unwrap(),
+            "--snakemake",
+            target,
+            "--cache",
+            cache,
+        ])
+        .current_dir(dir)
+        .output()
+        .unwrap()
+}
+
+/// Issue 22 (A): braces in a path or value are literal in the Snakefile
+/// (Snakemake formats `shell:` strings), checked by running Snakemake.
+#[test]
+fn braces_in_the_cache_path_reach_the_jobs_literally() {
+    let d = tempfile::tempdir().unwrap();
+    let o = plan(d.path(), "Snakefile", "c{1}");
+    assert!(o.status.success(), "{}", common::stderr(&o));
+    let text = std::fs::read_to_string(d.path().join("Snakefile")).unwrap();
+    assert!(text.contains("'c{{1}}'"), "{text}");
+    let Some(smk) = snakemake() else { return };
+    let o = Command::new(smk)
+        .args(["--cores", "1", "-q", "-s", "Snakefile"])
+        .current_dir(d.path())
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "{}\n{}",
+        common::stdout(&o),
+        common::stderr(&o)
+    );
+    assert!(!common::names(&d.path().join("c{1}").join("checkpoints")).is_empty());
+}
+
+/// Issue 22 (A): a symbolic link is written through (the link stays), a
+/// device is refused by name, `-` is standard output.
+#[test]
+fn the_snakefile_goes_through_links_never_over_devices() {
+    let d = tempfile::tempdir().unwrap();
+    std::fs::write(d.path().join("real.smk"), "old").unwrap();
+    std::os::unix::fs::symlink("real.smk", d.path().join("link.smk")).unwrap();
+    let o = plan(d.path(), "link.smk", "cache");
+    assert!(o.status.success(), "{}", common::stderr(&o));
+    let link = std::fs::symlink_metadata(d.path().join("link.smk")).unwrap();
+    assert!(link.file_type().is_symlink());
+    let text = std::fs::read_to_string(d.path().join("real.smk")).unwrap();
+    assert!(text.contains("rule all:"), "{text}");
+
+    let o = plan(d.path(), "/dev/null", "cache");
+    assert_eq!(o.status.code(), Some(2), "{}", common::stderr(&o));
+    assert!(
+        common::stderr(&o).contains("not a regular file"),
+        "{}",
+        common::stderr(&o)
+    );
+
+    let o = plan(d.path(), "-", "cache");
+    assert!(o.status.success(), "{}", common::stderr(&o));
+    assert!(common::stdout(&o).starts_with("# Written by `clathrate plan"));
+}

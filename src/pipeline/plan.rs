@@ -96,8 +96,11 @@ pub fn jobs(path: &Path, scale: Scale, members: &[Vec<String>]) -> Result<Vec<Jo
     Ok(out)
 }
 
-/// Quote for a shell command inside a Python string in the Snakefile.
+/// Quote for a shell command inside a Python string in the Snakefile;
+/// braces doubled, since Snakemake formats `shell:` strings (`{output}`)
+/// and a literal `{x}` in a path, label or value would be a placeholder.
 fn shell_quote(s: &str) -> String {
+    let s = s.replace('{', "{{").replace('}', "}}");
     format!("'{}'", s.replace('\'', "'\\''"))
 }
 
@@ -184,6 +187,7 @@ mod tests {
     #[test]
     fn strings_are_quoted_for_shell_and_python() {
         assert_eq!(shell_quote("it's"), "'it'\\''s'");
+        assert_eq!(shell_quote("c{x}"), "'c{{x}}'");
         assert_eq!(python_string("a\"b\\c"), "\"a\\\"b\\\\c\"");
     }
 }
