@@ -500,7 +500,7 @@ fn main() -> ExitCode {
     match result {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            clathrate::warn!("error: {e:#}");
             ExitCode::from(clathrate::error::exit_code(&e))
         }
     }
@@ -921,10 +921,7 @@ fn export_cmd(checkpoint: String, vtk: PathBuf, cache: PathBuf) -> Result<ExitCo
     let records = match cache.telemetry(&id) {
         Ok(t) => Some(clathrate::telemetry::read_scalars(&t)?),
         Err(_) if !cache.telemetry_path(&id).exists() && !cached => {
-            // Through `writeln!`, not `eprintln!`: a full stderr must not abort.
-            use std::io::Write as _;
-            let _ = writeln!(
-                std::io::stderr(),
+            clathrate::warn!(
                 "warning: checkpoint {} is not in the cache {}: no telemetry to export, particles and contacts only",
                 &id[..12.min(id.len())],
                 cache.root.display()

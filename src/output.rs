@@ -1,4 +1,5 @@
-//! Lines for standard output that survive a closed stdout.
+//! Lines for standard output that survive a closed stdout, and warnings
+//! for standard error that survive a full or closed stderr.
 //!
 //! `clathrate run … | head -1` closes the pipe after one line. Printing with
 //! `println!` would then panic (exit 101, a backtrace) and the remaining
@@ -21,9 +22,19 @@ pub fn line(args: std::fmt::Arguments) {
     if let Err(e) = writeln!(out, "{args}").and_then(|_| out.flush()) {
         CLOSED.store(true, Ordering::Relaxed);
         if e.kind() != std::io::ErrorKind::BrokenPipe {
-            eprintln!("warning: cannot write to stdout ({e}); output dropped, work continues");
+            warn_line(format_args!(
+                "warning: cannot write to stdout ({e}); output dropped, work continues"
+            ));
         }
     }
+}
+
+/// Write one line to stderr; a failed write (stderr on a full device, or
+/// closed) is dropped — `eprintln!` would panic and abort the work for the
+/// sake of a warning.
+pub fn warn_line(args: std::fmt::Arguments) {
+    let mut err = std::io::stderr().lock();
+    let _ = writeln!(err, "{args}").and_then(|_| err.flush());
 }
 
 /// Whether a write to stdout has failed (the reader went away).
@@ -39,5 +50,13 @@ macro_rules! say {
     };
     ($($arg:tt)*) => {
         $crate::output::line(format_args!($($arg)*))
+    };
+}
+
+/// `eprintln!` that survives a full or closed stderr (see [`warn_line`]).
+#[macro_export]
+macro_rules! warn {
+    ($($arg:tt)*) => {
+        $crate::output::warn_line(format_args!($($arg)*))
     };
 }

@@ -159,3 +159,32 @@ fn a_full_disk_names_the_path_and_leaves_no_temporaries() {
     );
     assert!(leftovers.is_empty(), "temporaries left: {leftovers:?}");
 }
+
+/// Issue 22 (B): a warning to a full stderr (`2> /dev/full`) is dropped,
+/// not a panic: a run that meets a corrupt cached checkpoint warns,
+/// recomputes it and exits 0 with the entry restored.
+#[test]
+fn warnings_to_a_full_stderr_do_not_stop_the_run() {
+    let d = tempfile::tempdir().unwrap();
+    let cache = d.path().join("cache");
+    let c = cache.to_str().unwrap();
+    let a = common::run(&common::oedometer(), &cache, None, &[], None);
+    let ckpt = cache.join("checkpoints").join(format!("{}.ckpt", a[1].id));
+    let mut bytes = std::fs::read(&ckpt).unwrap();
+    let last = bytes.len() - 1;
+    bytes[last] ^= 0x55;
+    std::fs::write(&ckpt, &bytes).unwrap();
+    let full = std::fs::OpenOptions::new()
+        .write(true)
+        .open("/dev/full")
+        .unwrap();
+    let o = clathrate(&["run", "pipeline/oedometer.toml", "--cache", c])
+        .stderr(Stdio::from(full))
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{out}");
+    assert!(out.contains("compress miss"), "{out}");
+    assert_eq!(std::fs::read(&ckpt).unwrap().len(), bytes.len());
+    assert_ne!(std::fs::read(&ckpt).unwrap(), bytes, "restored");
+}

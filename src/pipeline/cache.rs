@@ -126,7 +126,7 @@ impl Cache {
         match file.try_lock() {
             Ok(()) => {}
             Err(fs::TryLockError::WouldBlock) => {
-                eprintln!(
+                crate::warn!(
                     "note: another run is computing stage `{label}` ({}); waiting for it",
                     path.display()
                 );
@@ -198,7 +198,7 @@ impl Cache {
         match checked {
             Ok(()) => Ok(Some(id)),
             Err(e) => {
-                eprintln!("warning: ignoring cached result, recomputing: {e:#}");
+                crate::warn!("warning: ignoring cached result, recomputing: {e:#}");
                 Ok(None)
             }
         }

@@ -161,7 +161,7 @@ pub fn run_pipeline(
     let cache = Cache::new(&opts.cache);
     let swept = super::cache::sweep_stale_temporaries(&cache.root);
     if swept > 0 {
-        eprintln!(
+        crate::warn!(
             "note: removed {swept} temporary file(s) left in {} by runs that died",
             cache.root.display()
         );

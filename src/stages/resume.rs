@@ -158,7 +158,7 @@ impl InStage {
         let bytes = std::fs::read(&f.path).ok()?;
         match decode(&bytes, f) {
             Ok(r) => {
-                eprintln!(
+                crate::warn!(
                     "note: continuing from the in-stage snapshot {} (loop step {}, scene step {})",
                     f.path.display(),
                     r.loop_steps,
@@ -167,7 +167,7 @@ impl InStage {
                 Some(r)
             }
             Err(e) => {
-                eprintln!(
+                crate::warn!(
                     "warning: ignoring the in-stage snapshot {}, running the stage from its start: {e:#}",
                     f.path.display()
                 );
