@@ -590,3 +590,51 @@ fn messages_blame_the_right_source() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stdout(&o).contains(a.as_str()));
 }
+
+/// Issue 22 (A): a second stage that takes no input (a `prepare` after
+/// `compress`) starts a chain of its own: it was recorded with `compress`
+/// as its parent though its state owes it nothing.
+#[test]
+fn a_stage_without_input_after_the_first_has_no_parent() {
+    let d = tempfile::tempdir().unwrap();
+    let second = SMALL
+        .split("[[stage]]")
+        .nth(1)
+        .unwrap()
+        .replace(
+            "name = \"prepare\"",
+            "name = \"prepare_again\"\nkind = \"prepare\"",
+        )
+        .replace("porosity = 0.3", "porosity = 0.31");
+    let text = format!("{SMALL}\n[[stage]]{second}");
+    let f = write(d.path(), "p.toml", &text);
+    let spec = clathrate::pipeline::PipelineSpec::load(
+        Path::new(&f),
+        clathrate::pipeline::Scale::Smoke,
+        &[],
+    )
+    .unwrap();
+    assert_eq!(spec.input_of(1), Some(0));
+    assert_eq!(spec.input_of(2), None, "prepare_again is a root");
+    // Its key is that of the same prepare run alone: the chain before it
+    // does not enter it.
+    let alone = write(
+        d.path(),
+        "alone.toml",
+        &format!("name = \"alone\"\n\n[[stage]]{second}"),
+    );
+    let a = clathrate::pipeline::plan::jobs(
+        Path::new(&f),
+        clathrate::pipeline::Scale::Smoke,
+        &[vec![]],
+    )
+    .unwrap();
+    let b = clathrate::pipeline::plan::jobs(
+        Path::new(&alone),
+        clathrate::pipeline::Scale::Smoke,
+        &[vec![]],
+    )
+    .unwrap();
+    assert_eq!(a[2].chain_key, b[0].chain_key);
+    assert!(a[2].parent.is_none());
+}

@@ -218,9 +218,15 @@ fn unknown_field(msg: &str) -> Option<String> {
 }
 
 impl PipelineSpec {
-    /// Index of the stage whose output stage `i` takes as input (`None`
-    /// for the first stage).
+    /// Index of the stage whose output stage `i` takes as input: `None`
+    /// for the first stage and for any stage that takes no input (a second
+    /// `prepare`, each seed of a du Noüy or tension file), which starts a
+    /// chain of its own rather than being recorded as the previous
+    /// stage's child.
     pub fn input_of(&self, i: usize) -> Option<usize> {
+        if !self.stages[i].params.needs_input() {
+            return None;
+        }
         self.stages[i].after.or(i.checked_sub(1))
     }
 
