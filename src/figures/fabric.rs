@@ -629,9 +629,15 @@ fn stats_of(runs: &[Run]) -> Result<SweepStats> {
 }
 
 fn fit_note(f: &LineFit, unit: &str) -> String {
+    // A small p in two decimals would read "p = 0.00".
+    let p = if f.p_value < 0.01 {
+        format!("{:.0e}", f.p_value)
+    } else {
+        format!("{:.2}", f.p_value)
+    };
     format!(
-        "slope {:+.2} ± {:.2} {unit} (95 %), p = {:.2}, n = {}",
-        f.slope, f.slope_ci95, f.p_value, f.n
+        "slope {:+.2} ± {:.2} {unit} (95 %), p = {p}, n = {}",
+        f.slope, f.slope_ci95, f.n
     )
 }
 
