@@ -14,6 +14,24 @@ fn snakemake() -> Option<PathBuf> {
     common::python_tool("py-snakemake", "snakemake", "snakemake", &["--version"])
 }
 
+/// Run `dir/Snakefile` with Snakemake on `cores`, asserting success;
+/// false (the reason printed) where Snakemake cannot be installed.
+fn run_snakefile(dir: &std::path::Path, cores: &str) -> bool {
+    let Some(smk) = snakemake() else { return false };
+    let o = Command::new(smk)
+        .args(["--cores", cores, "-q", "-s", "Snakefile"])
+        .current_dir(dir)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "{}\n{}",
+        common::stdout(&o),
+        common::stderr(&o)
+    );
+    true
+}
+
 #[test]
 fn snakemake_runs_the_plan_to_the_ids_of_plain_runs() {
     let d = tempfile::tempdir().unwrap();
@@ -38,18 +56,9 @@ fn snakemake_runs_the_plan_to_the_ids_of_plain_runs() {
     let text = std::fs::read_to_string(d.path().join("Snakefile")).unwrap();
     assert_eq!(text.matches("\nrule stage_").count(), 3);
 
-    let Some(smk) = snakemake() else { return };
-    let o = Command::new(smk)
-        .args(["--cores", "2", "-q", "-s", "Snakefile"])
-        .current_dir(d.path())
-        .output()
-        .unwrap();
-    assert!(
-        o.status.success(),
-        "{}\n{}",
-        common::stdout(&o),
-        common::stderr(&o)
-    );
+    if !run_snakefile(d.path(), "2") {
+        return;
+    }
 
     let mut done: Vec<String> = common::names(&d.path().join("plan"))
         .into_iter()
@@ -110,18 +119,9 @@ fn braces_in_the_cache_path_reach_the_jobs_literally() {
     assert!(o.status.success(), "{}", common::stderr(&o));
     let text = std::fs::read_to_string(d.path().join("Snakefile")).unwrap();
     assert!(text.contains("'c{{1}}'"), "{text}");
-    let Some(smk) = snakemake() else { return };
-    let o = Command::new(smk)
-        .args(["--cores", "1", "-q", "-s", "Snakefile"])
-        .current_dir(d.path())
-        .output()
-        .unwrap();
-    assert!(
-        o.status.success(),
-        "{}\n{}",
-        common::stdout(&o),
-        common::stderr(&o)
-    );
+    if !run_snakefile(d.path(), "1") {
+        return;
+    }
     assert!(!common::names(&d.path().join("c{1}").join("checkpoints")).is_empty());
 }
 
