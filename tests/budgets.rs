@@ -64,9 +64,13 @@ fn huge_samples_and_step_counts_are_refused_before_stepping() {
         "du_nouy.disks=4000000000",
     ]);
     assert!(e.contains("`disks`"), "{e}");
-    // Memory: the smoke sample (≈ 170 disks, ≈ 0.3 MiB) under 100 KiB.
+    // Memory: the smoke sample (≈ 170 disks, ≈ 0.3 MiB) under 100 KiB,
+    // both sizes in KiB (not "0 MiB").
     let e = refused(&["run", oed, "--max-memory", "100K"]);
-    assert!(e.contains("--max-memory") && e.contains("MiB"), "{e}");
+    assert!(
+        e.contains("--max-memory") && e.contains("334 KiB") && e.contains("limit of 100 KiB"),
+        "{e}"
+    );
     let e = refused(&["run", oed, "--threads", "100000"]);
     assert!(e.contains("--threads 100000"), "{e}");
 }
