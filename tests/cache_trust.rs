@@ -37,6 +37,21 @@ fn a_run_record_pointing_to_another_stages_checkpoint_is_recomputed() {
     // The compress key's record now names the prepare checkpoint.
     let rec = record_of(&cache, compress);
     std::fs::write(&rec, prepare).unwrap();
+    // `status` runs nothing: the entry's doubt is its line, not a
+    // "recomputing" warning (issue 22, C).
+    let o = cli(&[
+        "status",
+        "pipeline/oedometer.toml",
+        "--cache",
+        cache.to_str().unwrap(),
+    ]);
+    let (out, err) = (stdout(&o), stderr(&o));
+    assert!(
+        out.contains("compress miss: cached entry not trusted")
+            && out.contains("points to checkpoint"),
+        "{out}"
+    );
+    assert!(!err.contains("recomputing"), "{err}");
     let o = run(&cache);
     assert!(o.status.success(), "{}", stderr(&o));
     let e = stderr(&o);
@@ -44,6 +59,8 @@ fn a_run_record_pointing_to_another_stages_checkpoint_is_recomputed() {
         e.contains("points to checkpoint") && e.contains(prepare) && e.contains("recomputing"),
         "{e}"
     );
+    // Once, not once per look (the runner looks again under the key's lock).
+    assert_eq!(e.matches("ignoring cached result").count(), 1, "{e}");
     assert!(
         stdout(&o).contains(&format!("compress miss {compress}")),
         "{}",

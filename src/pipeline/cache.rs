@@ -171,13 +171,31 @@ impl Cache {
     /// telemetry hashes to its recorded digest. Anything else is reported on
     /// stderr, naming the file, and is a miss (the rerun replaces it).
     pub fn lookup(&self, key: &str, expected: &Provenance) -> Result<Option<String>> {
+        match self.check_entry(key, expected)? {
+            Ok(found) => Ok(found),
+            Err(e) => {
+                crate::warn!("warning: ignoring cached result, recomputing: {e:#}");
+                Ok(None)
+            }
+        }
+    }
+
+    /// [`Cache::lookup`] without the warning: `Ok(Err(reason))` where an
+    /// entry exists but cannot be trusted (for `status`, which recomputes
+    /// nothing, and for a first look that is repeated under the key's lock,
+    /// so a warning is printed once).
+    pub fn check_entry(
+        &self,
+        key: &str,
+        expected: &Provenance,
+    ) -> Result<std::result::Result<Option<String>, anyhow::Error>> {
         let rp = self.run_path(key);
         let Ok(id) = fs::read_to_string(&rp) else {
-            return Ok(None);
+            return Ok(Ok(None));
         };
         let id = id.trim().to_string();
         if !self.telemetry_path(&id).exists() {
-            return Ok(None);
+            return Ok(Ok(None));
         }
         let checked = self.load(&id).and_then(|c| {
             let p = &c.provenance;
@@ -195,13 +213,7 @@ impl Cache {
             }
             self.telemetry(&id).map(|_| ())
         });
-        match checked {
-            Ok(()) => Ok(Some(id)),
-            Err(e) => {
-                crate::warn!("warning: ignoring cached result, recomputing: {e:#}");
-                Ok(None)
-            }
-        }
+        Ok(checked.map(|()| Some(id)))
     }
 
     /// Checkpoint bytes for `id`, refused unless they hash to `id`.

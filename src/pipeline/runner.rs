@@ -179,7 +179,9 @@ pub fn run_pipeline(
             // A miss takes the key's lock and looks again: a concurrent run
             // may have computed the stage while this one waited.
             let mut lock = None;
-            let mut found = cache.lookup(&key, &provenance)?;
+            // The first look is silent: an untrusted entry is reported once,
+            // by the look under the lock.
+            let mut found = cache.check_entry(&key, &provenance)?.unwrap_or(None);
             if found.is_none() {
                 lock = Some(cache.lock_key(&key, &stage.label)?);
                 found = cache.lookup(&key, &provenance)?;

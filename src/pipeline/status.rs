@@ -182,13 +182,20 @@ pub fn status(path: &Path, opts: &RunOptions) -> Result<Vec<StageStatus>> {
         } else {
             let wanted = provenance_of(&stage.params, input.clone());
             let key = cache_key(&stage.params, input.as_deref());
-            match cache.lookup(&key, &wanted)? {
-                Some(id) => StageStatus {
+            // `status` runs nothing: an untrusted entry is its line's
+            // reason, not a "recomputing" warning.
+            match cache.check_entry(&key, &wanted)? {
+                Ok(Some(id)) => StageStatus {
                     label: stage.label.clone(),
                     hit: Some(id),
                     reason: String::new(),
                 },
-                None => {
+                Err(e) => StageStatus {
+                    label: stage.label.clone(),
+                    hit: None,
+                    reason: format!("cached entry not trusted, a run would recompute it: {e:#}"),
+                },
+                Ok(None) => {
                     let all = cached.get_or_insert_with(|| cached_provenance(&cache));
                     let mut reason = explain(all, &wanted);
                     reason.push_str(&snapshot_note(&cache, &key));
